@@ -7,6 +7,7 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(fatgraph_offline
   pose_features.cpp
   distance_matrix.cpp
+  pair_products.cpp
   dtw.cpp
   heatmap.cpp
   synthetic_walk.cpp
@@ -23,4 +24,7 @@ target_link_libraries(fatgraph_offline
 # sqrt without errno lets the per-pair loops vectorise; results are unchanged
 # (no fast-math: the arguments are never negative).
 set_source_files_properties(distance_matrix.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+# The pair-product kernel wants its multiply-adds fused (ISO C++ mode turns
+# contraction off by default); FMA only makes the sums more exact.
+set_source_files_properties(pair_products.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")
 set_target_properties(fatgraph_offline PROPERTIES OUTPUT_NAME fatgraph_offline)

@@ -1,12 +1,17 @@
 #include "fatgraph/offline/distance_matrix.h"
 
-#include <cblas.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <thread>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+#include "pair_products.h"
 
 namespace fg {
 
@@ -21,139 +26,236 @@ namespace {
 #define FG_CLONES
 #endif
 
-// Distances below this are recomputed pair by pair in double: there the
-// float32 products' rounding (about 1e-8 m² per point) is no longer small
-// against the distance itself (D = 1e-3 is 1.7 mm RMS). Real corpora have
-// few such pairs besides the diagonal, which is exactly 0.
-constexpr float kRefineBelow = 1e-3f;
+// Distances below this are recomputed pair by pair in double. The float
+// products' rounding leaves an error of about 1e-8 height² in m / W_t, i.e.
+// about 5e-9 / D in D: measured without any recompute (CMU 144_03, two SNU
+// tennis takes, every pair against the reference) at most 2e-5 for D in
+// [1e-4, 3e-4] and 1.3e-5 in [3e-4, 1e-3], growing towards 1e-4 only as
+// D -> 0. Below 3e-4 (0.5 mm RMS on a 1.7 m character: near-still poses,
+// about 1 pair in 5,000 on real data) the double path takes over; a window
+// against itself is exactly 0 without it.
+constexpr float kRefineBelow = 3e-4f;
 
-// D for the windows starting at frames si and sj, in double (the reference).
-double exact_window_distance(const PoseFeatures& pf, int si, int sj);
+// Column-chunk width (frames) of one tile, and the rows of the tile whose
+// products are held at once (a strip: 3 × kStrip × (kChunk + W) floats,
+// about 150 KB, stays in L2 until the prefix pass has read it).
+constexpr int kChunk = 512;
+constexpr int kStrip = 24;
 
-// Column-chunk width (frames) of one tile; a tile's four float products
-// then take about (block_rows + W) × (kChunk + W) × 16 bytes.
-constexpr int kChunk = 1024;
+// Fixed strides of the per-tile arrays, so that one base register serves
+// several arrays through constant displacements (the per-pair loop reads
+// 19 streams; with a pointer each they did not fit the registers). A tile
+// has at most kChunk + W − 1 <= kTileColumns column frames
+// (kMaxWindowFrames bounds W).
+constexpr int kTileColumns = 1024;
+static_assert(kChunk + kMaxWindowFrames - 1 <= kTileColumns);
+// Row strides are padded off powers of two: rows 4 KB apart map onto the
+// same L1 sets, and the kernel's 18 stores per register block then evicted
+// each other (it ran at half speed).
+constexpr std::size_t kLd = kTileColumns + 16;        // floats / doubles per array row
+constexpr std::size_t kPlane = kStrip * kLd;          // one product plane of a strip
+constexpr std::size_t kPrefixLd = kTileColumns + 24;  // one quantity of a prefix row
+constexpr std::size_t kPrefixRow = 3 * kPrefixLd;     // C, S, E of one prefix row
 
-// Per-frame GEMM features of the engine, for a range of frames [first, last):
-// row side [u − v | u | v | t], column side [u | v − u | u + v | t] (each K
-// floats; u, v, t are √w times x, z, y minus the frame's centroid, as in
-// PoseFeatures::Frames::uvt). Products of the four K-wide parts give
-//   k1 = (u − v)·u',  k2 = u·(v' − u'),  k3 = v·(u' + v'),  y = t·t'
-// and C = k1 + k3 = u·u' + v·v', S = k1 + k2 = u·v' − v·u' (the 3-product
-// complex multiplication): 4K multiply-adds per frame pair instead of 5K.
-struct GemmFeatures {
+// Row-side features of the kernel (pair_products.h), [u − v | u | v | t | h]
+// per frame, for frames [first, first + n).
+struct RowFeatures {
   int first = 0;
-  std::vector<float> rows, cols;  // (last − first) × 4K each
+  std::vector<float> data;  // n × (4K + 1)
 };
 
-void build_gemm_features(const PoseFeatures& pf, int first, int last, bool row_side,
-                         GemmFeatures& g) {
+void build_row_features(const PoseFeatures& pf, int first, int last, RowFeatures& g) {
   const auto K = static_cast<std::size_t>(pf.used_joint_count());
   const auto n = static_cast<std::size_t>(last - first);
   g.first = first;
-  (row_side ? g.rows : g.cols).resize(n * 4 * K);
+  g.data.resize(n * (4 * K + 1));
   for (std::size_t f = 0; f < n; ++f) {
     const float* src = pf.frames().uvt.data() + (static_cast<std::size_t>(first) + f) * 3 * K;
-    float* d = (row_side ? g.rows : g.cols).data() + f * 4 * K;
+    float* d = g.data.data() + f * (4 * K + 1);
+    d[4 * K] = pf.frames().h[static_cast<std::size_t>(first) + f];
     for (std::size_t k = 0; k < K; ++k) {
       const float u = src[k], v = src[K + k], t = src[2 * K + k];
-      d[k] = row_side ? u - v : u;
-      d[K + k] = row_side ? u : v - u;
-      d[2 * K + k] = row_side ? v : u + v;
+      d[k] = u - v;
+      d[K + k] = u;
+      d[2 * K + k] = v;
       d[3 * K + k] = t;
     }
   }
 }
 
-// One tile's inputs, in coordinates local to the tile: row frame f is global
-// frame sa0 + f, column frame b is sb0 + b (sa0, sb0: the tile's first window
-// starts).
+// One column chunk of the region: its output columns [g0, g1), the window
+// starts [sb0, sb1] they need, and those windows' frames packed for the
+// kernel. Built once per run and shared (read-only) by every row block.
+struct ColumnChunk {
+  int g0 = 0, g1 = 0, sb0 = 0, sb1 = 0;
+  detail::PackedColumns packed;
+  // Column data of the tile in double, kLd apart: by column frame b the
+  // centroid cx, cy, cz (rows 0-2), by column window start the self term
+  // and the window's mean centroid mx, mz (rows 3-5).
+  std::vector<double> centroids;
+};
+
+// One tile's constants.
 struct Tile {
-  const float *k1 = nullptr, *k2 = nullptr, *k3 = nullptr, *gy = nullptr;  // frames × frames
-  std::size_t ldg = 0;
-  const double *cxb = nullptr, *cyb = nullptr, *czb = nullptr;    // by column frame
-  const double *selfb = nullptr, *mxb = nullptr, *mzb = nullptr;  // by column window start
-  double wj = 0.0;                                                // Σ w over joints
-  double scale = 0.0;                                             // 1 / (W_t × height²)
+  double wj = 0.0;     // Σ w over joints
+  double scale = 0.0;  // 1 / (W_t × height²)
   int window = 1;
 };
 
 // Row f of the diagonal prefix sums P(f, b) = q(f, b) + P(f − 1, b − 1), q the
-// per-frame-pair terms of C, S and E = −2Y + Σ w (cy − cy')² (float product
-// part plus the centroid part, in double); q* hold row f − 1 and p* get row
-// f, P(f, b) at index b + 1 (index 0 is P(f, −1) = 0). When `out` is set,
-// window row a = f − W + 1 is finished on the way: its window sums are
-// P(f, j + W − 1) − P(a − 1, j − 1) (lo* = row a − 1 of P, or zeros), and the
-// closed form goes to out[j] for j in [0, nb − W + 1). Prefixes along a
-// diagonal of a tile stay below ~1e6 (W_j × frames × centroid²), where double
-// keeps ~1e-10 absolute.
-FG_CLONES void prefix_row(const Tile& t, int f, int nb, double xa, double ya, double za,
-                          const double* __restrict qc, const double* __restrict qs,
-                          const double* __restrict qe, double* __restrict pc, double* __restrict ps,
-                          double* __restrict pe, const double* __restrict loc,
-                          const double* __restrict los, const double* __restrict loe, double mxa,
-                          double mza, double selfa, float* __restrict out) {
-  const std::size_t ro = static_cast<std::size_t>(f) * t.ldg;
-  const float* k1 = t.k1 + ro;
-  const float* k2 = t.k2 + ro;
-  const float* k3 = t.k3 + ro;
-  const float* gy = t.gy + ro;
-  const double wj = t.wj;
-  const int head = std::min(nb, t.window - 1);
-  pc[0] = ps[0] = pe[0] = 0.0;
+// per-frame-pair terms of C, S and E = −2Y (Y from the kernel, heights
+// included; the float products plus, for C and S, the horizontal centroid
+// part in double). `k` is row f of the strip's product planes (C, S, Y,
+// kPlane apart), `col` the chunk's column data, `prev` and `cur` prefix rows
+// f − 1 and f (C, S, E, kPrefixLd apart; P(f, b) at index b + 1, index 0 is
+// P(f, −1) = 0). When `out` is set, window row a = f − W + 1 is finished on
+// the way: its window sums are P(f, j + W − 1) − P(a − 1, j − 1) (`lo` =
+// prefix row a − 1, or zeros), and the closed form goes to out[j] for j in
+// [0, nb − W + 1). Prefixes along a diagonal of a tile stay below ~1e6
+// (W_j × frames × centroid²), where double keeps ~1e-10 absolute. Returns
+// whether any out[j] is below kRefineBelow (a vectorised flag, so that
+// callers need not scan the row again).
+FG_CLONES bool prefix_row(const Tile& t, int nb, const float* __restrict k,
+                          const double* __restrict col, const double* __restrict prev,
+                          double* __restrict cur, const double* __restrict lo, double xa, double za,
+                          double mxa, double mza, double selfa, float* __restrict out) {
+  const int head = out == nullptr ? nb : std::min(nb, t.window - 1);
+  cur[0] = cur[kPrefixLd] = cur[2 * kPrefixLd] = 0.0;
   for (int b = 0; b < head; ++b) {
-    const double dy = ya - t.cyb[b];
-    pc[b + 1] = qc[b] + (static_cast<double>(k1[b] + k3[b]) + (xa * t.cxb[b] + za * t.czb[b]));
-    ps[b + 1] = qs[b] + (static_cast<double>(k1[b] + k2[b]) + (xa * t.czb[b] - za * t.cxb[b]));
-    pe[b + 1] = qe[b] + (-2.0 * static_cast<double>(gy[b]) + wj * dy * dy);
+    const double cx = col[b], cz = col[2 * kLd + b];
+    cur[b + 1] = prev[b] + (static_cast<double>(k[b]) + (xa * cx + za * cz));
+    cur[kPrefixLd + b + 1] =
+        prev[kPrefixLd + b] + (static_cast<double>(k[kPlane + b]) + (xa * cz - za * cx));
+    cur[2 * kPrefixLd + b + 1] =
+        prev[2 * kPrefixLd + b] - 2.0 * static_cast<double>(k[2 * kPlane + b]);
   }
-  if (out == nullptr) {
-    for (int b = head; b < nb; ++b) {
-      const double dy = ya - t.cyb[b];
-      pc[b + 1] = qc[b] + (static_cast<double>(k1[b] + k3[b]) + (xa * t.cxb[b] + za * t.czb[b]));
-      ps[b + 1] = qs[b] + (static_cast<double>(k1[b] + k2[b]) + (xa * t.czb[b] - za * t.cxb[b]));
-      pe[b + 1] = qe[b] + (-2.0 * static_cast<double>(gy[b]) + wj * dy * dy);
-    }
-    return;
-  }
+  if (out == nullptr) return false;
   const int w1 = t.window - 1;
   const int nw = nb - w1;
-  const float* k1w = k1 + w1;
-  const float* k2w = k2 + w1;
-  const float* k3w = k3 + w1;
-  const float* gyw = gy + w1;
-  const double* cxw = t.cxb + w1;
-  const double* cyw = t.cyb + w1;
-  const double* czw = t.czb + w1;
-  const double* qcw = qc + w1;
-  const double* qsw = qs + w1;
-  const double* qew = qe + w1;
-  double* pcw = pc + w1 + 1;
-  double* psw = ps + w1 + 1;
-  double* pew = pe + w1 + 1;
-  const double scale = t.scale;
+  // Streams at column b = j + W − 1 (products, centroids, prefix rows) and
+  // at window column j (self, means, row a − 1, out).
+  const float* kw = k + w1;
+  const double* cw = col + w1;
+  const double* pw = prev + w1;
+  double* qw = cur + w1 + 1;
+  const double* sj = col + 3 * kLd;
+  const float scale = static_cast<float>(t.scale);
+  int below = 0;
   for (int j = 0; j < nw; ++j) {
-    const double dy = ya - cyw[j];
-    const double c = qcw[j] + (static_cast<double>(k1w[j] + k3w[j]) + (xa * cxw[j] + za * czw[j]));
-    const double s = qsw[j] + (static_cast<double>(k1w[j] + k2w[j]) + (xa * czw[j] - za * cxw[j]));
-    const double e = qew[j] + (-2.0 * static_cast<double>(gyw[j]) + wj * dy * dy);
-    pcw[j] = c;
-    psw[j] = s;
-    pew[j] = e;
-    const double cc = (c - loc[j]) - (mxa * t.mxb[j] + mza * t.mzb[j]);
-    const double ss = (s - los[j]) - (mxa * t.mzb[j] - mza * t.mxb[j]);
-    // √(C² + S²) to double precision without a double square root: the
-    // float root, then one Newton step (its error is the float root's
-    // squared, ~1e-15 relative; the float reciprocal only scales that step).
+    const double cx = cw[j], cz = cw[2 * kLd + j];
+    const double mxb = sj[kLd + j], mzb = sj[2 * kLd + j];
+    const double c = pw[j] + (static_cast<double>(kw[j]) + (xa * cx + za * cz));
+    const double s =
+        pw[kPrefixLd + j] + (static_cast<double>(kw[kPlane + j]) + (xa * cz - za * cx));
+    const double e = pw[2 * kPrefixLd + j] - 2.0 * static_cast<double>(kw[2 * kPlane + j]);
+    qw[j] = c;
+    qw[kPrefixLd + j] = s;
+    qw[2 * kPrefixLd + j] = e;
+    const double cc = (c - lo[j]) - (mxa * mxb + mza * mzb);
+    const double ss = (s - lo[kPrefixLd + j]) - (mxa * mzb - mza * mxb);
+    // m = P − 2√R with P = A + B − 2Y, R = C² + S² cancels badly in float
+    // (m ≈ 0 for similar windows, P ≈ 4A). Exact rewrite without a double
+    // root: m = (P² − 4R) / (P + 2√R); the numerator carries the cancellation
+    // and is formed in double, the positive denominator only scales it, so
+    // float (its root included) is enough there.
     const double r2 = cc * cc + ss * ss;
-    const float rf = std::sqrt(static_cast<float>(r2));
-    const float hf = 0.5f / (rf + 1e-30f);  // finite at rf = 0 (where r2 = 0)
-    const double r = static_cast<double>(rf);
-    const double root = r + (r2 - r * r) * static_cast<double>(hf);
-    const double m = (e - loe[j]) + selfa + t.selfb[j] - 2.0 * root;
-    out[j] = std::sqrt(static_cast<float>(std::max(m, 0.0) * scale));
+    const double p = (e - lo[2 * kPrefixLd + j]) + selfa + sj[j];
+    const double num = p * p - 4.0 * r2;
+    const float den = static_cast<float>(p) + 2.0f * std::sqrt(static_cast<float>(r2));
+    const float m = static_cast<float>(num) / std::max(den, 1e-30f);
+    const float d = std::sqrt(std::max(m, 0.0f) * scale);
+    out[j] = d;
+    below |= d < kRefineBelow ? 1 : 0;
+  }
+  return below != 0;
+}
+
+// D for the windows starting at si and sj in double, from the engine's own
+// inputs (the float frame-centred features, products taken in double, and
+// the double centroids): the fast path's decomposition without its float
+// rounding of products and sums. For the few pairs under kRefineBelow.
+double refined_distance(const PoseFeatures& pf, int si, int sj) {
+  const auto& fr = pf.frames();
+  const auto K = static_cast<std::size_t>(pf.used_joint_count());
+  const int L = pf.window();
+  double c = 0.0, s = 0.0, y = 0.0, cxz = 0.0, sxz = 0.0, dy2 = 0.0;
+  for (int k = 0; k < L; ++k) {
+    const auto fa = static_cast<std::size_t>(si + k), fb = static_cast<std::size_t>(sj + k);
+    const float* p = fr.uvt.data() + fa * 3 * K;
+    const float* q = fr.uvt.data() + fb * 3 * K;
+    for (std::size_t j = 0; j < K; ++j) {
+      const double u = p[j], v = p[K + j], t = p[2 * K + j];
+      const double u2 = q[j], v2 = q[K + j], t2 = q[2 * K + j];
+      c += u * u2 + v * v2;
+      s += u * v2 - v * u2;
+      y += t * t2;
+    }
+    cxz += fr.cx[fa] * fr.cx[fb] + fr.cz[fa] * fr.cz[fb];
+    sxz += fr.cx[fa] * fr.cz[fb] - fr.cz[fa] * fr.cx[fb];
+    const double dy = fr.cy[fa] - fr.cy[fb];
+    dy2 += dy * dy;
+  }
+  const auto a = static_cast<std::size_t>(si), b = static_cast<std::size_t>(sj);
+  const double wj = fr.weight_sum, wl = wj * L;
+  c += wj * cxz - wl * (fr.mx[a] * fr.mx[b] + fr.mz[a] * fr.mz[b]);
+  s += wj * sxz - wl * (fr.mx[a] * fr.mz[b] - fr.mz[a] * fr.mx[b]);
+  const double m = fr.self[a] + fr.self[b] - 2.0 * y + wj * dy2 - 2.0 * std::hypot(c, s);
+  return std::sqrt(std::max(m, 0.0) / wl) / pf.height();
+}
+
+// Recomputes the entries of one window row below kRefineBelow (except
+// `self`, the window against itself). Such entries are rare and clustered,
+// so the row is scanned 16 at a time with a branch-free test first.
+void refine_row(const PoseFeatures& pf, int s, int first, float* o, int n, int self) {
+  constexpr int kScan = 16;
+  for (int j0 = 0; j0 < n; j0 += kScan) {
+    const int j1 = std::min(n, j0 + kScan);
+    int hit = 0;
+    for (int j = j0; j < j1; ++j) hit |= o[j] < kRefineBelow ? 1 : 0;
+    if (hit == 0) continue;
+    for (int j = j0; j < j1; ++j)
+      if (o[j] < kRefineBelow && j != self)
+        o[j] = static_cast<float>(refined_distance(pf, s, first + j));
   }
 }
+
+// The two block buffers (tens of MB for long corpora). Fresh anonymous
+// pages, not a zero-filled vector: nothing reads them before the tiles
+// write them, and on Linux transparent huge pages (where enabled) make one
+// page fault per 2 MB instead of per 4 KB; repeated region calls (DTW, the
+// benchmark's slabs) were spending half their time in faults and memset.
+class BlockBuffer {
+ public:
+  explicit BlockBuffer(std::size_t floats) : bytes_(floats * sizeof(float)) {
+#if defined(__linux__)
+    if (bytes_ >= (std::size_t{4} << 20)) {
+      void* p = mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      if (p != MAP_FAILED) {
+        madvise(p, bytes_, MADV_HUGEPAGE);  // advice only; failure is harmless
+        data_ = static_cast<float*>(p);
+        mapped_ = true;
+        return;
+      }
+    }
+#endif
+    owned_ = std::make_unique_for_overwrite<float[]>(floats);
+    data_ = owned_.get();
+  }
+  ~BlockBuffer() {
+#if defined(__linux__)
+    if (mapped_) munmap(data_, bytes_);
+#endif
+  }
+  BlockBuffer(const BlockBuffer&) = delete;
+  BlockBuffer& operator=(const BlockBuffer&) = delete;
+  float* data() { return data_; }
+
+ private:
+  std::size_t bytes_;
+  float* data_ = nullptr;
+  bool mapped_ = false;
+  std::unique_ptr<float[]> owned_;
+};
 
 // A maximal range of window starts inside one clip: [first, last].
 struct Run {
@@ -178,10 +280,11 @@ struct Segment {
 
 // Per-thread scratch, grown on demand and reused across tiles.
 struct Scratch {
-  std::vector<float> g[4], dw;
-  std::vector<double> pc, ps, pe;  // (W + 1) rows of prefix sums, plus a zero row
+  std::vector<float> planes, dw;  // the strip's C, S, Y products (kPlane apart)
+  std::vector<double> prefix;     // (W + 1) prefix rows (kPrefixRow apart), then a zero row
   std::vector<Run> row_runs, col_runs;
   std::vector<unsigned char> row_valid;
+  std::vector<int> row_frames;  // first frame of each window row, and an end
   std::vector<Segment> segments;
 };
 
@@ -190,102 +293,29 @@ void grow(std::vector<T>& v, std::size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
-// Distances for frame rows [r0, r1) × frame columns [g0, g1), written to
-// out (row stride `stride`, column 0 = frame g0).
-void compute_tile(const PoseFeatures& pf, const GemmFeatures& grow_f, const GemmFeatures& gcol_f,
-                  int r0, int r1, int g0, int g1, float* out, std::size_t stride, Scratch& sc) {
+// Distances for frame rows [r0, r1) × the chunk's columns, written to out
+// (row stride `stride`, column 0 = frame chunk.g0).
+void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const ColumnChunk& chunk,
+                  int r0, int r1, float* out, std::size_t stride, Scratch& sc) {
   const auto& fr = pf.frames();
   const int L = pf.window();
   const auto K = static_cast<std::size_t>(pf.used_joint_count());
-  // Window starts that the rows and columns need, and the frames under them.
+  const int g0 = chunk.g0, g1 = chunk.g1, sb0 = chunk.sb0, sb1 = chunk.sb1;
+  // Window starts that the rows need, and the frames under them.
   const int sa0 = pf.window_start(r0), sa1 = pf.window_start(r1 - 1);
-  const int sb0 = pf.window_start(g0), sb1 = pf.window_start(g1 - 1);
   const int ma = sa1 - sa0 + L, nb = sb1 - sb0 + L;
-  const auto ldg = static_cast<std::size_t>(nb);
-  const auto ik = static_cast<int>(K);
-  const float* ua = grow_f.rows.data() + static_cast<std::size_t>(sa0 - grow_f.first) * 4 * K;
-  const float* ub = gcol_f.cols.data() + static_cast<std::size_t>(sb0 - gcol_f.first) * 4 * K;
-  for (int q = 0; q < 4; ++q) {
-    grow(sc.g[q], static_cast<std::size_t>(ma) * ldg);
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, ma, nb, ik, 1.0f, ua + q * ik, 4 * ik,
-                ub + q * ik, 4 * ik, 0.0f, sc.g[q].data(), nb);
-  }
+  const float* ua = rows_f.data.data() + static_cast<std::size_t>(sa0 - rows_f.first) * (4 * K + 1);
+  const detail::PackedColumns& packed = chunk.packed;
+  grow(sc.planes, 3 * kPlane);
 
   Tile t;
-  t.k1 = sc.g[0].data();
-  t.k2 = sc.g[1].data();
-  t.k3 = sc.g[2].data();
-  t.gy = sc.g[3].data();
-  t.ldg = ldg;
-  t.cxb = fr.cx.data() + sb0;
-  t.cyb = fr.cy.data() + sb0;
-  t.czb = fr.cz.data() + sb0;
-  t.selfb = fr.self.data() + sb0;
-  t.mxb = fr.mx.data() + sb0;
-  t.mzb = fr.mz.data() + sb0;
   t.wj = fr.weight_sum;
   const double wl = fr.weight_sum * L;
   t.scale = 1.0 / (wl * pf.height() * pf.height());
   t.window = L;
 
-  // Window-start distances, dw[(s − sa0) × ldw + (s' − sb0)].
-  const auto ldw = static_cast<std::size_t>(sb1 - sb0 + 1);
-  grow(sc.dw, static_cast<std::size_t>(sa1 - sa0 + 1) * ldw);
-  const auto lp = static_cast<std::size_t>(nb + 1);
-  const auto ring = static_cast<std::size_t>(L + 1);
-  grow(sc.pc, (ring + 1) * lp);
-  grow(sc.ps, (ring + 1) * lp);
-  grow(sc.pe, (ring + 1) * lp);
-  std::fill(sc.pc.begin() + static_cast<std::ptrdiff_t>(ring * lp),
-            sc.pc.begin() + static_cast<std::ptrdiff_t>((ring + 1) * lp), 0.0);
-  std::fill(sc.ps.begin() + static_cast<std::ptrdiff_t>(ring * lp),
-            sc.ps.begin() + static_cast<std::ptrdiff_t>((ring + 1) * lp), 0.0);
-  std::fill(sc.pe.begin() + static_cast<std::ptrdiff_t>(ring * lp),
-            sc.pe.begin() + static_cast<std::ptrdiff_t>((ring + 1) * lp), 0.0);
-  window_runs(pf, sa0, sa1, sc.row_runs);
-  window_runs(pf, sb0, sb1, sc.col_runs);
-  sc.row_valid.assign(static_cast<std::size_t>(sa1 - sa0 + 1), 0);
-  for (const Run& rr : sc.row_runs)
-    std::fill(sc.row_valid.begin() + (rr.first - sa0), sc.row_valid.begin() + (rr.last - sa0 + 1),
-              1);
-  auto slot = [&](double* base, int f) {
-    return base + (f < 0 ? ring : static_cast<std::size_t>(f) % ring) * lp;
-  };
-  for (int f = 0; f < ma; ++f) {
-    const int a = f - L + 1;
-    const bool finish = a >= 0 && sc.row_valid[static_cast<std::size_t>(a)] != 0;
-    const std::size_t fg = static_cast<std::size_t>(sa0 + f);
-    float* out_row = finish ? sc.dw.data() + static_cast<std::size_t>(a) * ldw : nullptr;
-    double mxa = 0.0, mza = 0.0, selfa = 0.0;
-    if (finish) {
-      const auto sa = static_cast<std::size_t>(sa0 + a);
-      mxa = fr.mx[sa] * wl;
-      mza = fr.mz[sa] * wl;
-      selfa = fr.self[sa];
-    }
-    prefix_row(t, f, nb, fr.cx[fg] * t.wj, fr.cy[fg], fr.cz[fg] * t.wj, slot(sc.pc.data(), f - 1),
-               slot(sc.ps.data(), f - 1), slot(sc.pe.data(), f - 1), slot(sc.pc.data(), f),
-               slot(sc.ps.data(), f), slot(sc.pe.data(), f), slot(sc.pc.data(), a - 1),
-               slot(sc.ps.data(), a - 1), slot(sc.pe.data(), a - 1), mxa, mza, selfa, out_row);
-    if (!finish) continue;
-    const int s = sa0 + a;
-    for (const Run& cr : sc.col_runs) {
-      float* o = out_row + (cr.first - sb0);
-      const int n = cr.last - cr.first + 1;
-      bool any = false;
-      for (int j = 0; j < n; ++j) any |= o[j] < kRefineBelow;
-      if (any)
-        for (int j = 0; j < n; ++j)
-          if (o[j] < kRefineBelow)
-            o[j] = static_cast<float>(exact_window_distance(pf, s, cr.first + j));
-      // A window against itself is exactly 0.
-      if (s >= cr.first && s <= cr.last) o[s - cr.first] = 0.0f;
-    }
-  }
-
-  // Frames to windows: most columns map to consecutive window starts, so
-  // copy runs (found once per tile); the clip ends repeat their nearest full
-  // window.
+  // Frames to windows: most columns map to consecutive window starts (one
+  // segment); the clip ends repeat their nearest full window.
   sc.segments.clear();
   {
     const int n = g1 - g0;
@@ -298,6 +328,81 @@ void compute_tile(const PoseFeatures& pf, const GemmFeatures& grow_f, const Gemm
       g = e;
     }
   }
+  const int nwin = sb1 - sb0 + 1;
+  // Direct: the tile's window columns are exactly its output columns, so a
+  // window row is written straight into the first output row that shows it
+  // (no staging copy); otherwise rows go to dw and are copied by segments.
+  const bool direct =
+      sc.segments.size() == 1 && sc.segments[0].src == 0 && sc.segments[0].count == nwin;
+  // Window rows to output rows: row_frames[a] is the first frame in [r0, r1)
+  // whose window starts at sa0 + a (frames of one window are consecutive).
+  const int mrows = sa1 - sa0 + 1;
+  sc.row_frames.assign(static_cast<std::size_t>(mrows) + 1, r1);
+  for (int f = r1 - 1; f >= r0; --f)
+    sc.row_frames[static_cast<std::size_t>(pf.window_start(f) - sa0)] = f;
+  const auto ldw = static_cast<std::size_t>(nwin);
+  if (!direct) grow(sc.dw, static_cast<std::size_t>(mrows) * ldw);
+
+  const auto ring = static_cast<std::size_t>(L + 1);
+  grow(sc.prefix, (ring + 1) * kPrefixRow);
+  std::fill(sc.prefix.begin() + static_cast<std::ptrdiff_t>(ring * kPrefixRow), sc.prefix.end(),
+            0.0);
+  window_runs(pf, sa0, sa1, sc.row_runs);
+  window_runs(pf, sb0, sb1, sc.col_runs);
+  sc.row_valid.assign(static_cast<std::size_t>(mrows), 0);
+  for (const Run& rr : sc.row_runs)
+    std::fill(sc.row_valid.begin() + (rr.first - sa0), sc.row_valid.begin() + (rr.last - sa0 + 1),
+              1);
+  auto slot = [&](int f) {
+    return sc.prefix.data() + (f < 0 ? ring : static_cast<std::size_t>(f) % ring) * kPrefixRow;
+  };
+  int strip_first = 0;
+  for (int f = 0; f < ma; ++f) {
+    if (f % kStrip == 0) {
+      const int rows = std::min(kStrip, ma - f);
+      detail::pair_products(ua + static_cast<std::size_t>(f) * (4 * K + 1), rows, packed,
+                            sc.planes.data(), sc.planes.data() + kPlane,
+                            sc.planes.data() + 2 * kPlane, kLd);
+      strip_first = f;
+    }
+    const int a = f - L + 1;
+    const bool finish = a >= 0 && sc.row_valid[static_cast<std::size_t>(a)] != 0;
+    const std::size_t fg = static_cast<std::size_t>(sa0 + f);
+    const int first_frame = finish ? sc.row_frames[static_cast<std::size_t>(a)] : r1;
+    float* out_row = nullptr;
+    if (finish)
+      out_row = direct ? out + static_cast<std::size_t>(first_frame - r0) * stride
+                       : sc.dw.data() + static_cast<std::size_t>(a) * ldw;
+    double mxa = 0.0, mza = 0.0, selfa = 0.0;
+    if (finish) {
+      const auto sa = static_cast<std::size_t>(sa0 + a);
+      mxa = fr.mx[sa] * wl;
+      mza = fr.mz[sa] * wl;
+      selfa = fr.self_e[sa];
+    }
+    const bool below =
+        prefix_row(t, nb, sc.planes.data() + static_cast<std::size_t>(f - strip_first) * kLd,
+                   chunk.centroids.data(), slot(f - 1), slot(f), slot(a - 1), fr.cx[fg] * t.wj,
+                   fr.cz[fg] * t.wj, mxa, mza, selfa, out_row);
+    if (!finish) continue;
+    const int s = sa0 + a;
+    for (const Run& cr : sc.col_runs) {
+      float* o = out_row + (cr.first - sb0);
+      const int n = cr.last - cr.first + 1;
+      const int self = s >= cr.first && s <= cr.last ? s - cr.first : -1;
+      if (below) refine_row(pf, s, cr.first, o, n, self);
+      // A window against itself is exactly 0.
+      if (self >= 0) o[self] = 0.0f;
+    }
+    if (direct) {
+      // Frames at a clip's start share its first window: repeat the row.
+      const float* src = out + static_cast<std::size_t>(first_frame - r0) * stride;
+      for (int g = first_frame + 1; g < r1 && pf.window_start(g) == s; ++g)
+        std::memcpy(out + static_cast<std::size_t>(g - r0) * stride, src,
+                    static_cast<std::size_t>(g1 - g0) * sizeof(float));
+    }
+  }
+  if (direct) return;
   for (int f = r0; f < r1; ++f) {
     const float* src = sc.dw.data() + static_cast<std::size_t>(pf.window_start(f) - sa0) * ldw;
     float* dst = out + static_cast<std::size_t>(f - r0) * stride;
@@ -329,17 +434,37 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
   threads = std::min(threads, blocks * chunks);
   const std::size_t block_size =
       static_cast<std::size_t>(block_rows) * static_cast<std::size_t>(cols);
-  std::vector<float> buffer(2 * block_size);
+  BlockBuffer buffer(2 * block_size);
 
-  // We thread the tiles ourselves; OpenBLAS runs each small product in the
-  // calling thread (its own threads would fight ours for the cores).
-  GemmFeatures grow_f, gcol_f;
-  build_gemm_features(pf, pf.window_start(region.row_first),
-                      pf.window_start(region.row_last - 1) + pf.window(), true, grow_f);
-  build_gemm_features(pf, pf.window_start(region.col_first),
-                      pf.window_start(region.col_last - 1) + pf.window(), false, gcol_f);
-  const int blas_threads = openblas_get_num_threads();
-  openblas_set_num_threads(1);
+  // Kernel inputs, built once: row features for every row window, and each
+  // column chunk's windows packed (the same for every row block).
+  RowFeatures rows_f;
+  build_row_features(pf, pf.window_start(region.row_first),
+                     pf.window_start(region.row_last - 1) + pf.window(), rows_f);
+  std::vector<ColumnChunk> column_chunks(static_cast<std::size_t>(chunks));
+  for (int k = 0; k < chunks; ++k) {
+    ColumnChunk& c = column_chunks[static_cast<std::size_t>(k)];
+    c.g0 = region.col_first + k * kChunk;
+    c.g1 = std::min(region.col_last, c.g0 + kChunk);
+    c.sb0 = pf.window_start(c.g0);
+    c.sb1 = pf.window_start(c.g1 - 1);
+    const int nb = c.sb1 - c.sb0 + pf.window();
+    detail::pack_columns(
+        pf.frames().uvt.data() +
+            static_cast<std::size_t>(c.sb0) * 3 * static_cast<std::size_t>(pf.used_joint_count()),
+        pf.frames().h.data() + c.sb0, nb, pf.used_joint_count(), c.packed);
+    const auto& fr = pf.frames();
+    c.centroids.assign(6 * kLd, 0.0);
+    for (int b = 0; b < nb; ++b) {
+      const auto g = static_cast<std::size_t>(c.sb0 + b), i = static_cast<std::size_t>(b);
+      c.centroids[i] = fr.cx[g];
+
+      c.centroids[2 * kLd + i] = fr.cz[g];
+      c.centroids[3 * kLd + i] = fr.self_e[g];
+      c.centroids[4 * kLd + i] = fr.mx[g];
+      c.centroids[5 * kLd + i] = fr.mz[g];
+    }
+  }
 
   // Tiles are numbered block by block and taken in order by every thread.
   // Two block buffers: while the calling thread hands out block b, the
@@ -353,9 +478,7 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
     const int b = tile / chunks, k = tile % chunks;
     const int r0 = region.row_first + b * block_rows;
     const int r1 = std::min(region.row_last, r0 + block_rows);
-    const int g0 = region.col_first + k * kChunk;
-    const int g1 = std::min(region.col_last, g0 + kChunk);
-    compute_tile(pf, grow_f, gcol_f, r0, r1, g0, g1,
+    compute_tile(pf, rows_f, column_chunks[static_cast<std::size_t>(k)], r0, r1,
                  buffer.data() + static_cast<std::size_t>(b % 2) * block_size +
                      static_cast<std::size_t>(k) * kChunk,
                  static_cast<std::size_t>(cols), sc);
@@ -400,7 +523,6 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
     released.notify_all();
   }
   pool.clear();
-  openblas_set_num_threads(blas_threads);
   return Ok{};
 }
 

@@ -51,6 +51,10 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
   if (options.window < 0) return Error{who, 0, "window must be >= 1 frame (0 for the default)"};
   pf.window_ = options.window > 0 ? options.window
                                   : std::max(1, static_cast<int>(std::lround(m0.fps() / 3.0)));
+  if (pf.window_ > kMaxWindowFrames)
+    return Error{who, 0,
+                 "window of " + std::to_string(pf.window_) + " frames is longer than the " +
+                     std::to_string(kMaxWindowFrames) + " the distance engine supports"};
 
   pf.weights_ =
       options.joint_weights.empty() ? default_joint_weights(m0.skeleton) : options.joint_weights;
@@ -108,7 +112,6 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
   const std::size_t K = pf.used_.size();
   Frames& fr = pf.f_;
   fr.uvt.resize(N * 3 * K);
-  fr.zmx.resize(N * 2 * K);
   fr.cx.resize(N);
   fr.cy.resize(N);
   fr.cz.resize(N);
@@ -134,7 +137,6 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
     fr.cy[f] = cy;
     fr.cz[f] = cz;
     float* uvt = fr.uvt.data() + f * 3 * K;
-    float* zmx = fr.zmx.data() + f * 2 * K;
     double a = 0.0;
     for (std::size_t k = 0; k < K; ++k) {
       const Vec3 p = pf.positions_[f * J + static_cast<std::size_t>(pf.used_[k])];
@@ -144,8 +146,6 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
       uvt[k] = u;
       uvt[K + k] = v;
       uvt[2 * K + k] = t;
-      zmx[k] = v;
-      zmx[K + k] = -u;
       a += static_cast<double>(u) * u + static_cast<double>(v) * v + static_cast<double>(t) * t;
     }
     fr.a[f] = a;
@@ -188,6 +188,24 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
       fr.self[s] = alpha + fr.weight_sum * spread;
     }
   }
+  // Centroid heights relative to the corpus mean, as one more float feature
+  // (h = √W_j (cy − mean)): Σ w (cy − cy')² = h² + h'² − 2 h h', so the GEMM
+  // takes the cross term and self_e the squares, and the engine needs no
+  // per-pair double work for heights.
+  double mean_y = 0.0;
+  for (std::size_t f = 0; f < N; ++f) mean_y += fr.cy[f];
+  mean_y /= static_cast<double>(N);
+  fr.h.resize(N);
+  const double sqrt_wj = std::sqrt(fr.weight_sum);
+  for (std::size_t f = 0; f < N; ++f) fr.h[f] = static_cast<float>(sqrt_wj * (fr.cy[f] - mean_y));
+  fr.self_e.assign(N, 0.0);
+  for (int c = 0; c < pf.clip_count(); ++c)
+    for (auto s = static_cast<std::size_t>(pf.clip_first(c));
+         s + L <= static_cast<std::size_t>(pf.clip_first(c + 1)); ++s) {
+      double hh = 0.0;
+      for (std::size_t k = 0; k < L; ++k) hh += static_cast<double>(fr.h[s + k]) * fr.h[s + k];
+      fr.self_e[s] = fr.self[s] + hh;
+    }
   return pf;
 }
 

@@ -26,8 +26,13 @@
 
 namespace fg {
 
+// Longest window the distance engine supports (frames): 1/3 s at up to
+// 1,536 fps. Longer windows are refused by PoseFeatures::build.
+inline constexpr int kMaxWindowFrames = 512;
+
 struct PoseFeatureOptions {
-  // Frames per window, >= 1; 0 picks round(fps / 3) (10 at 30 fps), at least 1.
+  // Frames per window in [1, kMaxWindowFrames]; 0 picks round(fps / 3) (10 at
+  // 30 fps), at least 1.
   int window = 0;
   // One non-negative weight per joint; empty uses default_joint_weights().
   std::vector<double> joint_weights;
@@ -77,16 +82,17 @@ class PoseFeatures {
   // Internals used by the distance engine (distance_matrix.cpp). Per frame,
   // for the K = used_joint_count() weighted joints, √w times the joint
   // position minus the frame's weighted centroid, in float:
-  //   uvt: frames × 3K, [x (K) | z (K) | y (K)]     zmx: frames × 2K, [z | −x]
+  //   uvt: frames × 3K, [x (K) | z (K) | y (K)]
   // and in double the centroid (cx, cy, cz; x and z relative to the corpus
   // mean, which changes no distance) and a = Σ w|p − c|² (from the float
   // values, so that the GEMM's diagonal matches it). Per window start s (0
   // where s starts no full window): the mean centroid (mx, mz) over the
-  // window and self = Σ_k a + Σ w · Σ_k |(cx, cz) − (mx, mz)|².
+  // window and self = Σ_k a + Σ w · Σ_k |(cx, cz) − (mx, mz)|². Per frame
+  // h = √(Σ w) (cy − mean cy) in float, per window start self_e = self + Σ_k h².
   struct Frames {
-    std::vector<float> uvt, zmx;
+    std::vector<float> uvt, h;
     std::vector<double> cx, cy, cz, a;
-    std::vector<double> mx, mz, self;
+    std::vector<double> mx, mz, self, self_e;
     double weight_sum = 0.0;  // Σ w over joints
   };
   const Frames& frames() const { return f_; }
