@@ -71,6 +71,7 @@ Command add_bench_distance_command(CLI::App& bench) {
   struct Args {
     int frames = 20000;
     int samples = 20000;
+    int repeat = 3;
     bool json = false, quiet = false;
   };
   auto args = std::make_shared<Args>();
@@ -84,6 +85,11 @@ Command add_bench_distance_command(CLI::App& bench) {
   app->add_option("--samples", args->samples, "Pairs timed with the reference (scaled up to N²)")
       ->check(CLI::Range(100, 10000000))
       ->default_val(20000);
+  app->add_option("--repeat", args->repeat,
+                  "Times the matrix and the SGEMM are each run, alternately; the best run of "
+                  "each is compared (shared machines are noisy)")
+      ->check(CLI::Range(1, 100))
+      ->default_val(3);
   app->add_flag("--json", args->json, "Print JSON");
   app->add_flag("--quiet", args->quiet, "No progress line");
   return {app, [args]() -> int {
@@ -128,42 +134,62 @@ Command add_bench_distance_command(CLI::App& bench) {
             std::sort(sample.begin(), sample.end());
             std::vector<float> fast(sample.size());
 
-            // The matrix, streamed.
+            // The matrix, streamed; the first run also picks up the sampled
+            // values for the agreement check.
             std::size_t next = 0;
             double checksum = 0.0;
-            DistanceRunOptions run;
-            run.progress = terminal_progress("distance matrix", args->quiet || args->json);
-            t = now_s();
-            auto st = for_each_distance_block(
-                *pf,
-                [&](const DistanceBlock& b) {
-                  checksum += b.value(b.row_count - 1, b.col_count - 1);
-                  while (next < sample.size() && sample[next].first < b.first_row + b.row_count) {
-                    fast[next] = b.value(sample[next].first - b.first_row, sample[next].second);
-                    ++next;
-                  }
-                },
-                run);
-            if (!st) return fail(st.error());
-            const double matrix_s = now_s() - t;
-            const double rss_mb = peak_rss_mb();
+            auto run_matrix = [&](bool first) -> Status {
+              DistanceRunOptions run;
+              run.progress = terminal_progress("distance matrix", args->quiet || args->json);
+              return for_each_distance_block(
+                  *pf,
+                  [&](const DistanceBlock& b) {
+                    checksum += b.value(b.row_count - 1, b.col_count - 1);
+                    while (first && next < sample.size() &&
+                           sample[next].first < b.first_row + b.row_count) {
+                      fast[next] = b.value(sample[next].first - b.first_row, sample[next].second);
+                      ++next;
+                    }
+                  },
+                  run);
+            };
 
             // One SGEMM of (N × 3K) by (3K × M) on the same features and all
             // cores: M = N when the N × N result fits in 1.6 GB; above that
             // the widest M that does, scaled by N / M (same FLOPs per column).
             const int m = static_cast<int>(std::min<long long>(n, 400000000LL / n));
-            std::vector<float> out(static_cast<std::size_t>(n) * static_cast<std::size_t>(m),
-                                   1.0f);  // touched
+            std::vector<float> out;
             const float* a = pf->frames().uvt.data();
-            openblas_set_num_threads(threads);
-            cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, 256, 256, 3 * K, 1.0f, a, 3 * K, a,
-                        3 * K, 0.0f, out.data(), 256);  // warm-up: threads started
-            t = now_s();
-            cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, n, m, 3 * K, 1.0f, a, 3 * K, a,
-                        3 * K, 0.0f, out.data(), m);
-            const double sgemm_s = (now_s() - t) * static_cast<double>(n) / m;
-            checksum += out[out.size() / 2];
+            auto run_sgemm = [&] {
+              if (out.empty()) {
+                out.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(m),
+                           1.0f);  // touched
+                openblas_set_num_threads(threads);
+                cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, 256, 256, 3 * K, 1.0f, a,
+                            3 * K, a, 3 * K, 0.0f, out.data(), 256);  // warm-up: threads started
+              }
+              const double t0 = now_s();
+              cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, n, m, 3 * K, 1.0f, a, 3 * K, a,
+                          3 * K, 0.0f, out.data(), m);
+              const double s = (now_s() - t0) * static_cast<double>(n) / m;
+              checksum += out[out.size() / 2];
+              return s;
+            };
+
+            // Alternate the two so that a slow spell of the machine hits both.
+            std::vector<double> matrix_runs, sgemm_runs;
+            double rss_mb = 0.0;
+            for (int r = 0; r < args->repeat; ++r) {
+              t = now_s();
+              auto st = run_matrix(r == 0);
+              if (!st) return fail(st.error());
+              matrix_runs.push_back(now_s() - t);
+              if (r == 0) rss_mb = peak_rss_mb();  // before the SGEMM's own buffer
+              sgemm_runs.push_back(run_sgemm());
+            }
             std::vector<float>().swap(out);
+            const double matrix_s = *std::min_element(matrix_runs.begin(), matrix_runs.end());
+            const double sgemm_s = *std::min_element(sgemm_runs.begin(), sgemm_runs.end());
 
             // The reference on the sample, and the largest disagreement.
             double max_err = 0.0, ref_sum = 0.0;
@@ -186,6 +212,8 @@ Command add_bench_distance_command(CLI::App& bench) {
                           {"seconds", matrix_s},
                           {"pairs_per_s", pairs / matrix_s},
                           {"sgemm_seconds", sgemm_s},
+                          {"matrix_runs_seconds", matrix_runs},
+                          {"sgemm_runs_seconds", sgemm_runs},
                           {"sgemm_shape", {n, 3 * K, m}},
                           {"ratio_to_sgemm", matrix_s / sgemm_s},
                           {"reference_seconds", reference_s},
@@ -196,7 +224,8 @@ Command add_bench_distance_command(CLI::App& bench) {
                           {"checksum", checksum + ref_sum}});
             } else {
               std::cout << n << " frames (" << source << "), window " << pf->window() << ", " << K
-                        << " joints, " << threads << " threads\n"
+                        << " joints, " << threads << " threads, best of " << args->repeat
+                        << " runs each\n"
                         << "  matrix:    " << matrix_s << " s  (" << pairs / matrix_s / 1e6
                         << " M pairs/s, streamed)\n"
                         << "  sgemm:     " << sgemm_s << " s  (" << n << " x " << 3 * K << " by "

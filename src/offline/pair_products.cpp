@@ -1,6 +1,7 @@
 #include "pair_products.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <vector>
 
@@ -156,7 +157,9 @@ __attribute__((target("avx2,fma"))) void products_avx2(const float* rows, int nr
 
 }  // namespace
 
-int pair_product_lanes() {
+namespace {
+
+int widest_lanes() {
 #ifdef FG_X86_KERNELS
   static const int lanes = __builtin_cpu_supports("avx512f")                                 ? 16
                            : __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? 8
@@ -165,6 +168,20 @@ int pair_product_lanes() {
 #else
   return 4;
 #endif
+}
+
+std::atomic<int> forced_lanes{0};
+
+}  // namespace
+
+int pair_product_lanes() {
+  const int forced = forced_lanes.load(std::memory_order_relaxed);
+  return forced > 0 ? std::min(forced, widest_lanes()) : widest_lanes();
+}
+
+void force_pair_product_lanes(int lanes) {
+  forced_lanes.store(lanes == 4 || lanes == 8 || lanes == 16 ? lanes : 0,
+                     std::memory_order_relaxed);
 }
 
 void pack_columns(const float* uvt, const float* h, int columns, int joints, PackedColumns& p) {

@@ -33,9 +33,14 @@ struct PackedColumns {
   std::vector<float> data;  // groups × (joints × 4 + 1) × lanes
 };
 
-// Lanes of the widest kernel this CPU runs (16 with AVX-512, 8 with AVX2 and
-// FMA, else 4).
+// Lanes of the kernel in use: the widest this CPU runs (16 with AVX-512, 8
+// with AVX2 and FMA, else 4), or the width forced for tests.
 int pair_product_lanes();
+
+// For tests of every kernel on one machine: forces 4, 8 or 16 lanes (capped
+// at what the CPU runs; 0 restores the automatic choice). Not thread-safe
+// against a running distance computation.
+void force_pair_product_lanes(int lanes);
 
 // Packs `columns` frames of PoseFeatures::Frames::uvt (3K floats each,
 // [u | v | t], consecutive) and their h values as the column side

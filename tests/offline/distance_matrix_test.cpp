@@ -11,6 +11,8 @@
 
 #include "fatgraph/core/import.h"
 #include "fatgraph/core/quat.h"
+#include "fatgraph/offline/synthetic_walk.h"
+#include "pair_products.h"
 #include "test_import.h"
 #include "test_paths.h"
 
@@ -284,6 +286,57 @@ TEST(DistanceMatrix, LargeOffDiagonalRegionInOddBlocks) {
     EXPECT_EQ(one[static_cast<std::size_t>(i - region.row_first) * static_cast<std::size_t>(cols) +
                   static_cast<std::size_t>(i - region.col_first)],
               0.0f);
+}
+
+// Every SIMD width of the pair-product kernel this CPU can run (AVX-512, AVX2,
+// the portable 4-lane one) gives the reference's distances, on the
+// synthetic walker (so this runs without ../shared) in several clips, whose
+// tiles then hold clip boundaries as well as straight runs.
+TEST(DistanceMatrix, EveryKernelWidthMatchesTheReference) {
+  SyntheticWalkOptions o;
+  o.fps = 30.0;
+  o.seed = 11;
+  o.steps = 80;
+  auto walk = generate_synthetic_walk(o);
+  ASSERT_TRUE(walk) << walk.error().to_string();
+  ASSERT_GT(walk->motion.frame_count, 1000);
+  const Motion a = slice_frames(walk->motion, 0, 700);
+  const Motion b = slice_frames(walk->motion, 700, 760);  // a short clip inside one tile
+  const Motion c = slice_frames(walk->motion, 760, walk->motion.frame_count);
+  const PoseFeatures pf = build({&a, &b, &c});
+  std::vector<float> first;
+  for (int lanes : {16, 8, 4}) {
+    detail::force_pair_product_lanes(lanes);
+    const int used = detail::pair_product_lanes();
+    if (used != lanes) continue;  // the CPU cannot run this width
+    auto d = distance_matrix(pf, blocks_of(96));
+    ASSERT_TRUE(d);
+    const double worst = worst_relative_error(pf, *d);
+    std::printf("[ %d lanes ] worst |fast - ref| / max(1, ref) = %.3g\n", lanes, worst);
+    EXPECT_LT(worst, 1e-4) << lanes << " lanes";
+    if (first.empty()) {
+      first = *d;
+      continue;
+    }
+    double diff = 0.0;
+    for (std::size_t k = 0; k < first.size(); ++k)
+      diff = std::max(diff, static_cast<double>(std::abs(first[k] - (*d)[k])));
+    EXPECT_LT(diff, 1e-5) << lanes << " lanes against the widest";
+  }
+  detail::force_pair_product_lanes(0);
+}
+
+TEST(DistanceMatrix, RejectsWindowsLongerThanTheEngineSupports) {
+  Motion m;
+  m.skeleton.add_joint("root", -1, {0, 1, 0}, RotationOrder::kZYX, true);
+  m.skeleton.add_joint("a", 0, {0, 0.5f, 0});
+  m.resize(kMaxWindowFrames + 10);
+  std::vector<const Motion*> clips{&m};
+  EXPECT_TRUE(PoseFeatures::build(clips, with_window(kMaxWindowFrames)));
+  auto pf = PoseFeatures::build(clips, with_window(kMaxWindowFrames + 1));
+  ASSERT_FALSE(pf);
+  EXPECT_NE(pf.error().message.find(std::to_string(kMaxWindowFrames)), std::string::npos)
+      << pf.error().message;
 }
 
 TEST(DistanceMatrix, RejectsBadInput) {
