@@ -41,6 +41,9 @@ constexpr float kRefineBelow = 3e-4f;
 // about 150 KB, stays in L2 until the prefix pass has read it).
 constexpr int kChunk = 512;
 constexpr int kStrip = 24;
+// Columns of the prefix pass per sweep: a panel's prefix rows, products and
+// column data stay in L1 while the strip's rows go over it.
+constexpr int kPanel = 128;
 
 // Fixed strides of the per-tile arrays, so that one base register serves
 // several arrays through constant displacements (the per-pair loop reads
@@ -92,7 +95,7 @@ struct ColumnChunk {
   // Column data of the tile in double, kLd apart: by column frame b the
   // centroid cx, cy, cz (rows 0-2), by column window start the self term
   // and the window's mean centroid mx, mz (rows 3-5).
-  std::vector<double> centroids;
+  detail::AlignedVector<double> centroids;
 };
 
 // One tile's constants.
@@ -110,18 +113,20 @@ struct Tile {
 // f − 1 and f (C, S, E, kPrefixLd apart; P(f, b) at index b + 1, index 0 is
 // P(f, −1) = 0). When `out` is set, window row a = f − W + 1 is finished on
 // the way: its window sums are P(f, j + W − 1) − P(a − 1, j − 1) (`lo` =
-// prefix row a − 1, or zeros), and the closed form goes to out[j] for j in
-// [0, nb − W + 1). Prefixes along a diagonal of a tile stay below ~1e6
-// (W_j × frames × centroid²), where double keeps ~1e-10 absolute. Returns
-// whether any out[j] is below kRefineBelow (a vectorised flag, so that
-// callers need not scan the row again).
-FG_CLONES bool prefix_row(const Tile& t, int nb, const float* __restrict k,
+// prefix row a − 1, or zeros), and the closed form goes to out[j]. Only
+// columns b in [c0, c1) are done (window columns j = b − W + 1 >= 0), so
+// that a tile can be swept in column panels that stay in L1. Prefixes along a diagonal of a tile
+// stay below ~1e6 (W_j × frames × centroid²), where double keeps ~1e-10 absolute. Returns whether
+// any out[j] is below kRefineBelow (a vectorised flag, so that callers need not scan the row
+// again).
+FG_CLONES bool prefix_row(const Tile& t, int c0, int c1, const float* __restrict k,
                           const double* __restrict col, const double* __restrict prev,
                           double* __restrict cur, const double* __restrict lo, double xa, double za,
                           double mxa, double mza, double selfa, float* __restrict out) {
-  const int head = out == nullptr ? nb : std::min(nb, t.window - 1);
-  cur[0] = cur[kPrefixLd] = cur[2 * kPrefixLd] = 0.0;
-  for (int b = 0; b < head; ++b) {
+  const int w1 = t.window - 1;
+  const int head = out == nullptr ? c1 : std::clamp(w1, c0, c1);
+  if (c0 == 0) cur[0] = cur[kPrefixLd] = cur[2 * kPrefixLd] = 0.0;
+  for (int b = c0; b < head; ++b) {
     const double cx = col[b], cz = col[2 * kLd + b];
     cur[b + 1] = prev[b] + (static_cast<double>(k[b]) + (xa * cx + za * cz));
     cur[kPrefixLd + b + 1] =
@@ -129,9 +134,8 @@ FG_CLONES bool prefix_row(const Tile& t, int nb, const float* __restrict k,
     cur[2 * kPrefixLd + b + 1] =
         prev[2 * kPrefixLd + b] - 2.0 * static_cast<double>(k[2 * kPlane + b]);
   }
-  if (out == nullptr) return false;
-  const int w1 = t.window - 1;
-  const int nw = nb - w1;
+  if (out == nullptr || head == c1) return false;
+  const int j0 = head - w1, j1 = c1 - w1;
   // Streams at column b = j + W − 1 (products, centroids, prefix rows) and
   // at window column j (self, means, row a − 1, out).
   const float* kw = k + w1;
@@ -141,7 +145,7 @@ FG_CLONES bool prefix_row(const Tile& t, int nb, const float* __restrict k,
   const double* sj = col + 3 * kLd;
   const float scale = static_cast<float>(t.scale);
   int below = 0;
-  for (int j = 0; j < nw; ++j) {
+  for (int j = j0; j < j1; ++j) {
     const double cx = cw[j], cz = cw[2 * kLd + j];
     const double mxb = sj[kLd + j], mzb = sj[2 * kLd + j];
     const double c = pw[j] + (static_cast<double>(kw[j]) + (xa * cx + za * cz));
@@ -206,17 +210,25 @@ double refined_distance(const PoseFeatures& pf, int si, int sj) {
 // Recomputes the entries of one window row below kRefineBelow (except
 // `self`, the window against itself). Such entries are rare and clustered,
 // so the row is scanned 16 at a time with a branch-free test first.
-void refine_row(const PoseFeatures& pf, int s, int first, float* o, int n, int self) {
+// The first j in [from, n) with o[j] < kRefineBelow, or n (vectorised: a
+// row is scanned whenever it holds one such pair, e.g. a window's twin in a
+// repeated clip).
+FG_CLONES int next_below(const float* __restrict o, int from, int n) {
   constexpr int kScan = 16;
-  for (int j0 = 0; j0 < n; j0 += kScan) {
-    const int j1 = std::min(n, j0 + kScan);
+  int j0 = from;
+  for (; j0 + kScan <= n; j0 += kScan) {
     int hit = 0;
-    for (int j = j0; j < j1; ++j) hit |= o[j] < kRefineBelow ? 1 : 0;
-    if (hit == 0) continue;
-    for (int j = j0; j < j1; ++j)
-      if (o[j] < kRefineBelow && j != self)
-        o[j] = static_cast<float>(refined_distance(pf, s, first + j));
+    for (int j = 0; j < kScan; ++j) hit |= o[j0 + j] < kRefineBelow ? 1 : 0;
+    if (hit != 0) break;
   }
+  for (; j0 < n; ++j0)
+    if (o[j0] < kRefineBelow) return j0;
+  return n;
+}
+
+void refine_row(const PoseFeatures& pf, int s, int first, float* o, int n, int self) {
+  for (int j = next_below(o, 0, n); j < n; j = next_below(o, j + 1, n))
+    if (j != self) o[j] = static_cast<float>(refined_distance(pf, s, first + j));
 }
 
 // The two block buffers (tens of MB for long corpora). Fresh anonymous
@@ -280,8 +292,9 @@ struct Segment {
 
 // Per-thread scratch, grown on demand and reused across tiles.
 struct Scratch {
-  std::vector<float> planes, dw;  // the strip's C, S, Y products (kPlane apart)
-  std::vector<double> prefix;     // (W + 1) prefix rows (kPrefixRow apart), then a zero row
+  detail::AlignedVector<float> planes;   // the strip's C, S, Y products (kPlane apart)
+  detail::AlignedVector<float> dw;       // staging rows (tiles across clip boundaries)
+  detail::AlignedVector<double> prefix;  // ring of prefix rows (kPrefixRow apart), a zero row
   std::vector<Run> row_runs, col_runs;
   std::vector<unsigned char> row_valid;
   std::vector<int> row_frames;  // first frame of each window row, and an end
@@ -289,7 +302,7 @@ struct Scratch {
 };
 
 template <typename T>
-void grow(std::vector<T>& v, std::size_t n) {
+void grow(std::vector<T, detail::CacheAligned<T>>& v, std::size_t n) {
   if (v.size() < n) v.resize(n);
 }
 
@@ -343,10 +356,13 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
   const auto ldw = static_cast<std::size_t>(nwin);
   if (!direct) grow(sc.dw, static_cast<std::size_t>(mrows) * ldw);
 
-  const auto ring = static_cast<std::size_t>(L + 1);
+  // The ring holds a whole strip plus the W + 1 rows before it, so that the
+  // strip can be swept panel by panel: a panel's first column needs row
+  // f − 1 of the panel before, and its windows row a − 1.
+  const auto ring = static_cast<std::size_t>(kStrip + L + 1);
   grow(sc.prefix, (ring + 1) * kPrefixRow);
-  std::fill(sc.prefix.begin() + static_cast<std::ptrdiff_t>(ring * kPrefixRow), sc.prefix.end(),
-            0.0);
+  std::fill(sc.prefix.begin() + static_cast<std::ptrdiff_t>(ring * kPrefixRow),
+            sc.prefix.begin() + static_cast<std::ptrdiff_t>((ring + 1) * kPrefixRow), 0.0);
   window_runs(pf, sa0, sa1, sc.row_runs);
   window_runs(pf, sb0, sb1, sc.col_runs);
   sc.row_valid.assign(static_cast<std::size_t>(mrows), 0);
@@ -356,50 +372,61 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
   auto slot = [&](int f) {
     return sc.prefix.data() + (f < 0 ? ring : static_cast<std::size_t>(f) % ring) * kPrefixRow;
   };
-  int strip_first = 0;
-  for (int f = 0; f < ma; ++f) {
-    if (f % kStrip == 0) {
-      const int rows = std::min(kStrip, ma - f);
-      detail::pair_products(ua + static_cast<std::size_t>(f) * (4 * K + 1), rows, packed,
-                            sc.planes.data(), sc.planes.data() + kPlane,
-                            sc.planes.data() + 2 * kPlane, kLd);
-      strip_first = f;
+  for (int f0 = 0; f0 < ma; f0 += kStrip) {
+    const int rows = std::min(kStrip, ma - f0);
+    detail::pair_products(ua + static_cast<std::size_t>(f0) * (4 * K + 1), rows, packed,
+                          sc.planes.data(), sc.planes.data() + kPlane,
+                          sc.planes.data() + 2 * kPlane, kLd);
+    bool below[kStrip] = {};
+    // Panels start on window columns that are multiples of kPanel, so that
+    // the streams indexed by window column are cache-line aligned.
+    for (int c0 = 0; c0 < nb;) {
+      const int c1 = std::min(nb, (c0 < L - 1 ? L - 1 : c0) + kPanel);
+      for (int f = f0; f < f0 + rows; ++f) {
+        const int a = f - L + 1;
+        const bool finish = a >= 0 && sc.row_valid[static_cast<std::size_t>(a)] != 0;
+        const std::size_t fg = static_cast<std::size_t>(sa0 + f);
+        float* out_row = nullptr;
+        double mxa = 0.0, mza = 0.0, selfa = 0.0;
+        if (finish) {
+          const int first_frame = sc.row_frames[static_cast<std::size_t>(a)];
+          out_row = direct ? out + static_cast<std::size_t>(first_frame - r0) * stride
+                           : sc.dw.data() + static_cast<std::size_t>(a) * ldw;
+          const auto sa = static_cast<std::size_t>(sa0 + a);
+          mxa = fr.mx[sa] * wl;
+          mza = fr.mz[sa] * wl;
+          selfa = fr.self_e[sa];
+        }
+        below[f - f0] |=
+            prefix_row(t, c0, c1, sc.planes.data() + static_cast<std::size_t>(f - f0) * kLd,
+                       chunk.centroids.data(), slot(f - 1), slot(f), slot(a - 1), fr.cx[fg] * t.wj,
+                       fr.cz[fg] * t.wj, mxa, mza, selfa, out_row);
+      }
+      c0 = c1;
     }
-    const int a = f - L + 1;
-    const bool finish = a >= 0 && sc.row_valid[static_cast<std::size_t>(a)] != 0;
-    const std::size_t fg = static_cast<std::size_t>(sa0 + f);
-    const int first_frame = finish ? sc.row_frames[static_cast<std::size_t>(a)] : r1;
-    float* out_row = nullptr;
-    if (finish)
-      out_row = direct ? out + static_cast<std::size_t>(first_frame - r0) * stride
-                       : sc.dw.data() + static_cast<std::size_t>(a) * ldw;
-    double mxa = 0.0, mza = 0.0, selfa = 0.0;
-    if (finish) {
-      const auto sa = static_cast<std::size_t>(sa0 + a);
-      mxa = fr.mx[sa] * wl;
-      mza = fr.mz[sa] * wl;
-      selfa = fr.self_e[sa];
-    }
-    const bool below =
-        prefix_row(t, nb, sc.planes.data() + static_cast<std::size_t>(f - strip_first) * kLd,
-                   chunk.centroids.data(), slot(f - 1), slot(f), slot(a - 1), fr.cx[fg] * t.wj,
-                   fr.cz[fg] * t.wj, mxa, mza, selfa, out_row);
-    if (!finish) continue;
-    const int s = sa0 + a;
-    for (const Run& cr : sc.col_runs) {
-      float* o = out_row + (cr.first - sb0);
-      const int n = cr.last - cr.first + 1;
-      const int self = s >= cr.first && s <= cr.last ? s - cr.first : -1;
-      if (below) refine_row(pf, s, cr.first, o, n, self);
-      // A window against itself is exactly 0.
-      if (self >= 0) o[self] = 0.0f;
-    }
-    if (direct) {
-      // Frames at a clip's start share its first window: repeat the row.
-      const float* src = out + static_cast<std::size_t>(first_frame - r0) * stride;
-      for (int g = first_frame + 1; g < r1 && pf.window_start(g) == s; ++g)
-        std::memcpy(out + static_cast<std::size_t>(g - r0) * stride, src,
-                    static_cast<std::size_t>(g1 - g0) * sizeof(float));
+    // The strip's finished window rows: recompute near-zero pairs, zero the
+    // window against itself, repeat rows that several frames share.
+    for (int f = f0; f < f0 + rows; ++f) {
+      const int a = f - L + 1;
+      if (a < 0 || sc.row_valid[static_cast<std::size_t>(a)] == 0) continue;
+      const int first_frame = sc.row_frames[static_cast<std::size_t>(a)];
+      float* out_row = direct ? out + static_cast<std::size_t>(first_frame - r0) * stride
+                              : sc.dw.data() + static_cast<std::size_t>(a) * ldw;
+      const int s = sa0 + a;
+      for (const Run& cr : sc.col_runs) {
+        float* o = out_row + (cr.first - sb0);
+        const int n = cr.last - cr.first + 1;
+        const int self = s >= cr.first && s <= cr.last ? s - cr.first : -1;
+        if (below[f - f0]) refine_row(pf, s, cr.first, o, n, self);
+        // A window against itself is exactly 0.
+        if (self >= 0) o[self] = 0.0f;
+      }
+      if (direct) {
+        // Frames at a clip's start share its first window: repeat the row.
+        for (int g = first_frame + 1; g < r1 && pf.window_start(g) == s; ++g)
+          std::memcpy(out + static_cast<std::size_t>(g - r0) * stride, out_row,
+                      static_cast<std::size_t>(g1 - g0) * sizeof(float));
+      }
     }
   }
   if (direct) return;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstddef>
+#include <new>
 #include <vector>
 
 namespace fg::detail {
@@ -22,6 +23,25 @@ namespace fg::detail {
 //   k1 = (u − v)·u',  k2 = u·(v' − u'),  k3 = v·(u' + v'),  y = t·t' + h h'
 // and stores C = k1 + k3 = u·u' + v·v', S = k1 + k2 = u·v' − v·u', Y = y.
 
+// Cache-line aligned storage: the kernel's 64-byte loads and stores would
+// otherwise straddle two lines three times in four.
+template <typename T>
+struct CacheAligned {
+  using value_type = T;
+  static constexpr std::align_val_t kAlign{64};
+  CacheAligned() = default;
+  template <typename U>
+  CacheAligned(const CacheAligned<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, kAlign); }
+  template <typename U>
+  bool operator==(const CacheAligned<U>&) const {
+    return true;
+  }
+};
+template <typename T>
+using AlignedVector = std::vector<T, CacheAligned<T>>;
+
 // The column side of a tile, packed for the kernel: groups of `lanes`
 // columns, per group and joint the four parts as `lanes` consecutive floats
 // (zero past the last column), then the `lanes` values of h.
@@ -30,7 +50,7 @@ struct PackedColumns {
   int columns = 0;
   int groups = 0;
   int joints = 0;
-  std::vector<float> data;  // groups × (joints × 4 + 1) × lanes
+  AlignedVector<float> data;  // groups × (joints × 4 + 1) × lanes
 };
 
 // Lanes of the kernel in use: the widest this CPU runs (16 with AVX-512, 8
