@@ -161,9 +161,14 @@ namespace {
 
 int widest_lanes() {
 #ifdef FG_X86_KERNELS
-  static const int lanes = __builtin_cpu_supports("avx512f")                                 ? 16
-                           : __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? 8
-                                                                                             : 4;
+  // 16 lanes also means the AVX-512 finishing loop of distance_matrix.cpp,
+  // which uses the VL and DQ extensions (every AVX-512 CPU since 2017).
+  static const int lanes =
+      __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+              __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("fma")
+          ? 16
+      : __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? 8
+                                                                        : 4;
   return lanes;
 #else
   return 4;
