@@ -467,11 +467,16 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
     }
   }
   const int nwin = sb1 - sb0 + 1;
-  // Direct: the tile's window columns are exactly its output columns, so a
-  // window row is written straight into the first output row that shows it
-  // (no staging copy); otherwise rows go to dw and are copied by segments.
-  const bool direct =
-      sc.segments.size() == 1 && sc.segments[0].src == 0 && sc.segments[0].count == nwin;
+  // Direct: the chunk lies in one clip, so output column i shows window
+  // column clamp(i − shift, 0, nwin − 1) (the clip's first and last frames
+  // repeat its end windows). A window row is then written straight into
+  // the first output row that shows it, at column offset `shift`, and the
+  // repeated edge columns are filled after; chunks of several short clips
+  // go through the staging rows dw and are copied by segments.
+  const bool direct = pf.clip_of(g0) == pf.clip_of(g1 - 1);
+  int shift = 0;
+  if (direct)
+    while (shift + 1 < g1 - g0 && pf.window_start(g0 + shift + 1) == sb0) ++shift;
   // Window rows to output rows: row_frames[a] is the first frame in [r0, r1)
   // whose window starts at sa0 + a (frames of one window are consecutive).
   const int mrows = sa1 - sa0 + 1;
@@ -515,7 +520,7 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
         double mxa = 0.0, mza = 0.0, selfa = 0.0;
         if (finish) {
           const int first_frame = sc.row_frames[static_cast<std::size_t>(a)];
-          out_row = direct ? out + static_cast<std::size_t>(first_frame - r0) * stride
+          out_row = direct ? out + static_cast<std::size_t>(first_frame - r0) * stride + shift
                            : sc.dw.data() + static_cast<std::size_t>(a) * ldw;
           const auto sa = static_cast<std::size_t>(sa0 + a);
           mxa = fr.mx[sa] * wl;
@@ -535,8 +540,8 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
       const int a = f - L + 1;
       if (a < 0 || sc.row_valid[static_cast<std::size_t>(a)] == 0) continue;
       const int first_frame = sc.row_frames[static_cast<std::size_t>(a)];
-      float* out_row = direct ? out + static_cast<std::size_t>(first_frame - r0) * stride
-                              : sc.dw.data() + static_cast<std::size_t>(a) * ldw;
+      float* row = out + static_cast<std::size_t>(first_frame - r0) * stride;
+      float* out_row = direct ? row + shift : sc.dw.data() + static_cast<std::size_t>(a) * ldw;
       const int s = sa0 + a;
       for (const Run& cr : sc.col_runs) {
         float* o = out_row + (cr.first - sb0);
@@ -547,9 +552,12 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
         if (self >= 0) o[self] = 0.0f;
       }
       if (direct) {
+        // The clip's first and last columns repeat its end windows.
+        std::fill(row, row + shift, row[shift]);
+        std::fill(row + shift + nwin, row + (g1 - g0), row[shift + nwin - 1]);
         // Frames at a clip's start share its first window: repeat the row.
         for (int g = first_frame + 1; g < r1 && pf.window_start(g) == s; ++g)
-          std::memcpy(out + static_cast<std::size_t>(g - r0) * stride, out_row,
+          std::memcpy(out + static_cast<std::size_t>(g - r0) * stride, row,
                       static_cast<std::size_t>(g1 - g0) * sizeof(float));
       }
     }
@@ -580,7 +588,33 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
   int threads =
       options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::max(1, threads);
-  const int chunks = (cols + kChunk - 1) / kChunk;
+  // Column chunks of at most kChunk columns that follow the clips: a clip
+  // longer than kChunk gets chunks of its own (split evenly), shorter
+  // clips are packed together. Tiles inside one clip then write straight
+  // into the block; only packed short clips need the staging row.
+  std::vector<std::pair<int, int>> spans;
+  {
+    int open = -1, end = region.col_first;  // the chunk of short clips being packed
+    for (int c = pf.clip_of(region.col_first);
+         c < pf.clip_count() && pf.clip_first(c) < region.col_last; ++c) {
+      const int a = std::max(region.col_first, pf.clip_first(c));
+      const int e = std::min(region.col_last, pf.clip_first(c + 1));
+      if (open >= 0 && (e - a > kChunk || e - open > kChunk)) {
+        spans.emplace_back(open, a);
+        open = -1;
+      }
+      if (e - a > kChunk) {
+        const int pieces = (e - a + kChunk - 1) / kChunk;
+        for (int q = 0; q < pieces; ++q)
+          spans.emplace_back(a + (e - a) * q / pieces, a + (e - a) * (q + 1) / pieces);
+      } else if (open < 0) {
+        open = a;
+      }
+      end = e;
+    }
+    if (open >= 0) spans.emplace_back(open, end);
+  }
+  const int chunks = static_cast<int>(spans.size());
   const int block_rows = std::min(options.block_rows, rows);
   const int blocks = (rows + block_rows - 1) / block_rows;
   threads = std::min(threads, blocks * chunks);
@@ -596,8 +630,8 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
   std::vector<ColumnChunk> column_chunks(static_cast<std::size_t>(chunks));
   for (int k = 0; k < chunks; ++k) {
     ColumnChunk& c = column_chunks[static_cast<std::size_t>(k)];
-    c.g0 = region.col_first + k * kChunk;
-    c.g1 = std::min(region.col_last, c.g0 + kChunk);
+    c.g0 = spans[static_cast<std::size_t>(k)].first;
+    c.g1 = spans[static_cast<std::size_t>(k)].second;
     c.sb0 = pf.window_start(c.g0);
     c.sb1 = pf.window_start(c.g1 - 1);
     const int nb = c.sb1 - c.sb0 + pf.window();
@@ -632,7 +666,8 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
     const int r1 = std::min(region.row_last, r0 + block_rows);
     compute_tile(pf, rows_f, column_chunks[static_cast<std::size_t>(k)], r0, r1,
                  buffer.data() + static_cast<std::size_t>(b % 2) * block_size +
-                     static_cast<std::size_t>(k) * kChunk,
+                     static_cast<std::size_t>(column_chunks[static_cast<std::size_t>(k)].g0 -
+                                              region.col_first),
                  static_cast<std::size_t>(cols), sc);
     done[b % 2].fetch_add(1, std::memory_order_acq_rel);
     done[b % 2].notify_all();

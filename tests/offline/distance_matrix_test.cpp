@@ -290,8 +290,7 @@ TEST(DistanceMatrix, LargeOffDiagonalRegionInOddBlocks) {
 
 // Every SIMD width of the pair-product kernel this CPU can run (AVX-512, AVX2,
 // the portable 4-lane one) gives the reference's distances, on the
-// synthetic walker (so this runs without ../shared) in several clips, whose
-// tiles then hold clip boundaries as well as straight runs.
+// synthetic walker (so this runs without ../shared) in several clips.
 TEST(DistanceMatrix, EveryKernelWidthMatchesTheReference) {
   SyntheticWalkOptions o;
   o.fps = 30.0;
@@ -300,10 +299,14 @@ TEST(DistanceMatrix, EveryKernelWidthMatchesTheReference) {
   auto walk = generate_synthetic_walk(o);
   ASSERT_TRUE(walk) << walk.error().to_string();
   ASSERT_GT(walk->motion.frame_count, 1000);
+  // Long clips get column chunks of their own (direct writes, with the clip
+  // ends' repeated windows filled in), the two short ones share a chunk
+  // (staging rows).
   const Motion a = slice_frames(walk->motion, 0, 700);
-  const Motion b = slice_frames(walk->motion, 700, 760);  // a short clip inside one tile
-  const Motion c = slice_frames(walk->motion, 760, walk->motion.frame_count);
-  const PoseFeatures pf = build({&a, &b, &c});
+  const Motion b = slice_frames(walk->motion, 700, 760);
+  const Motion b2 = slice_frames(walk->motion, 760, 800);
+  const Motion c = slice_frames(walk->motion, 800, walk->motion.frame_count);
+  const PoseFeatures pf = build({&a, &b, &b2, &c});
   std::vector<float> first;
   for (int lanes : {16, 8, 4}) {
     detail::force_pair_product_lanes(lanes);
