@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <thread>
@@ -56,6 +58,7 @@ constexpr int kPanel = 128;
 // (kMaxWindowFrames bounds W).
 constexpr int kTileColumns = 1024;
 static_assert(kChunk + kMaxWindowFrames - 1 <= kTileColumns);
+static_assert(kTileColumns / kPanel + 1 <= 32);  // panel flags fit a 32-bit mask
 // Row strides are padded off powers of two: rows 4 KB apart map onto the
 // same L1 sets, and the kernel's 18 stores per register block then evicted
 // each other (it ran at half speed).
@@ -507,7 +510,10 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
     detail::pair_products(ua + static_cast<std::size_t>(f0) * (4 * K + 1), rows, packed,
                           sc.planes.data(), sc.planes.data() + kPlane,
                           sc.planes.data() + 2 * kPlane, kLd);
-    bool below[kStrip] = {};
+    // Per row, which panels hold a pair under kRefineBelow (bit p: window
+    // columns [p kPanel, (p + 1) kPanel)), so that only those are rescanned.
+    std::uint32_t below[kStrip] = {};
+    int panel = 0;
     // Panels start on window columns that are multiples of kPanel, so that
     // the streams indexed by window column are cache-line aligned.
     for (int c0 = 0; c0 < nb;) {
@@ -527,12 +533,13 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
           mza = fr.mz[sa] * wl;
           selfa = fr.self_e[sa];
         }
-        below[f - f0] |=
-            prefix_row(t, c0, c1, sc.planes.data() + static_cast<std::size_t>(f - f0) * kLd,
+        if (prefix_row(t, c0, c1, sc.planes.data() + static_cast<std::size_t>(f - f0) * kLd,
                        chunk.centroids.data(), slot(f - 1), slot(f), slot(a - 1), fr.cx[fg] * t.wj,
-                       fr.cz[fg] * t.wj, mxa, mza, selfa, out_row);
+                       fr.cz[fg] * t.wj, mxa, mza, selfa, out_row))
+          below[f - f0] |= std::uint32_t{1} << panel;
       }
       c0 = c1;
+      ++panel;
     }
     // The strip's finished window rows: recompute near-zero pairs, zero the
     // window against itself, repeat rows that several frames share.
@@ -547,7 +554,12 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
         float* o = out_row + (cr.first - sb0);
         const int n = cr.last - cr.first + 1;
         const int self = s >= cr.first && s <= cr.last ? s - cr.first : -1;
-        if (below[f - f0]) refine_row(pf, s, cr.first, o, n, self);
+        for (std::uint32_t bits = below[f - f0]; bits != 0; bits &= bits - 1) {
+          // The flagged panel's window columns, within this run.
+          const int p0 = std::countr_zero(bits) * kPanel - (cr.first - sb0);
+          const int lo = std::max(0, p0), hi = std::min(n, p0 + kPanel);
+          if (lo < hi) refine_row(pf, s, cr.first + lo, o + lo, hi - lo, self - lo);
+        }
         // A window against itself is exactly 0.
         if (self >= 0) o[self] = 0.0f;
       }

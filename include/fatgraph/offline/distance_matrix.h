@@ -18,14 +18,16 @@
 // D(i, i) = 0, D(i, j) = D(j, i); pairs from different clips are valid.
 //
 // How it is fast. C, S and the y part of Y are sums over window frames of
-// per-frame sums of products, i.e. matrix products (OpenBLAS SGEMM) of
-// per-frame feature matrices (C and S as one complex product with three real
-// ones, 4 multiply-adds per joint and frame pair), followed by sums along the
-// diagonals over the window (diagonal prefix sums in double, O(1) per pair).
-// Features are centred per frame on the frame's own weighted centroid, so
-// that float32 only ever sees coordinates of about a metre around the body;
-// the centroid terms are added per pair in double precision. Work runs in
-// tiles on all cores.
+// per-frame sums of products, i.e. matrix products of per-frame feature
+// matrices (C and S as one complex product with three real ones, 4
+// multiply-adds per joint and frame pair), computed by one fused SIMD kernel
+// (AVX-512, AVX2 or portable, picked at run time) and followed by sums along
+// the diagonals over the window (diagonal prefix sums in double, O(1) per
+// pair). Features are centred per frame on the frame's own weighted
+// centroid, so that float32 only ever sees coordinates of about a metre
+// around the body; the horizontal centroid terms are added per pair in
+// double precision. Work runs in tiles on all cores. docs/distance.md has
+// the details and the measurements.
 #pragma once
 
 #include <cstddef>
@@ -54,7 +56,8 @@ struct DistanceBlock {
 struct DistanceRunOptions {
   // Frame rows per block handed to the callback (>= 1). Memory is about
   // 2 × block_rows × columns × 4 bytes (the block handed out and the next
-  // one, computed meanwhile) plus ~6 MB per thread.
+  // one, computed meanwhile), plus about 1.3 MB per thread and 0.5 KB per
+  // column frame (the kernel's packed columns, shared).
   int block_rows = 256;
   // Worker threads; 0 uses every core (std::thread::hardware_concurrency).
   int threads = 0;
