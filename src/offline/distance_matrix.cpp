@@ -42,26 +42,26 @@ namespace {
 // against itself is exactly 0 without it.
 constexpr float kRefineBelow = 3e-4f;
 
-// Column-chunk width (frames) of one tile, and the rows of the tile whose
-// products are held at once (a strip: 3 × kStrip × (kChunk + W) floats,
-// about 150 KB, stays in L2 until the prefix pass has read it).
+// Column-chunk width (frames, at most) of one tile, and the rows of the
+// tile whose products are held at once (a strip: 3 × kStrip × (kChunk + W)
+// floats, about 150 KB, stays in L2 until the prefix pass has read it).
 constexpr int kChunk = 512;
 constexpr int kStrip = 24;
 // Columns of the prefix pass per sweep: a panel's prefix rows, products and
 // column data stay in L1 while the strip's rows go over it.
 constexpr int kPanel = 128;
 
-// Fixed strides of the per-tile arrays, so that one base register serves
-// several arrays through constant displacements (the per-pair loop reads
-// 19 streams; with a pointer each they did not fit the registers). A tile
-// has at most kChunk + W − 1 <= kTileColumns column frames
-// (kMaxWindowFrames bounds W).
+// Fixed strides of the per-tile arrays: the three quantities of a prefix
+// row, the three product planes of a strip and the six column arrays each
+// lie a compile-time distance apart, so the per-pair loops address them
+// from a few base pointers. A tile has at most kChunk + W − 1 <=
+// kTileColumns column frames (kMaxWindowFrames bounds W).
 constexpr int kTileColumns = 1024;
 static_assert(kChunk + kMaxWindowFrames - 1 <= kTileColumns);
 static_assert(kTileColumns / kPanel + 1 <= 32);  // panel flags fit a 32-bit mask
 // Row strides are padded off powers of two: rows 4 KB apart map onto the
 // same L1 sets, and the kernel's 18 stores per register block then evicted
-// each other (it ran at half speed).
+// each other (1.55 against 1.29 ns per pair, measured alone).
 constexpr std::size_t kLd = kTileColumns + 16;        // floats / doubles per array row
 constexpr std::size_t kPlane = kStrip * kLd;          // one product plane of a strip
 constexpr std::size_t kPrefixLd = kTileColumns + 24;  // one quantity of a prefix row

@@ -94,6 +94,17 @@ inline void pack_rows(const float* rows, int r, int mr, std::size_t k, float* ds
         rows[static_cast<std::size_t>(r + i) * (4 * k + 1) + 4 * k];
 }
 
+// register_block<L, rows> for a run-time rows in [1, MAX].
+template <int L, int MAX>
+[[gnu::always_inline]] inline void narrow_block(int rows, const float* block, int K,
+                                                const float* group, float* c, float* s, float* y,
+                                                std::size_t ld) {
+  if constexpr (MAX >= 1) {
+    if (rows == MAX) return register_block<L, MAX>(block, K, group, c, s, y, ld);
+    narrow_block<L, MAX - 1>(rows, block, K, group, c, s, y, ld);
+  }
+}
+
 // The rows in blocks of MR (the last block narrower), column group by column
 // group: a group's packed parts ((4K + 1) × L floats, a few KB) stay in L1
 // while every row block of the strip uses them.
@@ -121,23 +132,7 @@ template <int L, int MR>
     const float* a = packed.data() + static_cast<std::size_t>(full) * per_row;
     const std::size_t o = static_cast<std::size_t>(full) * ld + col;
     // One narrower block for the remaining rows (fewer than MR).
-    switch (rest) {
-      case 1:
-        register_block<L, 1>(a, p.joints, group, c + o, s + o, y + o, ld);
-        break;
-      case 2:
-        register_block<L, 2>(a, p.joints, group, c + o, s + o, y + o, ld);
-        break;
-      case 3:
-        register_block<L, 3>(a, p.joints, group, c + o, s + o, y + o, ld);
-        break;
-      case 4:
-        register_block<L, 4>(a, p.joints, group, c + o, s + o, y + o, ld);
-        break;
-      default:
-        register_block<L, 5>(a, p.joints, group, c + o, s + o, y + o, ld);
-        break;
-    }
+    narrow_block<L, MR - 1>(rest, a, p.joints, group, c + o, s + o, y + o, ld);
   }
 }
 
