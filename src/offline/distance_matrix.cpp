@@ -455,20 +455,6 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
   t.scale = 1.0 / (wl * pf.height() * pf.height());
   t.window = L;
 
-  // Frames to windows: most columns map to consecutive window starts (one
-  // segment); the clip ends repeat their nearest full window.
-  sc.segments.clear();
-  {
-    const int n = g1 - g0;
-    int g = 0;
-    while (g < n) {
-      const int src = pf.window_start(g0 + g) - sb0;
-      int e = g + 1;
-      while (e < n && pf.window_start(g0 + e) - sb0 == src + (e - g)) ++e;
-      sc.segments.push_back({g, src, e - g});
-      g = e;
-    }
-  }
   const int nwin = sb1 - sb0 + 1;
   // Direct: the chunk lies in one clip, so output column i shows window
   // column clamp(i − shift, 0, nwin − 1) (the clip's first and last frames
@@ -487,7 +473,20 @@ void compute_tile(const PoseFeatures& pf, const RowFeatures& rows_f, const Colum
   for (int f = r1 - 1; f >= r0; --f)
     sc.row_frames[static_cast<std::size_t>(pf.window_start(f) - sa0)] = f;
   const auto ldw = static_cast<std::size_t>(nwin);
-  if (!direct) grow(sc.dw, static_cast<std::size_t>(mrows) * ldw);
+  if (!direct) {
+    grow(sc.dw, static_cast<std::size_t>(mrows) * ldw);
+    // Output columns to window columns in runs of consecutive windows (the
+    // clip ends repeat their nearest full window), for the final copy.
+    sc.segments.clear();
+    const int n = g1 - g0;
+    for (int g = 0; g < n;) {
+      const int src = pf.window_start(g0 + g) - sb0;
+      int e = g + 1;
+      while (e < n && pf.window_start(g0 + e) - sb0 == src + (e - g)) ++e;
+      sc.segments.push_back({g, src, e - g});
+      g = e;
+    }
+  }
 
   // The ring holds a whole strip plus the W + 1 rows before it, so that the
   // strip can be swept panel by panel: a panel's first column needs row

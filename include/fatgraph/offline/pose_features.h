@@ -49,7 +49,7 @@ struct PoseFeatureOptions {
 std::vector<double> default_joint_weights(const Skeleton& skeleton);
 
 // The features of a corpus, immutable once built. Memory: about
-// 32 bytes × joints + 80 bytes per frame (positions kept for the reference).
+// 24 bytes × joints + 72 bytes per frame (positions kept for the reference).
 class PoseFeatures {
  public:
   // Builds features for `clips` (metres, Y up, as from import_motion()).
