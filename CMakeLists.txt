@@ -42,6 +42,7 @@ endif()
 find_package(Threads REQUIRED)
 
 add_subdirectory(src/core)
+add_subdirectory(src/runtime)
 add_subdirectory(src/offline)
 add_subdirectory(apps/fatgraph)
 

@@ -41,6 +41,23 @@ target_compile_definitions(fatgraph_offline_tests PRIVATE
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(fatgraph_offline_tests DISCOVERY_TIMEOUT 60)
 
+# The run time: asset file, character, blend, crowd. Links offline only to
+# compile its test assets (the library itself never includes offline).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+add_executable(fatgraph_runtime_tests
+  runtime/asset_file_test.cpp
+  runtime/character_test.cpp
+  runtime/allocation_counter.cpp
+  test_paths.cpp
+)
+target_include_directories(fatgraph_runtime_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+target_link_libraries(fatgraph_runtime_tests PRIVATE fatgraph::runtime fatgraph::offline Eigen3::Eigen
+  GTest::gtest GTest::gtest_main fatgraph_warnings)
+target_compile_definitions(fatgraph_runtime_tests PRIVATE
+  FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
+  FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(fatgraph_runtime_tests DISCOVERY_TIMEOUT 60)
+
 # The command line as a user runs it: exit codes and one-line errors.
 add_executable(fatgraph_cli_tests apps/cli_test.cpp test_paths.cpp)
 target_include_directories(fatgraph_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -14,6 +14,9 @@ add_executable(fatgraph
   command_build.cpp
   command_report.cpp
   command_edit.cpp
+  command_compile.cpp
+  command_synth.cpp
+  command_bench_runtime.cpp
 )
-target_link_libraries(fatgraph PRIVATE fatgraph::core fatgraph::offline CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(fatgraph PRIVATE fatgraph::core fatgraph::runtime fatgraph::offline CLI11::CLI11 nlohmann_json::nlohmann_json
   fatgraph_warnings)

@@ -7,6 +7,7 @@
 #include "command_build.h"
 #include "command_edit.h"
 #include "command_generate_walk.h"
+#include "command_runtime.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"fatgraph: motion capture to an interactive character (Fat Graphs)"};
@@ -19,6 +20,8 @@ int main(int argc, char** argv) {
       fg::cli::add_distance_command(app),      fg::cli::add_bench_distance_command(bench),
       fg::cli::add_generate_walk_command(app), fg::cli::add_build_command(app),
       fg::cli::add_report_command(app),        fg::cli::add_edit_command(app),
+      fg::cli::add_compile_command(app),       fg::cli::add_synth_command(app),
+      fg::cli::add_evaluate_command(app),      fg::cli::add_bench_runtime_command(bench),
   };
   try {
     app.parse(argc, argv);

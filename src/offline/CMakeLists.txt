@@ -15,11 +15,14 @@ add_library(fatgraph_offline
   png_writer.cpp
   project.cpp
   timeline_image.cpp
+  compile.cpp
+  synthesize.cpp
+  motion_quality.cpp
 )
 add_library(fatgraph::offline ALIAS fatgraph_offline)
 target_include_directories(fatgraph_offline PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_link_libraries(fatgraph_offline
-  PUBLIC fatgraph::core PkgConfig::OPENBLAS Threads::Threads nlohmann_json::nlohmann_json
+  PUBLIC fatgraph::core fatgraph::runtime PkgConfig::OPENBLAS Threads::Threads nlohmann_json::nlohmann_json
   PRIVATE PNG::PNG fatgraph_warnings)
 # sqrt without errno lets the per-pair loops vectorise; results are unchanged
 # (no fast-math: the arguments are never negative).

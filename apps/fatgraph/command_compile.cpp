@@ -1,0 +1,112 @@
+// `fatgraph compile NAME.fgproj -o NAME.fg`: the run-time asset of a project.
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "cli_common.h"
+#include "command_runtime.h"
+#include "fatgraph/offline/compile.h"
+#include "fatgraph/offline/project.h"
+#include "fatgraph/runtime/asset_file.h"
+
+namespace fg::cli {
+
+Command add_compile_command(CLI::App& root) {
+  struct Args {
+    std::string project, output;
+    double fps = 0.0;
+    bool json = false, quiet = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* app = root.add_subcommand("compile", "Compile a project into a run-time asset (.fg)");
+  app->add_option("project", args->project, "Project file (.fgproj)")->required();
+  app->add_option("-o,--output", args->output, "Asset file to write (.fg)")->required();
+  app->add_option("--fps", args->fps, "Working rate of the asset (default: the project's)")
+      ->check(CLI::Range(1.0, 1000.0));
+  app->add_flag("--json", args->json, "Print a JSON summary");
+  app->add_flag("--quiet", args->quiet, "No progress line");
+  return {
+      app, [args]() -> int {
+        const auto t0 = std::chrono::steady_clock::now();
+        std::error_code ec;
+        if (std::filesystem::equivalent(args->project, args->output, ec))
+          return fail(args->output + ": the output would replace the project file");
+        auto project = load_project(args->project);
+        if (!project) return fail(project.error());
+        auto clips = import_project_clips(*project, terminal_progress("import", args->quiet));
+        if (!clips) return fail(clips.error());
+        auto features = build_project_features(*project, *clips);
+        if (!features) return fail(features.error());
+        CompileOptions options;
+        options.fps = args->fps;
+        options.progress = terminal_progress("compile", args->quiet);
+        CompileReport report;
+        auto asset = compile_project(*project, *clips, *features, options, &report);
+        if (!asset) {
+          Error e = asset.error();
+          if (e.file.empty()) e.file = args->project;
+          return fail(e);
+        }
+        if (Status s = rt::save_asset(args->output, *asset); !s) return fail(s.error());
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        nlohmann::json j = asset_summary(*asset);
+        j["asset"] = args->output;
+        j["bytes"] = std::filesystem::file_size(args->output, ec);
+        j["seconds"] = seconds;
+        j["hubs_dropped"] = report.hubs_dropped;
+        j["fat_edges_dropped"] = report.fat_edges_dropped;
+        j["segments_dropped"] = report.segments_dropped;
+        j["heading_axis"] = {report.heading_axis.x, report.heading_axis.y, report.heading_axis.z};
+        if (args->json) {
+          print_json(j);
+          return 0;
+        }
+        std::cout << args->output << ": " << asset->hubs.size() << " hubs, "
+                  << asset->fat_edges.size() << " fat edges, " << asset->segments.size()
+                  << " segments, " << asset->frame_count() << " frames at " << asset->fps
+                  << " fps, " << j["bytes"] << " bytes (" << seconds << " s)\n";
+        if (report.fat_edges_dropped > 0)
+          std::cout << "  dropped " << report.hubs_dropped << " hubs and "
+                    << report.fat_edges_dropped << " fat edges (" << report.segments_dropped
+                    << " segments) outside the largest strongly connected part of the graph\n";
+        for (std::size_t k = 0; k < asset->fat_edges.size(); ++k) {
+          const rt::FatEdge& e = asset->fat_edges[k];
+          std::cout << "  fat edge " << k << " '" << e.name << "': hub " << e.from_hub << " -> hub "
+                    << e.to_hub << ", " << e.member_count << " segments\n";
+        }
+        return 0;
+      }};
+}
+
+nlohmann::json asset_summary(const rt::Asset& a) {
+  nlohmann::json j;
+  j["fps"] = a.fps;
+  j["joints"] = a.joint_count();
+  j["frames"] = a.frame_count();
+  j["segments"] = a.segments.size();
+  j["hubs"] = nlohmann::json::array();
+  for (const rt::Hub& h : a.hubs)
+    j["hubs"].push_back({{"name", h.name}, {"out_edges", h.out_edges}});
+  j["fat_edges"] = nlohmann::json::array();
+  for (std::size_t k = 0; k < a.fat_edges.size(); ++k) {
+    const rt::FatEdge& e = a.fat_edges[k];
+    int shortest = 1 << 30, longest = 0;
+    for (const rt::Member& m : a.edge_members(static_cast<int>(k))) {
+      shortest = std::min(
+          shortest, static_cast<int>(a.segments[static_cast<std::size_t>(m.segment)].frame_count));
+      longest = std::max(
+          longest, static_cast<int>(a.segments[static_cast<std::size_t>(m.segment)].frame_count));
+    }
+    j["fat_edges"].push_back({{"name", e.name},
+                              {"from", e.from_hub},
+                              {"to", e.to_hub},
+                              {"members", e.member_count},
+                              {"reference", e.reference},
+                              {"frames_min", shortest},
+                              {"frames_max", longest}});
+  }
+  return j;
+}
+
+}  // namespace fg::cli

@@ -1,0 +1,18 @@
+// The commands that compile and play run-time assets: compile, synth,
+// evaluate and bench runtime.
+#pragma once
+
+#include "cli_common.h"
+#include "fatgraph/runtime/asset.h"
+
+namespace fg::cli {
+
+Command add_compile_command(CLI::App& root);
+Command add_synth_command(CLI::App& root);
+Command add_evaluate_command(CLI::App& root);
+Command add_bench_runtime_command(CLI::App& bench);
+
+// Hubs and fat edges of an asset (names, hubs, member counts, lengths).
+nlohmann::json asset_summary(const rt::Asset& asset);
+
+}  // namespace fg::cli

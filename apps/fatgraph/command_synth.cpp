@@ -1,0 +1,195 @@
+// `fatgraph synth NAME.fg -o OUT.bvh`: a character plays the asset (driven by
+// a script or by random weights) and the result is written as BVH.
+// `fatgraph evaluate OUT.bvh --against SOURCE...`: quality measures of it.
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli_common.h"
+#include "command_runtime.h"
+#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/offline/motion_quality.h"
+#include "fatgraph/offline/synthesize.h"
+#include "fatgraph/runtime/asset_file.h"
+
+namespace fg::cli {
+
+namespace {
+
+Result<std::string> read_text(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    return Error{path, 0, "not a readable regular file"};
+  if (std::filesystem::file_size(path, ec) > (64u << 20))
+    return Error{path, 0, "larger than 64 MiB"};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{path, 0, "cannot open the file"};
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json quality_json(const MotionQuality& q) {
+  return {{"frames", q.frames},
+          {"seconds", q.seconds},
+          {"height_m", q.height},
+          {"nan_values", q.nan_values},
+          {"foot_joints", {q.foot_joints[0], q.foot_joints[1]}},
+          {"contact_fraction", q.contact_fraction},
+          {"foot_skating", q.foot_skating},
+          {"max_rotation_step_rad", q.max_rotation_step},
+          {"p99_rotation_step_rad", q.p99_rotation_step},
+          {"max_angular_acceleration", q.max_angular_acceleration},
+          {"p99_angular_acceleration", q.p99_angular_acceleration},
+          {"root_speed_mean", q.root_speed_mean},
+          {"root_speed_max", q.root_speed_max}};
+}
+
+}  // namespace
+
+Command add_synth_command(CLI::App& root) {
+  struct Args {
+    std::string asset, script, output;
+    double seconds = 10.0;
+    std::uint64_t seed = 1;
+    float halflife = 0.05f;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* app = root.add_subcommand("synth", "Play a compiled asset and write the motion as BVH");
+  app->add_option("asset", args->asset, "Compiled asset (.fg)")->required();
+  app->add_option("-o,--output", args->output, "BVH file to write")->required();
+  app->add_option("--seconds", args->seconds, "Length (default 10)")
+      ->check(CLI::Range(0.001, 86400.0));
+  app->add_option("--script", args->script, "Event script (see docs/runtime.md)");
+  app->add_option("--seed", args->seed, "Seed of the random weights (default 1)");
+  app->add_option("--halflife", args->halflife,
+                  "Inertialization half-life in seconds at hubs (default 0.05; 0 = off)")
+      ->check(CLI::Range(0.0, 10.0));
+  app->add_flag("--json", args->json, "Print the played segments as JSON");
+  return {app, [args]() -> int {
+            auto asset = rt::load_asset(args->asset);
+            if (!asset) return fail(asset.error());
+            std::vector<ScriptEvent> events;
+            if (!args->script.empty()) {
+              auto text = read_text(args->script);
+              if (!text) return fail(text.error());
+              auto parsed = parse_script(*text, args->script);
+              if (!parsed) return fail(parsed.error());
+              events = std::move(*parsed);
+            }
+            SynthesisOptions o;
+            o.seconds = args->seconds;
+            o.seed = args->seed;
+            o.character.inertialization_halflife = args->halflife;
+            auto s = synthesize(*asset, events, o, args->script);
+            if (!s) return fail(s.error());
+            if (Status saved = save_bvh(args->output, s->motion); !saved)
+              return fail(saved.error());
+            if (args->json) {
+              nlohmann::json j;
+              j["output"] = args->output;
+              j["frames"] = s->motion.frame_count;
+              j["fps"] = asset->fps;
+              j["nan_frames"] = s->nan_frames;
+              j["segments"] = nlohmann::json::array();
+              for (const PlayedEdge& e : s->edges)
+                j["segments"].push_back(
+                    {{"start", e.start},
+                     {"fat_edge", e.fat_edge},
+                     {"name", asset->fat_edges[static_cast<std::size_t>(e.fat_edge)].name},
+                     {"nonzero_weights", e.nonzero_weights}});
+              print_json(j);
+            } else {
+              std::cout << args->output << ": " << s->motion.frame_count << " frames, "
+                        << s->edges.size() << " segments played\n";
+            }
+            return 0;
+          }};
+}
+
+Command add_evaluate_command(CLI::App& root) {
+  struct Args {
+    std::string file;
+    std::vector<std::string> against;
+    ImportArgs import;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* app = root.add_subcommand(
+      "evaluate", "Foot skating, smoothness and root speed of a clip, beside its sources");
+  app->add_option("file", args->file, "Motion to measure (e.g. from synth)")->required();
+  app->add_option("--against", args->against, "Source clips to measure the same way");
+  add_import_options(*app, args->import);
+  app->add_flag("--json", args->json, "Print JSON");
+  return {
+      app, [args]() -> int {
+        auto m = load(args->file, args->import);
+        if (!m) return fail(m.error());
+        ImportArgs source_import = args->import;
+        if (source_import.fps <= 0.0) source_import.fps = m->motion.fps();
+        const MotionQuality q = measure_quality(m->motion);
+        nlohmann::json j;
+        j["file"] = args->file;
+        j["synthesized"] = quality_json(q);
+        j["sources"] = nlohmann::json::array();
+        MotionQuality worst_source;
+        double skate_weighted = 0.0, contact_frames = 0.0;
+        for (const std::string& src : args->against) {
+          auto s = load(src, source_import);
+          if (!s) return fail(s.error());
+          const MotionQuality sq = measure_quality(s->motion);
+          nlohmann::json sj = quality_json(sq);
+          sj["file"] = src;
+          j["sources"].push_back(sj);
+          worst_source.max_rotation_step =
+              std::max(worst_source.max_rotation_step, sq.max_rotation_step);
+          worst_source.max_angular_acceleration =
+              std::max(worst_source.max_angular_acceleration, sq.max_angular_acceleration);
+          const double cf = sq.contact_fraction * sq.frames;
+          skate_weighted += sq.foot_skating * cf;
+          contact_frames += cf;
+        }
+        if (!args->against.empty()) {
+          const double source_skate = contact_frames > 0.0 ? skate_weighted / contact_frames : 0.0;
+          j["comparison"] = {
+              {"source_foot_skating", source_skate},
+              {"foot_skating_ratio", source_skate > 0.0 ? q.foot_skating / source_skate : 0.0},
+              {"source_max_rotation_step_rad", worst_source.max_rotation_step},
+              {"rotation_step_ratio", worst_source.max_rotation_step > 0.0
+                                          ? q.max_rotation_step / worst_source.max_rotation_step
+                                          : 0.0},
+              {"source_max_angular_acceleration", worst_source.max_angular_acceleration}};
+        }
+        if (args->json) {
+          print_json(j);
+          return 0;
+        }
+        auto line = [](const std::string& name, const MotionQuality& x) {
+          std::cout << name << ": " << x.frames << " frames, NaN " << x.nan_values
+                    << ", foot skating " << x.foot_skating << " heights/s (contact "
+                    << x.contact_fraction * 100.0 << "%), max rotation step " << x.max_rotation_step
+                    << " rad, max angular acceleration " << x.max_angular_acceleration
+                    << " rad/s^2, root speed mean " << x.root_speed_mean << " m/s\n";
+        };
+        line(args->file, q);
+        for (std::size_t i = 0; i < args->against.size(); ++i) {
+          MotionQuality sq;
+          const auto& sj = j["sources"][i];
+          sq.frames = sj["frames"];
+          sq.nan_values = sj["nan_values"];
+          sq.foot_skating = sj["foot_skating"];
+          sq.contact_fraction = sj["contact_fraction"];
+          sq.max_rotation_step = sj["max_rotation_step_rad"];
+          sq.max_angular_acceleration = sj["max_angular_acceleration"];
+          sq.root_speed_mean = sj["root_speed_mean"];
+          line(args->against[i], sq);
+        }
+        if (j.contains("comparison"))
+          std::cout << "foot skating ratio " << j["comparison"]["foot_skating_ratio"]
+                    << ", rotation step ratio " << j["comparison"]["rotation_step_ratio"] << "\n";
+        return 0;
+      }};
+}
+
+}  // namespace fg::cli

@@ -1,0 +1,68 @@
+// The compiler: an authored project into the run time's immutable asset
+// (DESIGN.md step 8; runtime/asset.h says what the asset holds).
+//
+// What it decides:
+// - The character skeleton is clip 0's; every clip must have the same joints
+//   (names and tree). Clips of other proportions play with their own
+//   rotations and root motion as recorded.
+// - The graph is pruned to its largest strongly connected part (hubs joined
+//   by fat edges, measured by the segments it holds), as motion graphs are
+//   (Kovar, Gleicher & Pighin 2002), so a character can never reach a hub it
+//   cannot leave. What is dropped is reported.
+// - Each fat edge's reference is its longest member; time maps come from DTW
+//   between the reference and each member on the project's pose metric, the
+//   same correspondence the authoring step measured (Shin & Oh section 5.1).
+// - The heading of the root is the floor projection of one root axis, the
+//   one perpendicular to the root's mean up direction over the corpus (the
+//   rest pose is not assumed upright, so no fixed axis is safe).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "fatgraph/core/error.h"
+#include "fatgraph/core/motion.h"
+#include "fatgraph/offline/pose_features.h"
+#include "fatgraph/offline/project.h"
+#include "fatgraph/runtime/asset.h"
+
+namespace fg {
+
+struct CompileOptions {
+  // Working rate of the asset; 0 = the project's. Other rates resample each
+  // segment and scale its time maps.
+  double fps = 0.0;
+  // Fraction done in (0, 1]; may be empty.
+  std::function<void(double)> progress;
+};
+
+struct CompileReport {
+  // For every project hub / fat edge, its index in the asset or -1 (dropped).
+  std::vector<int> hub_index;
+  std::vector<int> fat_edge_index;
+  int hubs_dropped = 0;
+  int fat_edges_dropped = 0;
+  int segments_dropped = 0;  // members of dropped fat edges
+  int segments = 0;
+  int frames = 0;
+  // Root axis used for headings, in the root's own frame.
+  Vec3 heading_axis{};
+};
+
+// `clips` are the project's clips imported at its rate (import_project_clips)
+// and `features` their pose features (build_project_features). Errors: no fat
+// edge, clips whose skeletons differ from clip 0's, a graph whose largest
+// strongly connected part holds no fat edge, a bad rate.
+[[nodiscard]] Result<rt::Asset> compile_project(const Project& project,
+                                                const std::vector<Motion>& clips,
+                                                const PoseFeatures& features,
+                                                const CompileOptions& options = {},
+                                                CompileReport* report = nullptr);
+
+// Strongly connected components of a directed graph of `nodes` nodes given by
+// its arcs (from, to): component index per node (Tarjan's algorithm).
+std::vector<int> strongly_connected_components(int nodes,
+                                               const std::vector<std::pair<int, int>>& arcs);
+
+}  // namespace fg

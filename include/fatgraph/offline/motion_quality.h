@@ -1,0 +1,43 @@
+// Measures of synthesized motion, the same for a synthesized clip and for
+// the sources it came from (DESIGN.md "Quality, measured").
+//
+// - Feet: the lowest joint on average, and the lowest joint neither above
+//   nor below it in the tree (the other foot).
+// - Contact: a foot is in contact in a frame when it is within 2.5% of the
+//   body height of its own lowest level (5th percentile of its height) and
+//   moves slower than 0.5 body heights per second (about 0.85 m/s; a
+//   swinging foot moves at 3-5 m/s). Foot skating is the mean horizontal
+//   speed of the feet over contact frames, in body heights per second.
+// - Smoothness: the largest frame-to-frame change of any joint's local
+//   rotation (radians, over all frames and joints, the root's world rotation
+//   included) and the largest angular acceleration (rad/s², second
+//   difference of the rotation), with their 99th percentiles over frames.
+#pragma once
+
+#include <vector>
+
+#include "fatgraph/core/motion.h"
+
+namespace fg {
+
+struct MotionQuality {
+  int frames = 0;
+  double seconds = 0.0;
+  double height = 0.0;  // metres (measured, as import does)
+  int nan_values = 0;   // non-finite rotation or translation components
+  int foot_joints[2] = {-1, -1};
+  double contact_fraction = 0.0;   // of foot-frames
+  double foot_skating = 0.0;       // body heights per second
+  double max_rotation_step = 0.0;  // radians per frame
+  double p99_rotation_step = 0.0;
+  double max_angular_acceleration = 0.0;  // rad/s²
+  double p99_angular_acceleration = 0.0;
+  double root_speed_mean = 0.0;  // m/s, horizontal
+  double root_speed_max = 0.0;
+};
+
+// Precondition: validate_motion() is empty except for non-finite values,
+// which are counted and skipped.
+MotionQuality measure_quality(const Motion& motion);
+
+}  // namespace fg

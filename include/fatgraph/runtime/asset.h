@@ -1,0 +1,140 @@
+// The compiled fat graph: everything a character needs to play, in flat
+// arrays indexed by integers, immutable once built and shared by every
+// character (ozz-animation's runtime-data idea; DESIGN.md step 8).
+//
+// Units and frames. Lengths are metres, angles radians, Y is up. Every
+// segment is stored at the asset's working rate `fps`; frame k of a segment
+// is at k / fps seconds after its start. A segment's first and last frames
+// are hub frames (the poses where fat edges meet).
+//
+// Root motion (Shin & Oh section 5.1). The root's horizontal position and
+// its heading (rotation about Y) are not stored as absolute values but
+// relative to the segment's own start: origin at the start root on the
+// floor, +Z the start heading. `root_path` holds, per frame, the root's
+// floor position (x, z) and unwrapped heading change in that frame; the
+// per-frame deltas of the paper are differences of consecutive entries
+// rotated into the earlier frame's heading, which keeps deltas between
+// fractional frames (time warping) exact. The rest of the root's pose
+// (height above the floor and tilt, the root rotation with its heading
+// removed) is stored per frame like a joint.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "fatgraph/core/error.h"
+#include "fatgraph/core/quat.h"
+#include "fatgraph/core/skeleton.h"
+
+namespace fg::rt {
+
+// Limits every asset obeys (checked on load), so that characters can size
+// their buffers once and indices fit in 32 bits.
+inline constexpr int kMaxJoints = 1024;
+inline constexpr int kMaxMembersPerFatEdge = 4096;
+inline constexpr std::int64_t kMaxFrames = 50'000'000;
+
+// Root of one frame in its segment's start frame (see the top of the file).
+// The start frame's axes: +Z the start heading, +X = +Y x +Z (to the
+// character's left when +Z is where it faces), +Y up.
+struct RootSample {
+  float x = 0.0f;        // metres, along the start frame's X axis
+  float z = 0.0f;        // metres, along the start heading
+  float heading = 0.0f;  // radians about +Y since the segment's start (unwrapped)
+  float height = 0.0f;   // metres above the floor
+  // cos and sin of `heading`, so that a character turns deltas into its own
+  // frame without trigonometry per member and frame.
+  float cos_heading = 1.0f;
+  float sin_heading = 0.0f;
+};
+
+// A motion segment: `frame_count` consecutive frames of one source clip,
+// stored from `first_frame` in the frame arrays.
+struct Segment {
+  std::int32_t first_frame = 0;   // into Asset::rotations (times joints) and roots
+  std::int32_t frame_count = 0;   // >= 2
+  std::int32_t clip = 0;          // source clip index (Asset::clip_names)
+  std::int32_t source_first = 0;  // the segment's first frame in that clip
+};
+
+// One segment of a fat edge with the time correspondence from the fat
+// edge's reference member to it: `time_map[r]` is the member's (fractional)
+// frame that matches the reference's frame r, strictly increasing, from 0 to
+// the member's last frame. Between reference frames the map is linear.
+struct Member {
+  std::int32_t segment = 0;
+  std::int32_t time_map_first = 0;  // into Asset::time_maps; reference frame_count entries
+};
+
+struct FatEdge {
+  std::int32_t from_hub = 0;
+  std::int32_t to_hub = 0;
+  std::int32_t first_member = 0;  // into Asset::members
+  std::int32_t member_count = 0;  // >= 1
+  std::int32_t reference = 0;     // index among this edge's members
+  std::string name;               // may be empty
+};
+
+struct Hub {
+  std::string name;
+  // Fat edges that leave this hub, largest first; the first is the default
+  // continuation when the caller queues nothing.
+  std::vector<std::int32_t> out_edges;
+};
+
+struct Asset {
+  Skeleton skeleton;  // the character; joint 0 is the root that moves
+  double fps = 30.0;  // working rate of every segment
+  // Joint rotations, frame-major, each frame a structure of arrays: the w
+  // components of joints 0..joint_stride()-1, then the x, y and z ones
+  // (joints past joint_count() are identity padding), so the blend runs
+  // over joints in SIMD lanes. Joint 0 is the root's tilt (heading removed).
+  std::vector<float> rotations;   // frames * 4 * joint_stride()
+  std::vector<RootSample> roots;  // frames
+  std::vector<Segment> segments;
+  std::vector<Member> members;
+  std::vector<float> time_maps;
+  std::vector<FatEdge> fat_edges;
+  std::vector<Hub> hubs;
+  std::vector<std::string> clip_names;
+
+  int joint_count() const { return skeleton.joint_count(); }
+  int frame_count() const { return static_cast<int>(roots.size()); }
+  int max_members() const;
+
+  std::span<const Member> edge_members(int fat_edge) const {
+    const FatEdge& e = fat_edges[static_cast<std::size_t>(fat_edge)];
+    return {members.data() + e.first_member, static_cast<std::size_t>(e.member_count)};
+  }
+  const Segment& reference_segment(int fat_edge) const {
+    const FatEdge& e = fat_edges[static_cast<std::size_t>(fat_edge)];
+    return segments[static_cast<std::size_t>(
+        members[static_cast<std::size_t>(e.first_member + e.reference)].segment)];
+  }
+  // joint_count() rounded up to a multiple of 8 (one AVX register of floats).
+  int joint_stride() const { return (joint_count() + 7) / 8 * 8; }
+  const float* frame_rotations(int frame) const {
+    return rotations.data() +
+           static_cast<std::size_t>(frame) * 4 * static_cast<std::size_t>(joint_stride());
+  }
+  Quat rotation(int frame, int joint) const {
+    const float* f = frame_rotations(frame);
+    const auto s = static_cast<std::size_t>(joint_stride());
+    const auto j = static_cast<std::size_t>(joint);
+    return {f[j], f[s + j], f[2 * s + j], f[3 * s + j]};
+  }
+  // Fat edge by name, or by index written in decimal; -1 when none.
+  int find_fat_edge(std::string_view name_or_index) const;
+};
+
+// Every invariant above: sizes agree, counts within the limits, indices in
+// range, segments inside the frame arrays and at least 2 frames, time maps
+// strictly increasing from 0 to the member's last frame, every hub's
+// out_edges leaving it, every value finite, every quaternion unit within
+// 1e-3, and each root sample's cos/sin matching its heading within 1e-4. `file` names the errors.
+// Characters rely on it: the loader and the compiler both run it.
+[[nodiscard]] Status validate_asset(const Asset& asset, const std::string& file);
+
+}  // namespace fg::rt

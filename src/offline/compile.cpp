@@ -1,0 +1,339 @@
+#include "fatgraph/offline/compile.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <numeric>
+
+#include "fatgraph/core/resample.h"
+#include "fatgraph/offline/dtw.h"
+
+namespace fg {
+
+std::vector<int> strongly_connected_components(int nodes,
+                                               const std::vector<std::pair<int, int>>& arcs) {
+  std::vector<std::vector<int>> out(static_cast<std::size_t>(nodes));
+  for (auto [a, b] : arcs) out[static_cast<std::size_t>(a)].push_back(b);
+  std::vector<int> index(static_cast<std::size_t>(nodes), -1), low(index.size()),
+      comp(index.size(), -1);
+  std::vector<int> stack;
+  std::vector<bool> on_stack(index.size(), false);
+  int next_index = 0, components = 0;
+  // Tarjan (1972). Hub graphs are small (at most a few dozen hubs), so the
+  // recursion is shallow.
+  std::function<void(int)> visit = [&](int v) {
+    const auto u = static_cast<std::size_t>(v);
+    index[u] = low[u] = next_index++;
+    stack.push_back(v);
+    on_stack[u] = true;
+    for (int w : out[u]) {
+      const auto x = static_cast<std::size_t>(w);
+      if (index[x] < 0) {
+        visit(w);
+        low[u] = std::min(low[u], low[x]);
+      } else if (on_stack[x]) {
+        low[u] = std::min(low[u], index[x]);
+      }
+    }
+    if (low[u] == index[u]) {
+      for (;;) {
+        const int w = stack.back();
+        stack.pop_back();
+        on_stack[static_cast<std::size_t>(w)] = false;
+        comp[static_cast<std::size_t>(w)] = components;
+        if (w == v) break;
+      }
+      ++components;
+    }
+  };
+  for (int v = 0; v < nodes; ++v)
+    if (index[static_cast<std::size_t>(v)] < 0) visit(v);
+  return comp;
+}
+
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+
+float wrap_angle(float a) {
+  while (a > kPi) a -= 2.0f * kPi;
+  while (a <= -kPi) a += 2.0f * kPi;
+  return a;
+}
+
+Quat yaw_rotation(float angle) {
+  return {std::cos(0.5f * angle), 0.0f, std::sin(0.5f * angle), 0.0f};
+}
+
+// The root axis perpendicular to the root's mean up direction (in its own
+// frame) that lies closest to its local Z (else X): its floor projection is
+// the heading, well defined in every frame where the body is not lying down.
+Vec3 heading_axis(const std::vector<Motion>& clips) {
+  double ux = 0.0, uy = 0.0, uz = 0.0;
+  for (const Motion& m : clips)
+    for (int f = 0; f < m.frame_count; ++f) {
+      const Vec3 up = rotate(conjugate(m.frame_rotations(f)[0]), Vec3{0.0f, 1.0f, 0.0f});
+      ux += up.x;
+      uy += up.y;
+      uz += up.z;
+    }
+  const Vec3 up =
+      normalize(Vec3{static_cast<float>(ux), static_cast<float>(uy), static_cast<float>(uz)});
+  for (Vec3 axis : {Vec3{0.0f, 0.0f, 1.0f}, Vec3{1.0f, 0.0f, 0.0f}}) {
+    const Vec3 a = axis - up * dot(axis, up);
+    if (length(a) > 0.3f) return normalize(a);
+  }
+  return {0.0f, 0.0f, 1.0f};
+}
+
+float heading_of(Quat root, Vec3 axis) {
+  const Vec3 f = rotate(root, axis);
+  return std::atan2(f.x, f.z);
+}
+
+std::string check_same_skeleton(const Skeleton& a, const Skeleton& b) {
+  if (a.joint_count() != b.joint_count())
+    return "has " + std::to_string(b.joint_count()) + " joints, the character (clip 0) has " +
+           std::to_string(a.joint_count());
+  for (int j = 0; j < a.joint_count(); ++j) {
+    const auto u = static_cast<std::size_t>(j);
+    if (a.names[u] != b.names[u] || a.parents[u] != b.parents[u])
+      return "differs from the character's skeleton (clip 0) at joint " + std::to_string(j) + " '" +
+             b.names[u] + "' (clips of other skeletons cannot be compiled together yet)";
+  }
+  return {};
+}
+
+// Dense time map at the asset's rate from the reference's frames to the
+// member's, strictly increasing with a small minimum slope (so the Eq. (2)
+// rate stays bounded), from 0 to the member's last frame.
+std::vector<float> dense_time_map(const TimeMap& map, int ref_frames, int member_frames,
+                                  double ratio) {
+  std::vector<float> out(static_cast<std::size_t>(ref_frames));
+  const float last = static_cast<float>(member_frames - 1);
+  for (int r = 0; r < ref_frames; ++r) {
+    const double t = static_cast<double>(r) / ratio;  // reference frame at the project's rate
+    out[static_cast<std::size_t>(r)] =
+        static_cast<float>(std::clamp(map(t) * ratio, 0.0, static_cast<double>(last)));
+  }
+  out.front() = 0.0f;
+  out.back() = last;
+  const float min_slope =
+      std::min(1e-2f, 0.5f * last / static_cast<float>(std::max(1, ref_frames - 1)));
+  for (std::size_t r = 1; r < out.size(); ++r) out[r] = std::max(out[r], out[r - 1] + min_slope);
+  out.back() = last;
+  for (std::size_t r = out.size() - 1; r-- > 1;) out[r] = std::min(out[r], out[r + 1] - min_slope);
+  return out;
+}
+
+}  // namespace
+
+Result<rt::Asset> compile_project(const Project& project, const std::vector<Motion>& clips,
+                                  const PoseFeatures& features, const CompileOptions& options,
+                                  CompileReport* report) {
+  const std::string file = "compile";
+  auto fail = [&](std::string message) -> Result<rt::Asset> {
+    return Error{"", 0, std::move(message)};
+  };
+  const FatGraph& g = project.graph;
+  if (clips.empty() || clips.size() != project.clips.size())
+    return fail("the project's clips are not imported");
+  if (g.fat_edges.empty()) return fail("the project has no fat edge to compile (build it first)");
+  const double fps = options.fps > 0.0 ? options.fps : project.fps;
+  if (!(std::isfinite(fps) && fps >= 1.0 && fps <= 1000.0))
+    return fail("the asset rate must be between 1 and 1000 fps");
+  const double ratio = fps / project.fps;
+  for (std::size_t c = 1; c < clips.size(); ++c)
+    if (std::string m = check_same_skeleton(clips[0].skeleton, clips[c].skeleton); !m.empty())
+      return Error{project.clips[c].path, 0, "the clip's skeleton " + m};
+
+  // Keep the largest strongly connected part of the hub graph.
+  const int hubs = static_cast<int>(g.hubs.size());
+  std::vector<std::pair<int, int>> arcs;
+  for (const FatEdge& e : g.fat_edges) arcs.emplace_back(e.from, e.to);
+  const std::vector<int> comp = strongly_connected_components(hubs, arcs);
+  const int components = hubs == 0 ? 0 : *std::max_element(comp.begin(), comp.end()) + 1;
+  std::vector<long> held(static_cast<std::size_t>(components), 0);
+  for (const FatEdge& e : g.fat_edges)
+    if (comp[static_cast<std::size_t>(e.from)] == comp[static_cast<std::size_t>(e.to)])
+      held[static_cast<std::size_t>(comp[static_cast<std::size_t>(e.from)])] +=
+          static_cast<long>(e.members.size());
+  const int keep =
+      components == 0 ? -1
+                      : static_cast<int>(std::max_element(held.begin(), held.end()) - held.begin());
+  if (keep < 0 || held[static_cast<std::size_t>(keep)] == 0)
+    return fail(
+        "no fat edge lies on a cycle of hubs: a character would reach a hub it cannot leave "
+        "(add matches or lower the thresholds so that edges return to a hub)");
+
+  CompileReport rep;
+  rep.hub_index.assign(static_cast<std::size_t>(hubs), -1);
+  rep.fat_edge_index.assign(g.fat_edges.size(), -1);
+  rt::Asset asset;
+  for (int h = 0; h < hubs; ++h) {
+    if (comp[static_cast<std::size_t>(h)] != keep) {
+      ++rep.hubs_dropped;
+      continue;
+    }
+    rep.hub_index[static_cast<std::size_t>(h)] = static_cast<int>(asset.hubs.size());
+    rt::Hub hub;
+    hub.name = "hub" + std::to_string(asset.hubs.size()) + " (" +
+               format_frame_ref(project, g.hubs[static_cast<std::size_t>(h)].base) + ")";
+    asset.hubs.push_back(std::move(hub));
+  }
+
+  asset.skeleton = clips[0].skeleton;
+  asset.fps = fps;
+  for (const ProjectClip& c : project.clips)
+    asset.clip_names.push_back(std::filesystem::path(c.path).stem().string());
+  const Vec3 axis = heading_axis(clips);
+  rep.heading_axis = axis;
+  const std::vector<int> clip_first = clip_first_frames(project);
+  const int joints = asset.joint_count();
+  const auto stride = static_cast<std::size_t>(asset.joint_stride());
+
+  // Segments: one per member edge of a kept fat edge, resampled if asked.
+  std::vector<int> kept;
+  for (std::size_t k = 0; k < g.fat_edges.size(); ++k) {
+    const FatEdge& e = g.fat_edges[k];
+    const bool inside = comp[static_cast<std::size_t>(e.from)] == keep &&
+                        comp[static_cast<std::size_t>(e.to)] == keep;
+    if (!inside) {
+      ++rep.fat_edges_dropped;
+      rep.segments_dropped += static_cast<int>(e.members.size());
+      continue;
+    }
+    kept.push_back(static_cast<int>(k));
+  }
+  DtwOptions dtw_options;
+  dtw_options.want_path = true;
+  dtw_options.run.threads = 1;
+  std::size_t done = 0, total = 0;
+  for (int k : kept) total += g.fat_edges[static_cast<std::size_t>(k)].members.size();
+
+  for (int k : kept) {
+    const FatEdge& e = g.fat_edges[static_cast<std::size_t>(k)];
+    rt::FatEdge out;
+    out.from_hub = rep.hub_index[static_cast<std::size_t>(e.from)];
+    out.to_hub = rep.hub_index[static_cast<std::size_t>(e.to)];
+    out.first_member = static_cast<std::int32_t>(asset.members.size());
+    out.member_count = static_cast<std::int32_t>(e.members.size());
+    out.name = e.name.empty() ? "edge" + std::to_string(asset.fat_edges.size()) : e.name;
+    // The reference: the longest member (first of equals).
+    int ref = 0;
+    for (std::size_t i = 1; i < e.members.size(); ++i) {
+      const Edge& a = g.edges[static_cast<std::size_t>(e.members[i])];
+      const Edge& b = g.edges[static_cast<std::size_t>(e.members[static_cast<std::size_t>(ref)])];
+      if (a.last - a.first > b.last - b.first) ref = static_cast<int>(i);
+    }
+    out.reference = ref;
+    const Edge& ref_edge =
+        g.edges[static_cast<std::size_t>(e.members[static_cast<std::size_t>(ref)])];
+    int ref_frames = 0;
+    std::vector<int> member_segments;
+    for (int edge_index : e.members) {
+      const Edge& edge = g.edges[static_cast<std::size_t>(edge_index)];
+      const Motion& clip = clips[static_cast<std::size_t>(edge.clip)];
+      const int local_first = edge.first - clip_first[static_cast<std::size_t>(edge.clip)];
+      const int local_last = edge.last - clip_first[static_cast<std::size_t>(edge.clip)];
+      Motion seg = slice_frames(clip, local_first, local_last + 1);
+      if (ratio != 1.0) seg = resample(seg, fps);
+      if (seg.frame_count < 2)
+        return fail("a segment of fat edge '" + out.name + "' is shorter than two frames at " +
+                    std::to_string(fps) + " fps");
+      rt::Segment s;
+      s.first_frame = static_cast<std::int32_t>(asset.roots.size());
+      s.frame_count = seg.frame_count;
+      s.clip = edge.clip;
+      s.source_first = static_cast<std::int32_t>(std::lround(local_first * ratio));
+      const Quat q0 = seg.frame_rotations(0)[0];
+      const Vec3 p0 = seg.root_translation(0);
+      const float h0 = heading_of(q0, axis);
+      const float c0 = std::cos(h0), s0 = std::sin(h0);
+      float unwrapped = 0.0f, previous = h0;
+      for (int f = 0; f < seg.frame_count; ++f) {
+        const Quat q = seg.frame_rotations(f)[0];
+        const Vec3 p = seg.root_translation(f);
+        const float h = heading_of(q, axis);
+        if (f > 0) unwrapped += wrap_angle(h - previous);
+        previous = h;
+        rt::RootSample r;
+        const float dx = p.x - p0.x, dz = p.z - p0.z;
+        r.x = c0 * dx - s0 * dz;
+        r.z = s0 * dx + c0 * dz;
+        r.heading = unwrapped;
+        r.height = p.y;
+        r.cos_heading = std::cos(unwrapped);
+        r.sin_heading = std::sin(unwrapped);
+        asset.roots.push_back(r);
+        const auto rot = seg.frame_rotations(f);
+        const std::size_t base = asset.rotations.size();
+        asset.rotations.resize(base + 4 * stride, 0.0f);
+        for (std::size_t j = 0; j < stride; ++j) {
+          Quat v = j == 0                                 ? normalize(yaw_rotation(-h) * q)
+                   : j < static_cast<std::size_t>(joints) ? normalize(rot[j])
+                                                          : quat_identity();
+          // Same hemisphere as the previous frame, so that the run time can
+          // interpolate between frames without a sign test.
+          if (f > 0) {
+            const float* prev = asset.rotations.data() + base - 4 * stride;
+            const Quat before{prev[j], prev[stride + j], prev[2 * stride + j],
+                              prev[3 * stride + j]};
+            if (dot(v, before) < 0.0f) v = -v;
+          }
+          float* dst = asset.rotations.data() + base;
+          dst[j] = v.w;
+          dst[stride + j] = v.x;
+          dst[2 * stride + j] = v.y;
+          dst[3 * stride + j] = v.z;
+        }
+      }
+      member_segments.push_back(static_cast<int>(asset.segments.size()));
+      asset.segments.push_back(s);
+    }
+    ref_frames =
+        asset.segments[static_cast<std::size_t>(member_segments[static_cast<std::size_t>(ref)])]
+            .frame_count;
+    for (std::size_t i = 0; i < e.members.size(); ++i) {
+      const Edge& edge = g.edges[static_cast<std::size_t>(e.members[i])];
+      const int seg_frames =
+          asset.segments[static_cast<std::size_t>(member_segments[i])].frame_count;
+      TimeMap map;
+      if (static_cast<int>(i) == ref) {
+        map.a = {0.0, static_cast<double>(ref_edge.last - ref_edge.first)};
+        map.b = map.a;
+      } else {
+        auto d = dtw(features, ref_edge.first, ref_edge.last + 1, edge.first, edge.last + 1,
+                     dtw_options);
+        if (!d) return d.error();
+        map = std::move(d->map);
+      }
+      rt::Member m;
+      m.segment = member_segments[i];
+      m.time_map_first = static_cast<std::int32_t>(asset.time_maps.size());
+      const std::vector<float> dense = dense_time_map(map, ref_frames, seg_frames, ratio);
+      asset.time_maps.insert(asset.time_maps.end(), dense.begin(), dense.end());
+      asset.members.push_back(m);
+      if (options.progress)
+        options.progress(static_cast<double>(++done) / static_cast<double>(total));
+    }
+    rep.fat_edge_index[static_cast<std::size_t>(k)] = static_cast<int>(asset.fat_edges.size());
+    asset.hubs[static_cast<std::size_t>(out.from_hub)].out_edges.push_back(
+        static_cast<std::int32_t>(asset.fat_edges.size()));
+    asset.fat_edges.push_back(std::move(out));
+  }
+  // Largest first: the default continuation at each hub.
+  for (rt::Hub& h : asset.hubs)
+    std::stable_sort(h.out_edges.begin(), h.out_edges.end(), [&](int a, int b) {
+      return asset.fat_edges[static_cast<std::size_t>(a)].member_count >
+             asset.fat_edges[static_cast<std::size_t>(b)].member_count;
+    });
+  rep.segments = static_cast<int>(asset.segments.size());
+  rep.frames = asset.frame_count();
+  if (Status s = rt::validate_asset(asset, file); !s) return s.error();
+  if (report) *report = std::move(rep);
+  return asset;
+}
+
+}  // namespace fg

@@ -1,0 +1,189 @@
+#include "fatgraph/offline/synthesize.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <sstream>
+
+namespace fg {
+
+namespace {
+
+// SplitMix64: small, seeded, and the same on every platform.
+std::uint64_t next_random(std::uint64_t& s) {
+  std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+double uniform(std::uint64_t& s) { return static_cast<double>(next_random(s) >> 11) * 0x1.0p-53; }
+
+bool parse_double(std::string_view t, double& v) {
+  const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+  return ec == std::errc{} && p == t.data() + t.size() && std::isfinite(v);
+}
+
+}  // namespace
+
+std::vector<float> random_convex_weights(int members, std::uint64_t& state) {
+  std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
+  const int k =
+      1 + static_cast<int>(next_random(state) % static_cast<std::uint64_t>(std::min(4, members)));
+  double sum = 0.0;
+  for (int i = 0; i < k; ++i) {
+    const auto m =
+        static_cast<std::size_t>(next_random(state) % static_cast<std::uint64_t>(members));
+    const double e =
+        -std::log(1.0 - uniform(state));  // exponential: a uniform point of the simplex
+    w[m] += static_cast<float>(e);
+    sum += e;
+  }
+  if (!(sum > 0.0)) w[0] = 1.0f;
+  return w;
+}
+
+Result<std::vector<ScriptEvent>> parse_script(std::string_view text, const std::string& file) {
+  std::vector<ScriptEvent> events;
+  int line_no = 0;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    std::string line(text.substr(pos, end - pos));
+    pos = end + 1;
+    ++line_no;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream in(line);
+    std::vector<std::string> words;
+    for (std::string w; in >> w;) words.push_back(w);
+    if (words.empty()) {
+      if (end == text.size()) break;
+      continue;
+    }
+    auto fail = [&](std::string m) -> Result<std::vector<ScriptEvent>> {
+      return Error{file, line_no, std::move(m)};
+    };
+    if (words.size() < 3 || words[0] != "at")
+      return fail("expected 'at SECONDS action|weights|random-weights ...'");
+    ScriptEvent e;
+    e.line = line_no;
+    if (!parse_double(words[1], e.time) || e.time < 0.0 || e.time > 86400.0)
+      return fail("expected a time in seconds (0 to 86400) after 'at', got '" +
+                  words[1].substr(0, 40) + "'");
+    if (words[2] == "action") {
+      if (words.size() != 4) return fail("expected 'at T action NAME|INDEX'");
+      e.kind = ScriptEvent::Kind::kAction;
+      e.action = words[3];
+    } else if (words[2] == "weights") {
+      if (words.size() < 4)
+        return fail("expected 'at T weights W0 W1 ...' (one weight per member)");
+      e.kind = ScriptEvent::Kind::kWeights;
+      for (std::size_t i = 3; i < words.size(); ++i) {
+        double w = 0.0;
+        if (!parse_double(words[i], w) || w < 0.0 || w > 1e6)
+          return fail("expected a weight between 0 and 1e6, got '" + words[i].substr(0, 40) + "'");
+        e.weights.push_back(static_cast<float>(w));
+      }
+    } else if (words[2] == "random-weights") {
+      if (words.size() != 3) return fail("'random-weights' takes nothing after it");
+      e.kind = ScriptEvent::Kind::kRandomWeights;
+    } else {
+      return fail("unknown event '" + words[2].substr(0, 40) +
+                  "' (expected action, weights or random-weights)");
+    }
+    events.push_back(std::move(e));
+    if (end == text.size()) break;
+  }
+  std::stable_sort(events.begin(), events.end(),
+                   [](const ScriptEvent& a, const ScriptEvent& b) { return a.time < b.time; });
+  return events;
+}
+
+Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEvent>& script,
+                             const SynthesisOptions& options, const std::string& script_file) {
+  if (!(options.seconds > 0.0 && options.seconds <= 86400.0))
+    return Error{"", 0, "the length must be between 0 and 86400 seconds"};
+  auto created = rt::Character::create(asset, options.character);
+  if (!created) return created.error();
+  rt::Character& ch = *created;
+  std::uint64_t rng = options.seed;
+  const bool random_at_hubs = options.random_weights_at_hubs && script.empty();
+  // Fresh mixes for whichever edge starts next (the current one included:
+  // a self-loop starts again at its hub).
+  auto randomize_next = [&] {
+    for (int k = 0; k < static_cast<int>(asset.fat_edges.size()); ++k) {
+      const auto w =
+          random_convex_weights(asset.fat_edges[static_cast<std::size_t>(k)].member_count, rng);
+      (void)ch.set_weights_at_next_start(k, w);  // valid by construction
+    }
+  };
+  if (random_at_hubs) {
+    // The first edge too: set its weights before its first frame is kept.
+    for (int k = 0; k < static_cast<int>(asset.fat_edges.size()); ++k)
+      (void)ch.set_weights(
+          k, random_convex_weights(asset.fat_edges[static_cast<std::size_t>(k)].member_count, rng));
+    ch.update(0.0f);
+  }
+
+  const int joints = asset.joint_count();
+  const double dt = 1.0 / asset.fps;
+  const int frames = static_cast<int>(std::floor(options.seconds * asset.fps)) + 1;
+  Synthesis out;
+  out.motion.skeleton = asset.skeleton;
+  out.motion.frame_time = dt;
+  out.motion.resize(frames);
+  out.motion.source = "synthesized";
+  std::size_t next_event = 0;
+  std::uint64_t seen = 0;
+  for (int f = 0; f < frames; ++f) {
+    const double now = f * dt;
+    if (f > 0) ch.update(static_cast<float>(dt));
+    while (next_event < script.size() && script[next_event].time <= now + 1e-9) {
+      const ScriptEvent& e = script[next_event++];
+      switch (e.kind) {
+        case ScriptEvent::Kind::kAction: {
+          const int k = asset.find_fat_edge(e.action);
+          if (k < 0)
+            return Error{script_file, e.line,
+                         "no fat edge named '" + e.action.substr(0, 60) +
+                             "' (give a name or an index 0.." +
+                             std::to_string(asset.fat_edges.size() - 1) + ")"};
+          (void)ch.queue_action(k);
+          break;
+        }
+        case ScriptEvent::Kind::kWeights:
+          if (Status s = ch.set_weights(ch.fat_edge(), e.weights); !s)
+            return Error{script_file, e.line,
+                         s.error().message + " (fat edge '" +
+                             asset.fat_edges[static_cast<std::size_t>(ch.fat_edge())].name +
+                             "' plays at this time)"};
+          break;
+        case ScriptEvent::Kind::kRandomWeights:
+          (void)ch.set_weights(
+              ch.fat_edge(),
+              random_convex_weights(
+                  asset.fat_edges[static_cast<std::size_t>(ch.fat_edge())].member_count, rng));
+          break;
+      }
+      if (f > 0 || e.kind != ScriptEvent::Kind::kAction)
+        ch.update(0.0f);  // the frame shows the change
+    }
+    if (ch.edges_started() != seen) {
+      seen = ch.edges_started();
+      out.edges.push_back({ch.edge_start_time(), ch.fat_edge(), ch.active_members()});
+      if (random_at_hubs) randomize_next();
+    }
+    auto rot = out.motion.frame_rotations(f);
+    auto tr = out.motion.frame_translations(f);
+    Vec3 root{};
+    ch.pose(rot, root);
+    for (int j = 0; j < joints; ++j)
+      tr[static_cast<std::size_t>(j)] = asset.skeleton.offsets[static_cast<std::size_t>(j)];
+    tr[0] = root;
+    bool bad = !is_finite(root);
+    for (const Quat& q : rot) bad = bad || !std::isfinite(q.w + q.x + q.y + q.z);
+    if (bad) ++out.nan_frames;
+  }
+  return out;
+}
+
+}  // namespace fg

@@ -1,0 +1,124 @@
+#include "fatgraph/runtime/asset.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
+namespace fg::rt {
+
+int Asset::max_members() const {
+  int m = 0;
+  for (const FatEdge& e : fat_edges) m = std::max(m, static_cast<int>(e.member_count));
+  return m;
+}
+
+int Asset::find_fat_edge(std::string_view name_or_index) const {
+  for (std::size_t k = 0; k < fat_edges.size(); ++k)
+    if (!fat_edges[k].name.empty() && fat_edges[k].name == name_or_index)
+      return static_cast<int>(k);
+  int index = -1;
+  const char* end = name_or_index.data() + name_or_index.size();
+  auto [ptr, ec] = std::from_chars(name_or_index.data(), end, index);
+  if (ec != std::errc{} || ptr != end || index < 0 || index >= static_cast<int>(fat_edges.size()))
+    return -1;
+  return index;
+}
+
+namespace {
+
+bool finite(float v) { return std::isfinite(v); }
+bool unit(Quat q) {
+  const float n = dot(q, q);
+  return std::isfinite(n) && std::fabs(n - 1.0f) < 2e-3f;
+}
+
+}  // namespace
+
+Status validate_asset(const Asset& a, const std::string& file) {
+  auto fail = [&](std::string message) -> Status { return Error{file, 0, std::move(message)}; };
+  if (std::string m = validate_skeleton(a.skeleton); !m.empty()) return fail(m);
+  const int joints = a.joint_count();
+  if (joints < 1 || joints > kMaxJoints)
+    return fail("the skeleton has " + std::to_string(joints) + " joints (expected 1 to " +
+                std::to_string(kMaxJoints) + ")");
+  if (!(std::isfinite(a.fps) && a.fps >= 1.0 && a.fps <= 1000.0))
+    return fail("the working rate is not between 1 and 1000 fps");
+  const std::int64_t frames = static_cast<std::int64_t>(a.roots.size());
+  if (frames > kMaxFrames) return fail("more than " + std::to_string(kMaxFrames) + " frames");
+  const std::int64_t per_frame = 4 * static_cast<std::int64_t>(a.joint_stride());
+  if (static_cast<std::int64_t>(a.rotations.size()) != frames * per_frame)
+    return fail("rotations hold " + std::to_string(a.rotations.size()) + " values, expected " +
+                std::to_string(frames * per_frame) + " (frames times 4 times the joint stride)");
+  for (std::int64_t f = 0; f < frames; ++f)
+    for (int j = 0; j < a.joint_stride(); ++j)
+      if (!unit(a.rotation(static_cast<int>(f), j)))
+        return fail("a joint rotation is not a unit quaternion");
+  for (const RootSample& r : a.roots)
+    if (!finite(r.x) || !finite(r.z) || !finite(r.heading) || !finite(r.height) ||
+        !(std::fabs(r.cos_heading - std::cos(r.heading)) < 1e-4f) ||
+        !(std::fabs(r.sin_heading - std::sin(r.heading)) < 1e-4f))
+      return fail("a root sample is not finite or its heading's cos/sin do not match it");
+
+  for (std::size_t s = 0; s < a.segments.size(); ++s) {
+    const Segment& seg = a.segments[s];
+    if (seg.frame_count < 2 || seg.first_frame < 0 ||
+        static_cast<std::int64_t>(seg.first_frame) + seg.frame_count > frames)
+      return fail("segment " + std::to_string(s) +
+                  " lies outside the frame arrays or has fewer "
+                  "than 2 frames");
+    if (seg.clip < 0 || seg.clip >= static_cast<int>(a.clip_names.size()) || seg.source_first < 0)
+      return fail("segment " + std::to_string(s) + " names no clip");
+  }
+  if (a.fat_edges.empty()) return fail("the graph has no fat edge");
+  if (a.hubs.empty()) return fail("the graph has no hub");
+  const int hubs = static_cast<int>(a.hubs.size());
+  const int segments = static_cast<int>(a.segments.size());
+  std::int64_t next_member = 0;
+  for (std::size_t k = 0; k < a.fat_edges.size(); ++k) {
+    const FatEdge& e = a.fat_edges[k];
+    const std::string which = "fat edge " + std::to_string(k);
+    if (e.from_hub < 0 || e.from_hub >= hubs || e.to_hub < 0 || e.to_hub >= hubs)
+      return fail(which + " joins hubs that do not exist");
+    if (e.member_count < 1 || e.member_count > kMaxMembersPerFatEdge ||
+        e.first_member != next_member ||
+        static_cast<std::int64_t>(e.first_member) + e.member_count >
+            static_cast<std::int64_t>(a.members.size()))
+      return fail(which + " has a member range outside the member table");
+    next_member += e.member_count;
+    if (e.reference < 0 || e.reference >= e.member_count)
+      return fail(which + " has no valid reference member");
+    const Member& ref = a.members[static_cast<std::size_t>(e.first_member + e.reference)];
+    if (ref.segment < 0 || ref.segment >= segments)
+      return fail(which + "'s reference names no segment");
+    const int ref_frames = a.segments[static_cast<std::size_t>(ref.segment)].frame_count;
+    for (int i = 0; i < e.member_count; ++i) {
+      const Member& m = a.members[static_cast<std::size_t>(e.first_member + i)];
+      if (m.segment < 0 || m.segment >= segments)
+        return fail(which + " has a member that names no segment");
+      if (m.time_map_first < 0 || static_cast<std::int64_t>(m.time_map_first) + ref_frames >
+                                      static_cast<std::int64_t>(a.time_maps.size()))
+        return fail(which + " has a time map outside the time-map table");
+      const float last =
+          static_cast<float>(a.segments[static_cast<std::size_t>(m.segment)].frame_count - 1);
+      const float* map = a.time_maps.data() + m.time_map_first;
+      if (map[0] != 0.0f || std::fabs(map[ref_frames - 1] - last) > 1e-3f)
+        return fail(which + ": a time map does not run from the member's first to its last frame");
+      for (int r = 1; r < ref_frames; ++r)
+        if (!(map[r] > map[r - 1]) || !finite(map[r]))
+          return fail(which + ": a time map is not strictly increasing");
+    }
+  }
+  if (next_member != static_cast<std::int64_t>(a.members.size()))
+    return fail("the member table holds members of no fat edge");
+  for (std::size_t h = 0; h < a.hubs.size(); ++h) {
+    if (a.hubs[h].out_edges.empty())
+      return fail("hub " + std::to_string(h) + " has no fat edge leaving it");
+    for (std::int32_t e : a.hubs[h].out_edges)
+      if (e < 0 || e >= static_cast<int>(a.fat_edges.size()) ||
+          a.fat_edges[static_cast<std::size_t>(e)].from_hub != static_cast<int>(h))
+        return fail("hub " + std::to_string(h) + " lists a fat edge that does not leave it");
+  }
+  return Ok{};
+}
+
+}  // namespace fg::rt

@@ -1,0 +1,504 @@
+#include "fatgraph/runtime/character.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "fatgraph/core/forward_kinematics.h"
+#include "fatgraph/runtime/blend.h"
+#include "quat_ops.h"
+
+namespace fg::rt {
+
+namespace {
+
+// Rotation about +Y by `angle`: x' = c x + s z, z' = -s x + c z.
+Quat yaw_rotation(float angle) {
+  return {std::cos(0.5f * angle), 0.0f, std::sin(0.5f * angle), 0.0f};
+}
+
+// Past this many half-lives an offset is below 1e-3 of where it started
+// (critically damped: (1 + y t) e^(-y t) at y t = 8.3) and is dropped.
+constexpr float kOffsetLifeHalflives = 12.0f;
+// Rotation `j` of a structure-of-arrays pose buffer.
+inline Quat soa_get(const std::vector<float>& b, std::size_t stride, std::size_t j) {
+  return {b[j], b[stride + j], b[2 * stride + j], b[3 * stride + j]};
+}
+
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(FATGRAPH_NO_CLONES)
+// One build, wider vectors where the CPU has them. No FMA contraction (ISO
+// mode), so every clone gives bit-identical results.
+#define FG_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define FG_SIMD_CLONES
+#endif
+
+// acc += w (q·v) q for every joint, q the member's rotation between frames
+// a and b at fraction u: one power-iteration term (blend.h), all joints at once.
+FG_SIMD_CLONES void accumulate_member(const float* __restrict a, const float* __restrict b, float u,
+                                      float w, const float* __restrict v, float* __restrict acc,
+                                      std::size_t stride) {
+  const float *aw = a, *ax = a + stride, *ay = a + 2 * stride, *az = a + 3 * stride;
+  const float *bw = b, *bx = b + stride, *by = b + 2 * stride, *bz = b + 3 * stride;
+  const float *vw = v, *vx = v + stride, *vy = v + 2 * stride, *vz = v + 3 * stride;
+  float *cw = acc, *cx = acc + stride, *cy = acc + 2 * stride, *cz = acc + 3 * stride;
+  for (std::size_t j = 0; j < stride; ++j) {
+    const float qw = aw[j] + u * (bw[j] - aw[j]);
+    const float qx = ax[j] + u * (bx[j] - ax[j]);
+    const float qy = ay[j] + u * (by[j] - ay[j]);
+    const float qz = az[j] + u * (bz[j] - az[j]);
+    const float d = w * (qw * vw[j] + qx * vx[j] + qy * vy[j] + qz * vz[j]);
+    cw[j] += d * qw;
+    cx[j] += d * qx;
+    cy[j] += d * qy;
+    cz[j] += d * qz;
+  }
+}
+
+FG_SIMD_CLONES void normalize_all(const float* __restrict acc, float* __restrict out,
+                                  std::size_t stride) {
+  for (std::size_t j = 0; j < stride; ++j) {
+    const float n2 = acc[j] * acc[j] + acc[stride + j] * acc[stride + j] +
+                     acc[2 * stride + j] * acc[2 * stride + j] +
+                     acc[3 * stride + j] * acc[3 * stride + j];
+    // A zero sum (impossible for a start near the samples) gives identity.
+    const float s = n2 > 0.0f ? 1.0f / std::sqrt(n2) : 0.0f;
+    out[j] = n2 > 0.0f ? acc[j] * s : 1.0f;
+    out[stride + j] = acc[stride + j] * s;
+    out[2 * stride + j] = acc[2 * stride + j] * s;
+    out[3 * stride + j] = acc[3 * stride + j] * s;
+  }
+}
+
+// Critically damped decay of every offset (see decay_offsets).
+FG_SIMD_CLONES void decay_all(float* __restrict x, float* __restrict v, std::size_t n, float y,
+                              float dt, float e) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float j = v[i] + x[i] * y;
+    x[i] = (x[i] + j * dt) * e;
+    v[i] = (v[i] - j * (y * dt)) * e;
+  }
+}
+
+// out = exp(offset) * raw for every joint (quat_exp_fast's polynomial, valid
+// for offsets below 1 rad; larger ones are done one by one after).
+FG_SIMD_CLONES void apply_offsets(const float* __restrict raw, const float* __restrict off,
+                                  float* __restrict out, std::size_t stride) {
+  for (std::size_t j = 0; j < stride; ++j) {
+    const float ox = off[j], oy = off[stride + j], oz = off[2 * stride + j];
+    const float h2 = 0.25f * (ox * ox + oy * oy + oz * oz);
+    const float c = 1.0f - h2 * (0.5f - h2 * (1.0f / 24.0f - h2 * (1.0f / 720.0f)));
+    const float s =
+        0.5f * (1.0f - h2 * (1.0f / 6.0f - h2 * (1.0f / 120.0f - h2 * (1.0f / 5040.0f))));
+    const float ew = c, ex = ox * s, ey = oy * s, ez = oz * s;
+    const float rw = raw[j], rx = raw[stride + j], ry = raw[2 * stride + j],
+                rz = raw[3 * stride + j];
+    out[j] = ew * rw - ex * rx - ey * ry - ez * rz;
+    out[stride + j] = ew * rx + ex * rw + ey * rz - ez * ry;
+    out[2 * stride + j] = ew * ry - ex * rz + ey * rw + ez * rx;
+    out[3 * stride + j] = ew * rz + ex * ry - ey * rx + ez * rw;
+  }
+}
+
+inline Vec3 get3(const std::vector<float>& b, std::size_t stride, std::size_t j) {
+  return {b[j], b[stride + j], b[2 * stride + j]};
+}
+inline void set3(std::vector<float>& b, std::size_t stride, std::size_t j, Vec3 v) {
+  b[j] = v.x;
+  b[stride + j] = v.y;
+  b[2 * stride + j] = v.z;
+}
+
+// Safety bound on time-map pieces walked in one update: a second at 30 fps
+// crosses about 30; only an absurd asset (slopes near 0) comes near this.
+constexpr int kMaxPiecesPerUpdate = 1 << 16;
+
+}  // namespace
+
+Result<Character> Character::create(const Asset& asset, const CharacterOptions& options) {
+  if (options.start_hub < 0 || options.start_hub >= static_cast<int>(asset.hubs.size()))
+    return Error{"", 0,
+                 "start hub " + std::to_string(options.start_hub) +
+                     " does not exist (the asset has " + std::to_string(asset.hubs.size()) +
+                     " hubs)"};
+  if (!(std::isfinite(options.inertialization_halflife) &&
+        options.inertialization_halflife >= 0.0f))
+    return Error{"", 0, "the inertialization half-life must be finite and >= 0"};
+  if (options.blend_iterations < 1 || options.blend_iterations > 8)
+    return Error{"", 0, "blend iterations must be between 1 and 8"};
+  if (!is_finite(options.start_position) || !std::isfinite(options.start_heading))
+    return Error{"", 0, "the start position and heading must be finite"};
+
+  Character c;
+  c.asset_ = &asset;
+  c.options_ = options;
+  c.joints_ = asset.joint_count();
+  const auto joints = static_cast<std::size_t>(c.joints_);
+  const auto members = static_cast<std::size_t>(asset.max_members());
+  c.weights_.assign(asset.members.size(), 0.0f);
+  for (const FatEdge& e : asset.fat_edges)
+    c.weights_[static_cast<std::size_t>(e.first_member + e.reference)] = 1.0f;
+  c.pending_weights_.assign(asset.members.size(), 0.0f);
+  c.pending_.assign(asset.fat_edges.size(), 0);
+  c.default_action_.resize(asset.hubs.size());
+  for (std::size_t h = 0; h < asset.hubs.size(); ++h)
+    c.default_action_[h] = asset.hubs[h].out_edges[0];
+  c.active_.reserve(members);
+  c.active_weight_.reserve(members);
+  c.sample_frame_.resize(members);
+  c.sample_fraction_.resize(members);
+  c.stride_ = static_cast<std::size_t>(asset.joint_stride());
+  for (std::vector<float>* b :
+       {&c.raw_, &c.accumulator_, &c.scratch_a_, &c.scratch_b_, &c.scratch_c_})
+    b->assign(4 * c.stride_, 0.0f);
+  c.rotations_.resize(joints);
+  c.offset_.assign(3 * c.stride_, 0.0f);
+  c.offset_velocity_.assign(3 * c.stride_, 0.0f);
+  c.shown_.assign(4 * c.stride_, 0.0f);
+  c.globals_.resize(joints);
+  c.root_position_ = {options.start_position.x, 0.0f, options.start_position.z};
+  c.heading_ = options.start_heading;
+
+  c.start_edge(c.default_action_[static_cast<std::size_t>(options.start_hub)], false);
+  // Seed the power iteration with the reference member's first frame.
+  const Segment& ref = asset.reference_segment(c.edge_);
+  const float* first = asset.frame_rotations(ref.first_frame);
+  std::copy(first, first + 4 * c.stride_, c.raw_.begin());
+  c.update(0.0f);
+  return c;
+}
+
+Status Character::check_weights(int fat_edge, std::span<const float> weights, double& sum) const {
+  if (fat_edge < 0 || fat_edge >= static_cast<int>(asset_->fat_edges.size()))
+    return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " does not exist"};
+  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
+  if (static_cast<int>(weights.size()) != e.member_count)
+    return Error{"", 0,
+                 "fat edge " + std::to_string(fat_edge) + " has " + std::to_string(e.member_count) +
+                     " members, " + std::to_string(weights.size()) + " weights given"};
+  sum = 0.0;
+  for (float w : weights) {
+    if (!(std::isfinite(w) && w >= 0.0f)) return Error{"", 0, "weights must be finite and >= 0"};
+    sum += w;
+  }
+  if (!(sum > 0.0) || !std::isfinite(sum)) return Error{"", 0, "the weights are all 0"};
+  return Ok{};
+}
+
+Status Character::set_weights_at_next_start(int fat_edge, std::span<const float> weights) {
+  double sum = 0.0;
+  if (Status s = check_weights(fat_edge, weights, sum); !s) return s;
+  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    pending_weights_[static_cast<std::size_t>(e.first_member) + i] =
+        static_cast<float>(weights[i] / sum);
+  pending_[static_cast<std::size_t>(fat_edge)] = 1;
+  return Ok{};
+}
+
+Status Character::set_weights(int fat_edge, std::span<const float> weights) {
+  double sum = 0.0;
+  if (Status s = check_weights(fat_edge, weights, sum); !s) return s;
+  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    weights_[static_cast<std::size_t>(e.first_member) + i] = static_cast<float>(weights[i] / sum);
+  if (fat_edge == edge_) rebuild_active();
+  return Ok{};
+}
+
+Status Character::queue_action(int fat_edge) {
+  if (fat_edge < -1 || fat_edge >= static_cast<int>(asset_->fat_edges.size()))
+    return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " does not exist"};
+  queued_ = fat_edge;
+  return Ok{};
+}
+
+Status Character::set_default_action(int hub, int fat_edge) {
+  if (hub < 0 || hub >= static_cast<int>(asset_->hubs.size()))
+    return Error{"", 0, "hub " + std::to_string(hub) + " does not exist"};
+  if (fat_edge < 0 || fat_edge >= static_cast<int>(asset_->fat_edges.size()) ||
+      asset_->fat_edges[static_cast<std::size_t>(fat_edge)].from_hub != hub)
+    return Error{
+        "", 0,
+        "fat edge " + std::to_string(fat_edge) + " does not leave hub " + std::to_string(hub)};
+  default_action_[static_cast<std::size_t>(hub)] = fat_edge;
+  return Ok{};
+}
+
+int Character::hub() const { return asset_->fat_edges[static_cast<std::size_t>(edge_)].from_hub; }
+
+void Character::rebuild_active() {
+  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(edge_)];
+  active_.clear();
+  active_weight_.clear();
+  for (int i = 0; i < e.member_count; ++i) {
+    const int m = e.first_member + i;
+    const float w = weights_[static_cast<std::size_t>(m)];
+    if (w > 0.0f) {
+      active_.push_back(m);
+      active_weight_.push_back(w);
+    }
+  }
+}
+
+void Character::start_edge(int fat_edge, bool transition) {
+  edge_ = fat_edge;
+  time_ = 0.0f;
+  ref_last_ = asset_->reference_segment(edge_).frame_count - 1;
+  if (pending_[static_cast<std::size_t>(edge_)]) {
+    pending_[static_cast<std::size_t>(edge_)] = 0;
+    const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(edge_)];
+    std::copy_n(pending_weights_.begin() + e.first_member, e.member_count,
+                weights_.begin() + e.first_member);
+  }
+  rebuild_active();
+  if (transition)
+    ++edges_started_;
+  else
+    edges_started_ = 1;
+  edge_start_clock_ = clock_;
+}
+
+int Character::next_edge() const {
+  const int to = asset_->fat_edges[static_cast<std::size_t>(edge_)].to_hub;
+  if (queued_ >= 0 && asset_->fat_edges[static_cast<std::size_t>(queued_)].from_hub == to)
+    return queued_;
+  return default_action_[static_cast<std::size_t>(to)];
+}
+
+float Character::reference_rate() const {
+  return rate_on_piece(std::min(static_cast<int>(time_), ref_last_ - 1));
+}
+
+float Character::rate_on_piece(int r) const {
+  // Eq. (2): dT = Σ wᵢ (dT/dFᵢ) dt, with dFᵢ/dT the slope of member i's
+  // time map on piece r.
+  float rate = 0.0f;
+  for (std::size_t k = 0; k < active_.size(); ++k) {
+    const float* map = asset_->time_maps.data() +
+                       asset_->members[static_cast<std::size_t>(active_[k])].time_map_first;
+    rate += active_weight_[k] / (map[r + 1] - map[r]);
+  }
+  return rate;
+}
+
+namespace {
+
+struct RootAt {
+  float x, z, cos_h, sin_h, heading, height;
+};
+
+// Member `m` at reference frame t: its fractional frame, as an asset-wide
+// frame index and a fraction towards the next frame.
+inline void locate(const Asset& a, int m, float t, int ref_last, std::int32_t& frame,
+                   float& fraction) {
+  const Member& mem = a.members[static_cast<std::size_t>(m)];
+  const Segment& seg = a.segments[static_cast<std::size_t>(mem.segment)];
+  const float* map = a.time_maps.data() + mem.time_map_first;
+  const int r = std::min(static_cast<int>(t), ref_last - 1);
+  const float f = map[r] + (t - static_cast<float>(r)) * (map[r + 1] - map[r]);
+  const int k = std::clamp(static_cast<int>(f), 0, seg.frame_count - 2);
+  frame = seg.first_frame + k;
+  fraction = std::clamp(f - static_cast<float>(k), 0.0f, 1.0f);
+}
+
+inline RootAt root_at(const Asset& a, std::int32_t frame, float b) {
+  const RootSample& p = a.roots[static_cast<std::size_t>(frame)];
+  const RootSample& q = a.roots[static_cast<std::size_t>(frame) + 1];
+  auto mix = [b](float u, float v) { return u + b * (v - u); };
+  return {mix(p.x, q.x),
+          mix(p.z, q.z),
+          mix(p.cos_heading, q.cos_heading),
+          mix(p.sin_heading, q.sin_heading),
+          mix(p.heading, q.heading),
+          mix(p.height, q.height)};
+}
+
+}  // namespace
+
+void Character::advance_root(float t0, float t1) {
+  // Each member's displacement from t0 to t1 in its own heading frame at t0,
+  // blended, then turned into the world by the character's heading.
+  float dx = 0.0f, dz = 0.0f, dh = 0.0f;
+  for (std::size_t k = 0; k < active_.size(); ++k) {
+    std::int32_t f0, f1;
+    float b0, b1;
+    locate(*asset_, active_[k], t0, ref_last_, f0, b0);
+    locate(*asset_, active_[k], t1, ref_last_, f1, b1);
+    const RootAt p = root_at(*asset_, f0, b0);
+    const RootAt q = root_at(*asset_, f1, b1);
+    const float wx = q.x - p.x, wz = q.z - p.z;
+    const float w = active_weight_[k];
+    dx += w * (p.cos_h * wx - p.sin_h * wz);
+    dz += w * (p.sin_h * wx + p.cos_h * wz);
+    dh += w * (q.heading - p.heading);
+  }
+  const float c = std::cos(heading_), s = std::sin(heading_);
+  root_position_.x += c * dx + s * dz;
+  root_position_.z += -s * dx + c * dz;
+  heading_ += dh;
+  // Keep the heading in (-pi, pi] so float precision does not drain away on
+  // a character that turns for hours.
+  constexpr float kPi = 3.14159265358979f;
+  if (heading_ > kPi) heading_ -= 2.0f * kPi;
+  if (heading_ <= -kPi) heading_ += 2.0f * kPi;
+}
+
+void Character::blend_pose(float t, const float* start, float* out, float& height, int iterations) {
+  const std::size_t n = active_.size();
+  float h = 0.0f;
+  for (std::size_t k = 0; k < n; ++k) {
+    locate(*asset_, active_[k], t, ref_last_, sample_frame_[k], sample_fraction_[k]);
+    const RootSample& p = asset_->roots[static_cast<std::size_t>(sample_frame_[k])];
+    const RootSample& q = asset_->roots[static_cast<std::size_t>(sample_frame_[k]) + 1];
+    h += active_weight_[k] * (p.height + sample_fraction_[k] * (q.height - p.height));
+  }
+  height = h;
+  // Consecutive frames of a segment share a hemisphere (the compiler makes
+  // it so), so the lerp between them needs no sign test; the power step is
+  // indifferent to the sign across members.
+  const float* v = start;
+  const std::size_t frame_floats = 4 * stride_;
+  for (int it = 0; it < iterations; ++it) {
+    std::fill(accumulator_.begin(), accumulator_.end(), 0.0f);
+    for (std::size_t k = 0; k < n; ++k) {
+      const float* a =
+          asset_->rotations.data() + static_cast<std::size_t>(sample_frame_[k]) * frame_floats;
+      accumulate_member(a, a + frame_floats, sample_fraction_[k], active_weight_[k], v,
+                        accumulator_.data(), stride_);
+    }
+    normalize_all(accumulator_.data(), out, stride_);
+    v = out;
+  }
+}
+
+void Character::decay_offsets(float dt) {
+  if (offset_time_left_ <= 0.0f || dt <= 0.0f) return;
+  offset_time_left_ -= dt;
+  if (offset_time_left_ <= 0.0f) {
+    std::fill(offset_.begin(), offset_.end(), 0.0f);
+    std::fill(offset_velocity_.begin(), offset_velocity_.end(), 0.0f);
+    height_offset_ = height_offset_velocity_ = 0.0f;
+    return;
+  }
+  // Critically damped spring towards 0 with half-life h (exact step):
+  // y = 2 ln2 / h, x' = e^(-y dt) (x + j dt), v' = e^(-y dt) (v - j y dt),
+  // j = v + x y (Holden, "Spring-It-On", 2021).
+  const float y = 2.0f * 0.69314718f / options_.inertialization_halflife;
+  const float e = std::exp(-y * dt);
+  decay_all(offset_.data(), offset_velocity_.data(), offset_.size(), y, dt, e);
+  const float jh = height_offset_velocity_ + height_offset_ * y;
+  height_offset_ = (height_offset_ + jh * dt) * e;
+  height_offset_velocity_ = (height_offset_velocity_ - jh * (y * dt)) * e;
+}
+
+void Character::transition() {
+  const int next = next_edge();
+  if (next == queued_) queued_ = -1;
+  const bool inertialize = options_.inertialization_halflife > 0.0f;
+  if (!inertialize) {
+    start_edge(next, true);
+    return;
+  }
+  // The outgoing edge at its end and half a frame before, the incoming one
+  // at its start and half a frame after: the poses and velocities at the hub.
+  const float step_s = 0.5f / static_cast<float>(asset_->fps);
+  float h_a = 0.0f, h_a0 = 0.0f, h_b = 0.0f, h_b1 = 0.0f;
+  const float back = std::min(0.5f * reference_rate(), static_cast<float>(ref_last_));
+  blend_pose(static_cast<float>(ref_last_), raw_.data(), scratch_a_.data(), h_a, 2);
+  blend_pose(static_cast<float>(ref_last_) - back, scratch_a_.data(), scratch_b_.data(), h_a0, 2);
+  start_edge(next, true);
+  const float ahead = std::min(0.5f * reference_rate(), static_cast<float>(ref_last_));
+  blend_pose(0.0f, scratch_a_.data(), raw_.data(), h_b, 4);
+  blend_pose(ahead, raw_.data(), scratch_c_.data(), h_b1, 2);
+  for (std::size_t j = 0; j < rotations_.size(); ++j) {
+    const Quat a_end = soa_get(scratch_a_, stride_, j);
+    const Quat b_start = soa_get(raw_, stride_, j);
+    // Pose the character shows at the hub: the old offset on the old blend.
+    const Quat shown =
+        offset_time_left_ > 0.0f ? quat_exp_fast(get3(offset_, stride_, j)) * a_end : a_end;
+    const Vec3 w_a = rotation_vector(a_end * conjugate(soa_get(scratch_b_, stride_, j))) / step_s;
+    const Vec3 w_b = rotation_vector(soa_get(scratch_c_, stride_, j) * conjugate(b_start)) / step_s;
+    set3(offset_, stride_, j, rotation_vector(shown * conjugate(b_start)));
+    set3(offset_velocity_, stride_, j, get3(offset_velocity_, stride_, j) + w_a - w_b);
+  }
+  height_offset_ = height_offset_ + h_a - h_b;
+  height_offset_velocity_ += (h_a - h_a0) / step_s - (h_b1 - h_b) / step_s;
+  offset_time_left_ = kOffsetLifeHalflives * options_.inertialization_halflife;
+}
+
+void Character::update(float dt) {
+  if (!(dt > 0.0f)) dt = 0.0f;  // also NaN
+  dt = std::min(dt, kMaxUpdateSeconds);
+  clock_ += dt;
+  const float fps = static_cast<float>(asset_->fps);
+  float frames_left = dt * fps;
+  // Every member's time map is linear between reference frames, so Eq. (2)
+  // has a constant rate on each piece [r, r + 1]: integrate it exactly,
+  // piece by piece (a lone member then plays exactly at its own rate).
+  for (int pieces = 0; frames_left > 0.0f && pieces < kMaxPiecesPerUpdate;) {
+    const float t_start = time_;
+    float used = 0.0f;
+    while (frames_left > 0.0f && time_ < static_cast<float>(ref_last_) &&
+           pieces < kMaxPiecesPerUpdate) {
+      ++pieces;
+      const int r = std::min(static_cast<int>(time_), ref_last_ - 1);
+      const float rate = rate_on_piece(r);
+      const float piece_end = static_cast<float>(r + 1);
+      const float need = (piece_end - time_) / rate;
+      if (frames_left < need) {
+        time_ = std::min(time_ + rate * frames_left, piece_end);
+        used += frames_left;
+        frames_left = 0.0f;
+      } else {
+        time_ = piece_end;
+        frames_left -= need;
+        used += need;
+      }
+    }
+    advance_root(t_start, time_);
+    decay_offsets(used / fps);
+    if (time_ >= static_cast<float>(ref_last_)) {
+      transition();
+      edge_start_clock_ = clock_ - static_cast<double>(frames_left / fps);
+    }
+  }
+  const int iterations = first_frame_ ? 4 : options_.blend_iterations;
+  first_frame_ = false;
+  blend_pose(time_, raw_.data(), raw_.data(), height_, iterations);
+  const bool offsets = offset_time_left_ > 0.0f;
+  const std::vector<float>& shown = offsets ? shown_ : raw_;
+  if (offsets) apply_offsets(raw_.data(), offset_.data(), shown_.data(), stride_);
+  for (std::size_t j = 0; j < rotations_.size(); ++j) {
+    rotations_[j] = soa_get(shown, stride_, j);
+    // Offsets of a radian or more (a hub far from its matches) are past the
+    // polynomial's range: the exact exp.
+    if (offsets && dot(get3(offset_, stride_, j), get3(offset_, stride_, j)) >= 1.0f)
+      rotations_[j] = quat_exp_fast(get3(offset_, stride_, j)) * soa_get(raw_, stride_, j);
+  }
+  rotations_[0] = yaw_rotation(heading_) * rotations_[0];
+  root_position_.y = height_ + (offsets ? height_offset_ : 0.0f);
+}
+
+void Character::pose(std::span<Quat> rotations, Vec3& root_position) const {
+  std::copy(rotations_.begin(), rotations_.end(), rotations.begin());
+  root_position = root_position_;
+}
+
+std::span<const Transform> Character::forward_kinematics() {
+  forward_kinematics(globals_);
+  return globals_;
+}
+
+void Character::forward_kinematics(std::span<Transform> out) const {
+  // The root's translation is its world position; every other joint sits at
+  // its rest offset (the asset stores rotations only below the root).
+  const std::span<const Vec3> offsets = asset_->skeleton.offsets;
+  const Skeleton& s = asset_->skeleton;
+  out[0] = {rotations_[0], root_position_};
+  for (std::size_t j = 1; j < rotations_.size(); ++j) {
+    out[j] =
+        detail::compose(out[static_cast<std::size_t>(s.parents[j])], rotations_[j], offsets[j]);
+  }
+}
+
+}  // namespace fg::rt

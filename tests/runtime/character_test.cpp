@@ -1,0 +1,294 @@
+// The character: a member at weight 1 plays back exactly, blends follow the
+// paper's timing, hubs are crossed without a pop, nothing is allocated per
+// frame, and the crowd computes what the characters compute alone.
+#include "fatgraph/runtime/character.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <random>
+
+#include "allocation_counter.h"
+#include "fatgraph/core/forward_kinematics.h"
+#include "fatgraph/runtime/blend.h"
+#include "fatgraph/runtime/crowd.h"
+#include "runtime_fixtures.h"
+
+namespace fg::rt {
+namespace {
+
+const test::CompiledCorpus& walk() {
+  static const test::CompiledCorpus c = test::synthetic_walk_asset();
+  return c;
+}
+
+TEST(Character, SyntheticWalkCompilesToOneHubOneFatEdge) {
+  const Asset& a = walk().asset;
+  ASSERT_EQ(a.hubs.size(), 1u);
+  ASSERT_EQ(a.fat_edges.size(), 1u);
+  EXPECT_GE(a.fat_edges[0].member_count, 30);
+  EXPECT_EQ(walk().report.fat_edges_dropped, 0);
+}
+
+// One member at weight 1 reproduces that member's frames: local rotations
+// to 1e-6 and the root path (in the segment's start frame) to 1e-4 m.
+TEST(Character, OneMemberAtWeightOneReproducesItsFrames) {
+  const test::CompiledCorpus& c = walk();
+  const Asset& a = c.asset;
+  const int fat_edge = 0;
+  for (int member : {0, 5, a.fat_edges[0].member_count - 1}) {
+    const Member& m = a.edge_members(fat_edge)[static_cast<std::size_t>(member)];
+    const Segment& seg = a.segments[static_cast<std::size_t>(m.segment)];
+    const Motion& clip = c.clips[static_cast<std::size_t>(seg.clip)];
+    auto ch = Character::create(a);
+    ASSERT_TRUE(ch);
+    std::vector<float> w(static_cast<std::size_t>(a.fat_edges[0].member_count), 0.0f);
+    w[static_cast<std::size_t>(member)] = 1.0f;
+    ASSERT_TRUE(ch->set_weights(fat_edge, w));
+    ch->update(0.0f);
+    const Quat q0 = clip.frame_rotations(seg.source_first)[0];
+    const Vec3 p0 = clip.root_translation(seg.source_first);
+    // The compiler's heading of the first frame, recovered from the tilt.
+    const Quat tilt0 = a.rotation(seg.first_frame, 0);
+    const Quat start_yaw = q0 * conjugate(tilt0);  // R_y(heading of frame 0)
+    double worst_rot = 0.0, worst_root = 0.0, worst_root_rot = 0.0;
+    for (int f = 0; f + 1 < seg.frame_count; ++f) {
+      if (f > 0) ch->update(static_cast<float>(1.0 / a.fps));
+      ASSERT_EQ(ch->edges_started(), 1u) << "left the segment early at frame " << f;
+      const auto src = clip.frame_rotations(seg.source_first + f);
+      const auto got = ch->local_rotations();
+      for (int j = 1; j < a.joint_count(); ++j) {
+        const Quat s = src[static_cast<std::size_t>(j)], g = got[static_cast<std::size_t>(j)];
+        const float sign = dot(s, g) < 0.0f ? -1.0f : 1.0f;
+        worst_rot = std::max(
+            {worst_rot, double(std::fabs(s.w - sign * g.w)), double(std::fabs(s.x - sign * g.x)),
+             double(std::fabs(s.y - sign * g.y)), double(std::fabs(s.z - sign * g.z))});
+      }
+      // Root: the source's, moved so that its first frame sits at the origin
+      // facing +Z (the character's start).
+      const Vec3 p = clip.root_translation(seg.source_first + f);
+      const Vec3 expected_h = rotate(conjugate(start_yaw), Vec3{p.x - p0.x, 0.0f, p.z - p0.z});
+      const Vec3 got_p = ch->root().translation;
+      worst_root =
+          std::max({worst_root, double(std::fabs(got_p.x - expected_h.x)),
+                    double(std::fabs(got_p.z - expected_h.z)), double(std::fabs(got_p.y - p.y))});
+      const Quat expected_root =
+          conjugate(start_yaw) * clip.frame_rotations(seg.source_first + f)[0];
+      worst_root_rot =
+          std::max(worst_root_rot, double(angle_between(expected_root, ch->root().rotation)));
+    }
+    EXPECT_LT(worst_rot, 1e-6) << "member " << member;
+    EXPECT_LT(worst_root, 1e-4) << "member " << member;
+    EXPECT_LT(worst_root_rot, 1e-3) << "member " << member;  // float angle_between resolves ~5e-4
+  }
+}
+
+// Eq. (2): with weight 1 on one member the reference time advances at the
+// rate that plays that member in its own duration.
+TEST(Character, TimeWarpPlaysEachMemberInItsOwnDuration) {
+  const Asset& a = walk().asset;
+  const auto members = a.edge_members(0);
+  for (std::size_t i = 0; i < members.size(); i += 7) {
+    auto ch = Character::create(a, {.inertialization_halflife = 0.0f});
+    ASSERT_TRUE(ch);
+    std::vector<float> w(members.size(), 0.0f);
+    w[i] = 1.0f;
+    ASSERT_TRUE(ch->set_weights(0, w));
+    const int frames = a.segments[static_cast<std::size_t>(members[i].segment)].frame_count;
+    const double dt = 1.0 / a.fps / 4.0;
+    int steps = 0;
+    while (ch->edges_started() == 1 && steps < 100000) {
+      ch->update(static_cast<float>(dt));
+      ++steps;
+    }
+    // The edge ends when the member's last frame is reached.
+    EXPECT_NEAR(ch->edge_start_time(), (frames - 1) / a.fps, 1e-3) << "member " << i;
+  }
+}
+
+// The dominant eigenvector of Σ wᵢ qᵢqᵢᵀ by a full 4x4 eigen-solve, for
+// checking the power iteration.
+Quat eigen_average(const std::vector<Quat>& q, const std::vector<float>& w) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const Eigen::Vector4d v(q[i].w, q[i].x, q[i].y, q[i].z);
+    m += double(w[i]) * v * v.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> s(m);
+  const Eigen::Vector4d v = s.eigenvectors().col(3);
+  return {float(v[0]), float(v[1]), float(v[2]), float(v[3])};
+}
+
+TEST(Blend, PowerIterationMatchesTheFullEigenSolve) {
+  std::mt19937 rng(7);
+  std::normal_distribution<float> n(0.0f, 1.0f);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  // Worst angle to the exact answer: [start distance][steps 1..3], and nlerp.
+  const float distances[2] = {0.02f, 0.1f};
+  double worst[2][3] = {}, worst_nlerp = 0.0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    // A joint's samples: a random centre, members spread up to ~0.25 rad
+    // (similar motions), random signs (q and -q are the same rotation).
+    const Quat centre = normalize(Quat{n(rng), n(rng), n(rng), n(rng)});
+    const float spread = 0.15f * u(rng);
+    std::vector<Quat> q;
+    std::vector<float> w;
+    const int k = 2 + trial % 7;
+    for (int i = 0; i < k; ++i) {
+      Quat s = quat_from_rotation_vector(Vec3{n(rng), n(rng), n(rng)} * spread) * centre;
+      if (u(rng) < 0.5f) s = -s;
+      q.push_back(s);
+      w.push_back(0.05f + u(rng));
+    }
+    const Quat exact = eigen_average(q, w);
+    for (int d = 0; d < 2; ++d) {
+      // The start: the previous frame's answer, some way from this one's.
+      const Quat start =
+          quat_from_rotation_vector(normalize(Vec3{n(rng), n(rng), n(rng)}) * distances[d]) * exact;
+      for (int steps = 1; steps <= 3; ++steps) {
+        const Quat got = blend_rotations_power(q, w, start, steps);
+        worst[d][steps - 1] = std::max(worst[d][steps - 1], double(angle_between(got, exact)));
+        EXPECT_GT(dot(got, start), 0.0f);  // stays in the start's hemisphere
+      }
+    }
+    worst_nlerp = std::max(worst_nlerp, double(angle_between(blend_rotations_nlerp(q, w), exact)));
+  }
+  std::printf(
+      "worst angle to the eigen-solve (rad): start 0.02 away: 1 step %.1e, 2 %.1e, 3 %.1e; "
+      "start 0.1 away: 1 step %.1e, 2 %.1e, 3 %.1e; nlerp %.1e\n",
+      worst[0][0], worst[0][1], worst[0][2], worst[1][0], worst[1][1], worst[1][2], worst_nlerp);
+  EXPECT_LT(worst[0][0], 1e-3);  // the run time's default: one step a frame
+  EXPECT_LT(worst[1][1], 1e-3);
+  EXPECT_LT(worst[1][2], 2e-4);
+}
+
+TEST(Character, NothingIsAllocatedPerFrame) {
+  const Asset& a = walk().asset;
+  auto ch = Character::create(a);
+  ASSERT_TRUE(ch);
+  const int members = a.fat_edges[0].member_count;
+  std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
+  std::vector<Quat> pose(static_cast<std::size_t>(a.joint_count()));
+  std::vector<Transform> world(static_cast<std::size_t>(a.joint_count()));
+  Vec3 root{};
+  std::uint64_t started = 0;
+  test::start_counting_allocations();
+  for (int f = 0; f < 10000; ++f) {
+    // Weights change every frame, sometimes all members; queue actions too.
+    std::fill(w.begin(), w.end(), 0.0f);
+    const int k = f % 97 == 0 ? members : 1 + f % 8;
+    for (int i = 0; i < k; ++i)
+      w[static_cast<std::size_t>((f + 3 * i) % members)] = 1.0f + float(i);
+    if (!ch->set_weights(0, w)) break;
+    if (f % 50 == 0 && !ch->set_weights_at_next_start(0, w)) break;
+    if (f % 333 == 0 && !ch->queue_action(0)) break;
+    ch->update(1.0f / 30.0f);
+    ch->pose(pose, root);
+    ch->forward_kinematics();
+    ch->forward_kinematics(world);
+    started = ch->edges_started();
+  }
+  EXPECT_EQ(test::stop_counting_allocations(), 0);
+  EXPECT_GT(started, 100u);  // many hub transitions happened
+  EXPECT_TRUE(is_finite(root));
+}
+
+TEST(Character, CrossesHubsWithoutAPop) {
+  // With inertialization the largest frame-to-frame change of any joint
+  // stays within the source's own; without it the hub mismatch shows.
+  const test::CompiledCorpus& c = walk();
+  auto largest_step = [&](float halflife) {
+    auto ch = Character::create(c.asset, {.inertialization_halflife = halflife});
+    EXPECT_TRUE(ch);
+    std::uint64_t rng = 3;
+    std::vector<Quat> prev(ch->local_rotations().begin(), ch->local_rotations().end());
+    double worst = 0.0;
+    std::uint64_t seen = ch->edges_started();
+    for (int f = 0; f < 30 * 60; ++f) {
+      ch->update(1.0f / 30.0f);
+      if (ch->edges_started() != seen) {
+        seen = ch->edges_started();
+        rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+        std::vector<float> w(static_cast<std::size_t>(c.asset.fat_edges[0].member_count), 0.0f);
+        w[(rng >> 33) % w.size()] = 1.0f;
+        EXPECT_TRUE(ch->set_weights_at_next_start(0, w));
+      }
+      for (int j = 1; j < c.asset.joint_count(); ++j)
+        worst = std::max(worst,
+                         double(angle_between(prev[static_cast<std::size_t>(j)],
+                                              ch->local_rotations()[static_cast<std::size_t>(j)])));
+      std::copy(ch->local_rotations().begin(), ch->local_rotations().end(), prev.begin());
+    }
+    return worst;
+  };
+  double source = 0.0;
+  for (const Motion& m : c.clips)
+    for (int f = 0; f + 1 < m.frame_count; ++f)
+      for (int j = 1; j < m.joint_count(); ++j)
+        source = std::max(
+            source, double(angle_between(m.frame_rotations(f)[static_cast<std::size_t>(j)],
+                                         m.frame_rotations(f + 1)[static_cast<std::size_t>(j)])));
+  const double smooth = largest_step(0.05f);
+  std::printf("largest joint step: source %.4f rad, inertialized %.4f rad, off %.4f rad\n", source,
+              smooth, largest_step(0.0f));
+  EXPECT_LE(smooth, source * 1.05);
+}
+
+TEST(Character, QueuedActionsStartAtTheNextHubAndErrorsAreRefused) {
+  const Asset& a = walk().asset;
+  auto ch = Character::create(a);
+  ASSERT_TRUE(ch);
+  EXPECT_FALSE(ch->queue_action(5));
+  EXPECT_FALSE(ch->set_weights(0, std::vector<float>{1.0f}));
+  std::vector<float> w(static_cast<std::size_t>(a.fat_edges[0].member_count), 0.0f);
+  EXPECT_FALSE(ch->set_weights(0, w));  // all zero
+  w[0] = -1.0f;
+  EXPECT_FALSE(ch->set_weights(0, w));
+  w[0] = std::nanf("");
+  EXPECT_FALSE(ch->set_weights(0, w));
+  EXPECT_FALSE(ch->set_default_action(1, 0));
+  EXPECT_FALSE(Character::create(a, {.start_hub = 3}));
+  EXPECT_FALSE(Character::create(a, {.inertialization_halflife = -1.0f}));
+  ASSERT_TRUE(ch->queue_action(0));
+  EXPECT_EQ(ch->queued_action(), 0);
+  while (ch->edges_started() == 1) ch->update(0.1f);
+  EXPECT_EQ(ch->queued_action(), -1);
+  // A huge or NaN step is clamped, never walks without bound.
+  ch->update(1e30f);
+  ch->update(std::nanf(""));
+  EXPECT_TRUE(is_finite(ch->root().translation));
+}
+
+TEST(Crowd, UpdatesEveryCharacterAsAloneWouldOnAnyThreadCount) {
+  const Asset& a = walk().asset;
+  auto make = [&](int n) {
+    std::vector<Character> v;
+    for (int i = 0; i < n; ++i) {
+      CharacterOptions o;
+      o.start_heading = 0.1f * static_cast<float>(i);
+      auto ch = Character::create(a, o);
+      EXPECT_TRUE(ch);
+      v.push_back(std::move(*ch));
+    }
+    return v;
+  };
+  Crowd one(make(77), 1), many(make(77), 3);
+  std::vector<Character> alone = make(77);
+  for (int f = 0; f < 200; ++f) {
+    const float dt = 1.0f / 30.0f + 0.001f * static_cast<float>(f % 5);
+    one.update(dt);
+    many.update(dt);
+    for (Character& c : alone) c.update(dt);
+  }
+  for (std::size_t i = 0; i < alone.size(); ++i) {
+    const Vec3 p = alone[i].root().translation;
+    EXPECT_EQ(one.characters()[i].root().translation.x, p.x);
+    EXPECT_EQ(many.characters()[i].root().translation.z, p.z);
+    EXPECT_EQ(many.characters()[i].edges_started(), alone[i].edges_started());
+  }
+  EXPECT_EQ(many.threads(), 3);
+}
+
+}  // namespace
+}  // namespace fg::rt
