@@ -31,10 +31,11 @@ add_executable(fatgraph_offline_tests
   offline/synthetic_walk_test.cpp
   offline/graph_builder_test.cpp
   offline/project_test.cpp
+  offline/compile_test.cpp
   test_paths.cpp
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).
-target_include_directories(fatgraph_offline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/offline)
+target_include_directories(fatgraph_offline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${PROJECT_SOURCE_DIR}/src/offline)
 target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline GTest::gtest GTest::gtest_main fatgraph_warnings)
 target_compile_definitions(fatgraph_offline_tests PRIVATE
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"

@@ -1,6 +1,7 @@
 // `fatgraph synth NAME.fg -o OUT.bvh`: a character plays the asset (driven by
 // a script or by random weights) and the result is written as BVH.
 // `fatgraph evaluate OUT.bvh --against SOURCE...`: quality measures of it.
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -52,7 +53,7 @@ Command add_synth_command(CLI::App& root) {
     std::string asset, script, output;
     double seconds = 10.0;
     std::uint64_t seed = 1;
-    float halflife = 0.05f;
+    float halflife = rt::CharacterOptions{}.inertialization_halflife;
     bool json = false;
   };
   auto args = std::make_shared<Args>();
@@ -64,7 +65,7 @@ Command add_synth_command(CLI::App& root) {
   app->add_option("--script", args->script, "Event script (see docs/runtime.md)");
   app->add_option("--seed", args->seed, "Seed of the random weights (default 1)");
   app->add_option("--halflife", args->halflife,
-                  "Inertialization half-life in seconds at hubs (default 0.05; 0 = off)")
+                  "Inertialization half-life in seconds at hubs (default 0.035; 0 = off)")
       ->check(CLI::Range(0.0, 10.0));
   app->add_flag("--json", args->json, "Print the played segments as JSON");
   return {app, [args]() -> int {
@@ -92,6 +93,19 @@ Command add_synth_command(CLI::App& root) {
               j["frames"] = s->motion.frame_count;
               j["fps"] = asset->fps;
               j["nan_frames"] = s->nan_frames;
+              // Smoothness at the hubs against the clip's own distribution.
+              const AngularProfile profile = angular_profile(s->motion);
+              std::vector<int> hub_frames;
+              for (std::size_t k = 1; k < s->edges.size(); ++k)
+                hub_frames.push_back(static_cast<int>(std::lround(s->edges[k].start * asset->fps)));
+              const NearFrames near = largest_near(profile, hub_frames, 2);
+              j["transitions"] = {
+                  {"count", hub_frames.size()},
+                  {"max_angular_speed", near.max_speed},
+                  {"max_angular_acceleration", near.max_acceleration},
+                  {"clip_p99_angular_speed", quantile(profile.speed, 0.99)},
+                  {"clip_p99_angular_acceleration", quantile(profile.acceleration, 0.99)},
+                  {"clip_max_angular_acceleration", quantile(profile.acceleration, 1.0)}};
               j["segments"] = nlohmann::json::array();
               for (const PlayedEdge& e : s->edges)
                 j["segments"].push_back(

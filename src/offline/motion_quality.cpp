@@ -120,4 +120,45 @@ MotionQuality measure_quality(const Motion& m) {
   return q;
 }
 
+AngularProfile angular_profile(const Motion& m) {
+  AngularProfile p;
+  if (m.frame_count < 3) return p;
+  const double fps = m.fps();
+  const int joints = m.joint_count();
+  std::vector<Vec3> w(static_cast<std::size_t>(joints));
+  std::vector<Vec3> previous(static_cast<std::size_t>(joints));
+  p.speed.assign(static_cast<std::size_t>(m.frame_count), 0.0);
+  p.acceleration.assign(static_cast<std::size_t>(m.frame_count), 0.0);
+  for (int f = 0; f + 1 < m.frame_count; ++f) {
+    double speed = 0.0, acc = 0.0;
+    for (int j = 0; j < joints; ++j) {
+      const auto u = static_cast<std::size_t>(j);
+      w[u] = rotation_vector(m.frame_rotations(f + 1)[u] * conjugate(m.frame_rotations(f)[u]));
+      speed = std::max(speed, static_cast<double>(length(w[u])) * fps);
+      if (f > 0) acc = std::max(acc, static_cast<double>(length(w[u] - previous[u])) * fps * fps);
+      previous[u] = w[u];
+    }
+    p.speed[static_cast<std::size_t>(f)] = speed;
+    if (f > 0) p.acceleration[static_cast<std::size_t>(f)] = acc;
+  }
+  p.speed.back() = p.speed[p.speed.size() - 2];
+  p.acceleration.front() = p.acceleration[1];
+  p.acceleration.back() = p.acceleration[p.acceleration.size() - 2];
+  return p;
+}
+
+NearFrames largest_near(const AngularProfile& profile, const std::vector<int>& frames, int window) {
+  NearFrames n;
+  const int count = static_cast<int>(profile.speed.size());
+  for (int f : frames)
+    for (int k = std::max(0, f - window); k <= std::min(count - 1, f + window); ++k) {
+      n.max_speed = std::max(n.max_speed, profile.speed[static_cast<std::size_t>(k)]);
+      n.max_acceleration =
+          std::max(n.max_acceleration, profile.acceleration[static_cast<std::size_t>(k)]);
+    }
+  return n;
+}
+
+double quantile(std::vector<double> values, double p) { return percentile(std::move(values), p); }
+
 }  // namespace fg

@@ -40,4 +40,22 @@ struct MotionQuality {
 // which are counted and skipped.
 MotionQuality measure_quality(const Motion& motion);
 
+// Joint angular speed (rad/s) and acceleration (rad/s²) per frame: the
+// largest over joints, the root's world rotation included. Frames at the
+// ends get the nearest defined value. Empty for fewer than 3 frames.
+struct AngularProfile {
+  std::vector<double> speed, acceleration;
+};
+AngularProfile angular_profile(const Motion& motion);
+
+// The largest speed and acceleration of `profile` within `window` frames of
+// each of `frames` (e.g. the hub transitions of a synthesized clip).
+struct NearFrames {
+  double max_speed = 0.0, max_acceleration = 0.0;
+};
+NearFrames largest_near(const AngularProfile& profile, const std::vector<int>& frames, int window);
+
+// The p-quantile (0..1) of the values, 0 when empty.
+double quantile(std::vector<double> values, double p);
+
 }  // namespace fg

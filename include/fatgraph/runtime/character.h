@@ -25,10 +25,11 @@ struct CharacterOptions {
   int start_hub = 0;
   // Half-life (seconds) of the decaying offset that removes the pose and
   // root-height mismatch at a hub (a critically damped spring towards 0,
-  // Holden's formulation of Bollo's inertialization). 0.05 s leaves 3% of
-  // the mismatch after 0.2 s. 0 turns inertialization off (the mismatch
-  // then shows as a pop).
-  float inertialization_halflife = 0.05f;
+  // Holden's formulation of Bollo's inertialization). 0.035 s leaves 0.3% of
+  // the mismatch after 0.2 s; docs/runtime.md has the measured trade-off
+  // (shorter: higher accelerations; longer: the offset slides planted feet).
+  // 0 turns inertialization off (the mismatch then shows as a pop).
+  float inertialization_halflife = 0.035f;
   // Power-iteration steps per joint and frame (see blend.h); the first frame
   // of a character takes 4 whatever this says.
   int blend_iterations = 1;
