@@ -11,39 +11,16 @@
 #include <fstream>
 #include <string>
 
+#include "cli_run.h"
 #include "test_paths.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-// Runs the CLI with `args` (already shell-quoted), capturing both streams.
-CliRun run_cli(const std::string& args) {
-  const fs::path err_file =
-      fs::temp_directory_path() / ("fatgraph_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd =
-      std::string("'") + FATGRAPH_CLI + "' " + args + " 2>'" + err_file.string() + "' </dev/null";
-  CliRun r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int raw = ::pclose(p);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  fs::remove(err_file);
-  return r;
-}
-
-std::string shq(const std::string& s) { return "'" + s + "'"; }
+using fg::test::CliRun;
+using fg::test::run_cli;
+using fg::test::shq;
 
 const char* kTinyBvh =
     "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation "
@@ -157,7 +134,8 @@ TEST_F(Cli, DistanceWritesPictureCsvAndJson) {
   ASSERT_EQ(run_cli("generate-walk -o " + shq(corpus) + " --steps 8 --clips 2 --seed 3").status, 0);
   const std::string clips = shq(corpus + "/walk_3_0.bvh") + " " + shq(corpus + "/walk_3_1.bvh");
   const std::string png = (dir_ / "d.png").string(), csv = (dir_ / "d.csv").string();
-  const CliRun r = run_cli("distance " + clips + " --png " + shq(png) + " --csv " + shq(csv) + " --json --quiet");
+  const CliRun r = run_cli("distance " + clips + " --png " + shq(png) + " --csv " + shq(csv) +
+                           " --json --quiet");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("\"clips\""), std::string::npos) << r.out;
   EXPECT_GT(fs::file_size(png), 100u);

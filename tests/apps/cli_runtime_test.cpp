@@ -1,0 +1,136 @@
+// The run-time commands as a user runs them: compile, synth, evaluate and
+// bench runtime on the generated walk, and their errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli_run.h"
+
+namespace fg::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+class CliRuntime : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ =
+        new fs::path(fs::temp_directory_path() / ("fatgraph_cli_rt_" + std::to_string(::getpid())));
+    fs::create_directories(*dir_);
+    const std::string d = shq(dir_->string());
+    ASSERT_EQ(run_cli("generate-walk -o " + shq((*dir_ / "walk").string()) +
+                      " --steps 24 --clips 3 --seed 3")
+                  .status,
+              0);
+    std::string clips;
+    for (int c = 0; c < 3; ++c)
+      clips += " " + shq((*dir_ / "walk" / ("walk_3_" + std::to_string(c) + ".bvh")).string());
+    const CliRun b = run_cli("build" + clips + " -o " + shq(path("walk.fgproj")) + " --quiet");
+    ASSERT_EQ(b.status, 0) << b.err;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
+  static fs::path* dir_;
+};
+fs::path* CliRuntime::dir_ = nullptr;
+
+TEST_F(CliRuntime, CompileSynthEvaluateEndToEnd) {
+  const CliRun c = run_cli("compile " + shq(path("walk.fgproj")) + " -o " + shq(path("walk.fg")) +
+                           " --json --quiet");
+  ASSERT_EQ(c.status, 0) << c.err;
+  const auto cj = nlohmann::json::parse(c.out);
+  EXPECT_EQ(cj["hubs"].size(), 1u);
+  EXPECT_EQ(cj["fat_edges"].size(), 1u);
+  EXPECT_GT(cj["fat_edges"][0]["members"].get<int>(), 20);
+
+  std::ofstream(path("script.txt"))
+      << "# weights then a queued action\nat 0 random-weights\nat 1.5 action 0\n";
+  const CliRun s = run_cli("synth " + shq(path("walk.fg")) + " --seconds 8 --script " +
+                           shq(path("script.txt")) + " -o " + shq(path("out.bvh")) + " --json");
+  ASSERT_EQ(s.status, 0) << s.err;
+  const auto sj = nlohmann::json::parse(s.out);
+  EXPECT_EQ(sj["frames"], 241);
+  EXPECT_EQ(sj["nan_frames"], 0);
+  EXPECT_GE(sj["segments"].size(), 4u);
+  for (const char* key : {"start", "fat_edge", "name", "nonzero_weights"})
+    EXPECT_TRUE(sj["segments"][0].contains(key)) << key;
+
+  // The written BVH opens like any other motion file.
+  const CliRun info = run_cli("info --json " + shq(path("out.bvh")));
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["frames"], 241);
+
+  const CliRun e = run_cli("evaluate " + shq(path("out.bvh")) + " --against " +
+                           shq((*dir_ / "walk" / "walk_3_0.bvh").string()) + " --json");
+  ASSERT_EQ(e.status, 0) << e.err;
+  const auto ej = nlohmann::json::parse(e.out);
+  EXPECT_EQ(ej["synthesized"]["nan_values"], 0);
+  EXPECT_GT(ej["synthesized"]["contact_fraction"].get<double>(), 0.2);
+  EXPECT_LT(ej["comparison"]["foot_skating_ratio"].get<double>(), 2.0);
+
+  const CliRun bench =
+      run_cli("bench runtime " + shq(path("walk.fg")) + " --characters 20 --seconds 0.5 --json");
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  const auto bj = nlohmann::json::parse(bench.out);
+  for (const char* key : {"characters", "threads", "char_frames_per_s", "ns_per_char_frame",
+                          "joints", "mean_nonzero_weights", "one_thread"})
+    EXPECT_TRUE(bj.contains(key)) << key;
+  EXPECT_GT(bj["char_frames_per_s"].get<double>(), 0.0);
+}
+
+TEST_F(CliRuntime, BadAssetsAndScriptsAreOneLineErrors) {
+  ASSERT_EQ(
+      run_cli("compile " + shq(path("walk.fgproj")) + " -o " + shq(path("ok.fg")) + " --quiet")
+          .status,
+      0);
+  // A damaged asset: one byte flipped in the middle.
+  {
+    std::fstream f(path("ok.fg"), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(path("ok.fg")) / 2));
+    f.put('\x5a');
+  }
+  for (const std::string& cmd :
+       {"synth " + shq(path("ok.fg")) + " -o " + shq(path("x.bvh")),
+        "bench runtime " + shq(path("ok.fg")),
+        "synth " + shq(path("walk.fgproj")) + " -o " + shq(path("x.bvh")),
+        "synth " + shq(path("missing.fg")) + " -o " + shq(path("x.bvh"))}) {
+    const CliRun r = run_cli(cmd);
+    EXPECT_EQ(r.status, 1) << cmd;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("fatgraph: error:"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(path("x.bvh")));
+  ASSERT_EQ(
+      run_cli("compile " + shq(path("walk.fgproj")) + " -o " + shq(path("walk2.fg")) + " --quiet")
+          .status,
+      0);
+  std::ofstream(path("bad.txt")) << "at 0 random-weights\nat 2 dance\n";
+  const CliRun bad = run_cli("synth " + shq(path("walk2.fg")) + " --script " +
+                             shq(path("bad.txt")) + " -o " + shq(path("x.bvh")));
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("bad.txt:2:"), std::string::npos) << bad.err;
+  EXPECT_EQ(run_cli("bench runtime " + shq(path("walk2.fg")) + " --weights lots").status, 1);
+  EXPECT_EQ(
+      run_cli("synth " + shq(path("walk2.fg")) + " --seconds -3 -o " + shq(path("x.bvh"))).status,
+      2);
+  const CliRun same =
+      run_cli("compile " + shq(path("walk.fgproj")) + " -o " + shq(path("walk.fgproj")));
+  EXPECT_EQ(same.status, 1);
+  EXPECT_FALSE(fs::exists(path("x.bvh")));
+}
+
+TEST_F(CliRuntime, HelpOnEveryRuntimeCommand) {
+  for (const char* sub : {"compile", "synth", "evaluate", "bench runtime"}) {
+    const CliRun r = run_cli(std::string(sub) + " --help");
+    EXPECT_EQ(r.status, 0) << sub;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
+  }
+}
+
+}  // namespace
+}  // namespace fg::test
