@@ -6,3 +6,6 @@ target_compile_definitions(fatgraph_bench_core PRIVATE FATGRAPH_MOCAP_DIR="${PRO
 add_executable(fatgraph_bench_distance bench_distance.cpp)
 target_link_libraries(fatgraph_bench_distance PRIVATE fatgraph::offline benchmark::benchmark fatgraph_warnings)
 target_compile_definitions(fatgraph_bench_distance PRIVATE FATGRAPH_MOCAP_DIR="${PROJECT_SOURCE_DIR}/../shared/mocap")
+
+add_executable(fatgraph_bench_runtime bench_runtime.cpp)
+target_link_libraries(fatgraph_bench_runtime PRIVATE fatgraph::runtime benchmark::benchmark fatgraph_warnings)
