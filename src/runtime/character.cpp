@@ -27,7 +27,7 @@ inline Quat soa_get(const std::vector<float>& b, std::size_t stride, std::size_t
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(FATGRAPH_NO_CLONES)
 // One build, wider vectors where the CPU has them. No FMA contraction (ISO
 // mode), so every clone gives bit-identical results.
-#define FG_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#define FG_SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #else
 #define FG_SIMD_CLONES
 #endif
