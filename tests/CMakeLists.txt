@@ -53,3 +53,7 @@ add_dependencies(fatgraph_cli_tests fatgraph)
 gtest_discover_tests(fatgraph_cli_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(header_check)
+
+# `fatgraph --version` prints project(fatgraph VERSION ...).
+add_test(NAME fatgraph_cli_version COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fatgraph>
+  -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/version_test.cmake)

@@ -7,11 +7,12 @@
 #include "command_build.h"
 #include "command_edit.h"
 #include "command_generate_walk.h"
+#include "fatgraph/core/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"fatgraph: motion capture to an interactive character (Fat Graphs)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "fatgraph 0.1.0");
+  app.set_version_flag("--version", "fatgraph " FG_VERSION_STRING);
   CLI::App& bench = fg::cli::add_bench_group(app);
   std::vector<fg::cli::Command> commands{
       fg::cli::add_info_command(app),          fg::cli::add_convert_command(app),

@@ -20,3 +20,7 @@ target_include_directories(fatgraph_core PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fatgraph_core PRIVATE fatgraph_warnings)
 set_target_properties(fatgraph_core PROPERTIES OUTPUT_NAME fatgraph_core)
+
+# fatgraph/core/version.h, from project(fatgraph VERSION ...) only.
+configure_file(version.h.in ${PROJECT_BINARY_DIR}/include/fatgraph/core/version.h @ONLY)
+target_include_directories(fatgraph_core PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>)
