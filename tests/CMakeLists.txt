@@ -35,7 +35,8 @@ add_executable(fatgraph_offline_tests
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).
 target_include_directories(fatgraph_offline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/offline)
-target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline GTest::gtest GTest::gtest_main fatgraph_warnings)
+target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline Threads::Threads GTest::gtest GTest::gtest_main
+  fatgraph_warnings)
 target_compile_definitions(fatgraph_offline_tests PRIVATE
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -17,3 +17,9 @@ add_executable(fatgraph
 )
 target_link_libraries(fatgraph PRIVATE fatgraph::core fatgraph::offline CLI11::CLI11 nlohmann_json::nlohmann_json
   fatgraph_warnings)
+
+# `fatgraph bench distance` times a same-run OpenBLAS SGEMM as its baseline.
+# Debian's OpenBLAS: cblas.h and the library live under openblas-pthread/.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
+target_link_libraries(fatgraph PRIVATE PkgConfig::OPENBLAS Threads::Threads)

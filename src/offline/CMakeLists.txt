@@ -1,6 +1,3 @@
-find_package(PkgConfig REQUIRED)
-# Debian's OpenBLAS: cblas.h and the library live under openblas-pthread/.
-pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
 find_package(PNG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
@@ -18,9 +15,12 @@ add_library(fatgraph_offline
 )
 add_library(fatgraph::offline ALIAS fatgraph_offline)
 target_include_directories(fatgraph_offline PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+# Public: what the headers need (fatgraph/offline/project.h includes
+# nlohmann/json.hpp). The engine uses no BLAS (only the benchmarks compare
+# against one) and keeps its threads inside.
 target_link_libraries(fatgraph_offline
-  PUBLIC fatgraph::core PkgConfig::OPENBLAS Threads::Threads nlohmann_json::nlohmann_json
-  PRIVATE PNG::PNG fatgraph_warnings)
+  PUBLIC fatgraph::core nlohmann_json::nlohmann_json
+  PRIVATE Threads::Threads PNG::PNG fatgraph_warnings)
 # sqrt without errno lets the per-pair loops vectorise; results are unchanged
 # (no fast-math: the arguments are never negative).
 set_source_files_properties(distance_matrix.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
