@@ -1,18 +1,21 @@
 cmake_minimum_required(VERSION 3.25)
 project(fatgraph VERSION 0.1.0 LANGUAGES CXX)
 
-option(FATGRAPH_BUILD_TESTS "Build the unit and data tests" ON)
-option(FATGRAPH_BUILD_BENCH "Build the benchmarks" ON)
+# Tests, benchmarks and -Werror are for fatgraph's own build; a project that
+# adds fatgraph with add_subdirectory or FetchContent gets the libraries only
+# (and can still turn these on).
+option(FATGRAPH_BUILD_TESTS "Build the unit and data tests" ${PROJECT_IS_TOP_LEVEL})
+option(FATGRAPH_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_BUILD_VIEWER "Build the interactive viewer (GLFW + ImGui)" OFF)
 option(FATGRAPH_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(FATGRAPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(FATGRAPH_WERROR "Treat warnings in first-party code as errors" ON)
+option(FATGRAPH_WERROR "Treat warnings in first-party code as errors" ${PROJECT_IS_TOP_LEVEL})
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 

@@ -58,3 +58,9 @@ add_subdirectory(header_check)
 # `fatgraph --version` prints project(fatgraph VERSION ...).
 add_test(NAME fatgraph_cli_version COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fatgraph>
   -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/version_test.cmake)
+
+# fatgraph under add_subdirectory: libraries only (tests/package/subproject).
+add_test(NAME fatgraph_subproject COMMAND ${CMAKE_COMMAND} --fresh
+  -S ${CMAKE_CURRENT_SOURCE_DIR}/package/subproject -B ${CMAKE_CURRENT_BINARY_DIR}/subproject
+  -G ${CMAKE_GENERATOR} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+  -DFATGRAPH_SOURCE_DIR=${PROJECT_SOURCE_DIR})

@@ -1,0 +1,28 @@
+# A parent project that adds fatgraph with add_subdirectory (as FetchContent
+# does): configuring it must give the fatgraph:: targets and leave the tests,
+# benchmarks and -Werror off. Configured, not built, by the
+# ctest fatgraph_subproject.
+cmake_minimum_required(VERSION 3.25)
+project(fatgraph_parent LANGUAGES CXX)
+
+add_subdirectory(${FATGRAPH_SOURCE_DIR} fatgraph)
+
+foreach(option FATGRAPH_BUILD_TESTS FATGRAPH_BUILD_BENCH FATGRAPH_WERROR)
+  if(${option})
+    message(FATAL_ERROR "${option} is ${${option}} in a subproject; expected OFF")
+  endif()
+endforeach()
+foreach(target fatgraph::core fatgraph::offline fatgraph)
+  if(NOT TARGET ${target})
+    message(FATAL_ERROR "add_subdirectory(fatgraph) gives no ${target}")
+  endif()
+endforeach()
+foreach(target fatgraph_core_tests fatgraph_bench_core fatgraph_header_check_core)
+  if(TARGET ${target})
+    message(FATAL_ERROR "${target} is built in a subproject")
+  endif()
+endforeach()
+if(CMAKE_BUILD_TYPE)
+  message(FATAL_ERROR "fatgraph set the parent's CMAKE_BUILD_TYPE to '${CMAKE_BUILD_TYPE}'")
+endif()
+message(STATUS "fatgraph as a subproject: libraries only")
