@@ -1,15 +1,16 @@
 cmake_minimum_required(VERSION 3.25)
 project(fatgraph VERSION 0.1.0 LANGUAGES CXX)
 
-# Tests, benchmarks and -Werror are for fatgraph's own build; a project that
-# adds fatgraph with add_subdirectory or FetchContent gets the libraries only
-# (and can still turn these on).
+# Tests, benchmarks, -Werror and the install rules are for fatgraph's own
+# build; a project that adds fatgraph with add_subdirectory or FetchContent
+# gets the libraries only (and can still turn these on).
 option(FATGRAPH_BUILD_TESTS "Build the unit and data tests" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_BUILD_VIEWER "Build the interactive viewer (GLFW + ImGui)" OFF)
 option(FATGRAPH_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(FATGRAPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FATGRAPH_WERROR "Treat warnings in first-party code as errors" ${PROJECT_IS_TOP_LEVEL})
+option(FATGRAPH_INSTALL "Generate the install rules and the CMake package" ${PROJECT_IS_TOP_LEVEL})
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -18,6 +19,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
+include(GNUInstallDirs)
 
 # Warnings for our own targets only; third-party headers come in as SYSTEM.
 add_library(fatgraph_warnings INTERFACE)
@@ -47,6 +49,12 @@ find_package(Threads REQUIRED)
 add_subdirectory(src/core)
 add_subdirectory(src/offline)
 add_subdirectory(apps/fatgraph)
+
+# The libraries that are installed and exported, as fatgraph::<name without
+# the fatgraph_ prefix>, together with their headers include/fatgraph/<name>/.
+# A new library layer is installed by adding its target here.
+set(FATGRAPH_INSTALL_LIBRARIES fatgraph_core fatgraph_offline)
+include(cmake/fatgraph_package.cmake)
 
 if(FATGRAPH_BUILD_TESTS)
   enable_testing()

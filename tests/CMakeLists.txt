@@ -59,6 +59,22 @@ add_subdirectory(header_check)
 add_test(NAME fatgraph_cli_version COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fatgraph>
   -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/version_test.cmake)
 
+# The package as a user sees it: install into build/tests/package/prefix,
+# then build and run tests/package/consumer against it with find_package.
+if(FATGRAPH_INSTALL)
+  set(consumer_sanitize "")
+  if(FATGRAPH_SANITIZE)
+    set(consumer_sanitize -fsanitize=address,undefined)
+  endif()
+  add_test(NAME fatgraph_package COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package
+    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package/consumer -DVERSION=${PROJECT_VERSION}
+    -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+    -DCONFIG=$<CONFIG> -DSANITIZE_FLAGS=${consumer_sanitize}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.cmake)
+  set_tests_properties(fatgraph_package PROPERTIES TIMEOUT 600)
+endif()
+
 # fatgraph under add_subdirectory: libraries only (tests/package/subproject).
 add_test(NAME fatgraph_subproject COMMAND ${CMAKE_COMMAND} --fresh
   -S ${CMAKE_CURRENT_SOURCE_DIR}/package/subproject -B ${CMAKE_CURRENT_BINARY_DIR}/subproject

@@ -20,7 +20,7 @@ target_include_directories(fatgraph_offline PUBLIC $<BUILD_INTERFACE:${PROJECT_S
 # against one) and keeps its threads inside.
 target_link_libraries(fatgraph_offline
   PUBLIC fatgraph::core nlohmann_json::nlohmann_json
-  PRIVATE Threads::Threads PNG::PNG fatgraph_warnings)
+  PRIVATE Threads::Threads PNG::PNG $<BUILD_INTERFACE:fatgraph_warnings>)
 # sqrt without errno lets the per-pair loops vectorise; results are unchanged
 # (no fast-math: the arguments are never negative).
 set_source_files_properties(distance_matrix.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

@@ -1,0 +1,85 @@
+// Uses both libraries of an installed fatgraph: forward kinematics of a
+// hand-built arm (core), then the pose distance matrix of a short synthetic
+// walk (offline). Prints the version and exits 0 when every check holds.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <vector>
+
+#include "fatgraph/core/forward_kinematics.h"
+#include "fatgraph/core/version.h"
+#include "fatgraph/offline/distance_matrix.h"
+#include "fatgraph/offline/pose_features.h"
+#include "fatgraph/offline/synthetic_walk.h"
+
+namespace {
+
+int failures = 0;
+
+void check(bool ok, const char* what) {
+  if (!ok) {
+    std::printf("FAILED: %s\n", what);
+    ++failures;
+  }
+}
+
+bool near(fg::Vec3 a, fg::Vec3 b) { return fg::length(a - b) < 1e-5f; }
+
+}  // namespace
+
+int main() {
+  check(std::strcmp(FG_VERSION_STRING, FATGRAPH_PACKAGE_VERSION) == 0,
+        "version.h agrees with the package version");
+
+  // Shoulder at (0, 1.5, 0), upper arm 0.3 m and forearm 0.25 m along +X;
+  // the shoulder turned 90 degrees about +Z and the elbow -90 degrees.
+  fg::Skeleton arm;
+  arm.add_joint("Shoulder", -1, {0.0f, 0.0f, 0.0f}, fg::RotationOrder::kZYX, true);
+  arm.add_joint("Elbow", 0, {0.3f, 0.0f, 0.0f});
+  arm.add_joint("Wrist", 1, {0.25f, 0.0f, 0.0f});
+  check(fg::validate_skeleton(arm).empty(), "valid skeleton");
+  const float quarter = 1.5707963f;
+  const std::vector<fg::Quat> rotations{fg::quat_from_axis_angle({0, 0, 1}, quarter),
+                                        fg::quat_from_axis_angle({0, 0, 1}, -quarter),
+                                        fg::quat_identity()};
+  const std::vector<fg::Vec3> translations{{0.0f, 1.5f, 0.0f}, arm.offsets[1], arm.offsets[2]};
+  std::vector<fg::Transform> globals(3);
+  fg::forward_kinematics(arm, rotations, translations, globals);
+  check(near(globals[1].translation, {0.0f, 1.8f, 0.0f}), "elbow above the shoulder");
+  check(near(globals[2].translation, {0.25f, 1.8f, 0.0f}), "wrist beside the elbow");
+
+  // Offline: a 4-step synthetic walk, its pose features and distance matrix.
+  fg::SyntheticWalkOptions walk_options;
+  walk_options.steps = 4;
+  auto walk = fg::generate_synthetic_walk(walk_options);
+  check(walk.ok(), "synthetic walk");
+  if (!walk.ok()) return 1;
+  const fg::Motion* clips[] = {&walk->motion};
+  auto features = fg::PoseFeatures::build(clips);
+  check(features.ok(), "pose features");
+  if (!features.ok()) return 1;
+  const int n = walk->motion.frame_count;
+  fg::DistanceRunOptions run;
+  run.threads = 2;
+  auto d = fg::distance_matrix(*features, run);
+  check(d.ok() && d->size() == static_cast<std::size_t>(n) * static_cast<std::size_t>(n),
+        "distance matrix size");
+  if (!d.ok()) return 1;
+  double diagonal = 0.0, asymmetry = 0.0, largest = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double v = (*d)[static_cast<std::size_t>(i * n + j)];
+      if (i == j) diagonal = std::fmax(diagonal, std::fabs(v));
+      asymmetry = std::fmax(asymmetry, std::fabs(v - (*d)[static_cast<std::size_t>(j * n + i)]));
+      largest = std::fmax(largest, v);
+    }
+  check(diagonal < 1e-3, "zero diagonal");
+  check(asymmetry < 1e-3, "symmetric");
+  check(largest > 0.01, "distinct poses apart");
+
+  std::printf("fatgraph %s: wrist at (%.3f, %.3f, %.3f), %d frames, largest distance %.4f\n",
+              FG_VERSION_STRING, static_cast<double>(globals[2].translation.x),
+              static_cast<double>(globals[2].translation.y),
+              static_cast<double>(globals[2].translation.z), n, largest);
+  return failures == 0 ? 0 : 1;
+}
