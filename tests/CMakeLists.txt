@@ -36,7 +36,8 @@ add_executable(fatgraph_offline_tests
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).
 target_include_directories(fatgraph_offline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${PROJECT_SOURCE_DIR}/src/offline)
-target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline GTest::gtest GTest::gtest_main fatgraph_warnings)
+target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline Threads::Threads GTest::gtest GTest::gtest_main
+  fatgraph_warnings)
 target_compile_definitions(fatgraph_offline_tests PRIVATE
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -72,3 +73,29 @@ add_dependencies(fatgraph_cli_tests fatgraph)
 gtest_discover_tests(fatgraph_cli_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(header_check)
+
+# `fatgraph --version` prints project(fatgraph VERSION ...).
+add_test(NAME fatgraph_cli_version COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fatgraph>
+  -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/version_test.cmake)
+
+# The package as a user sees it: install into build/tests/package/prefix,
+# then build and run tests/package/consumer against it with find_package.
+if(FATGRAPH_INSTALL)
+  set(consumer_sanitize "")
+  if(FATGRAPH_SANITIZE)
+    set(consumer_sanitize -fsanitize=address,undefined)
+  endif()
+  add_test(NAME fatgraph_package COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package
+    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package/consumer -DVERSION=${PROJECT_VERSION}
+    -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
+    -DCONFIG=$<CONFIG> -DSANITIZE_FLAGS=${consumer_sanitize}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.cmake)
+  set_tests_properties(fatgraph_package PROPERTIES TIMEOUT 600)
+endif()
+
+# fatgraph under add_subdirectory: libraries only (tests/package/subproject).
+add_test(NAME fatgraph_subproject COMMAND ${CMAKE_COMMAND} --fresh
+  -S ${CMAKE_CURRENT_SOURCE_DIR}/package/subproject -B ${CMAKE_CURRENT_BINARY_DIR}/subproject
+  -G ${CMAKE_GENERATOR} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+  -DFATGRAPH_SOURCE_DIR=${PROJECT_SOURCE_DIR})

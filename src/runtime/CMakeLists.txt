@@ -9,7 +9,7 @@ add_library(fatgraph_runtime
 )
 add_library(fatgraph::runtime ALIAS fatgraph_runtime)
 target_include_directories(fatgraph_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
-target_link_libraries(fatgraph_runtime PUBLIC fatgraph::core Threads::Threads PRIVATE fatgraph_warnings)
+target_link_libraries(fatgraph_runtime PUBLIC fatgraph::core Threads::Threads PRIVATE $<BUILD_INTERFACE:fatgraph_warnings>)
 # sqrt without errno lets the blend loops stay inline and vectorise; its
 # arguments are never negative (no fast-math: results stay IEEE).
 target_compile_options(fatgraph_runtime PRIVATE -fno-math-errno)
