@@ -12,6 +12,7 @@ add_executable(fatgraph_core_tests
   core/bvh_writer_test.cpp
   core/resample_test.cpp
   core/body_scale_test.cpp
+  core/body_root_test.cpp
   core/asf_amc_reader_test.cpp
   core/mocap_corpus_test.cpp
   core/malformed_input_test.cpp

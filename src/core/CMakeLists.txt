@@ -8,6 +8,7 @@ add_library(fatgraph_core
   forward_kinematics.cpp
   resample.cpp
   body_scale.cpp
+  body_root.cpp
   text_scanner.cpp
   bvh_reader.cpp
   bvh_writer.cpp

@@ -4,9 +4,11 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "fatgraph/core/body_root.h"
 #include "fatgraph/core/forward_kinematics.h"
 
 namespace fg {
@@ -31,6 +33,10 @@ double measure_height(const Motion& m) {
   for (int j = 0; j < s.joint_count() && head < 0; ++j)
     if (is_head_name(s.names[static_cast<std::size_t>(j)])) head = j;
 
+  // Scaffolding fixed in the world (a static root at the origin) is no part
+  // of the body: it would stretch the height down to the origin.
+  const std::vector<bool> fixed = joints_fixed_in_world(m);
+
   std::vector<Transform> globals(static_cast<std::size_t>(s.joint_count()));
   std::vector<Vec3> ends(s.end_sites.size());
   // Long clips: a few hundred evenly spread frames give the same median.
@@ -39,14 +45,16 @@ double measure_height(const Motion& m) {
   for (int f = 0; f < m.frame_count; f += step) {
     forward_kinematics(m, f, globals);
     end_site_positions(s, globals, ends);
-    double low = globals[0].translation.y, high = low;
-    for (const Transform& g : globals) {
-      low = std::min<double>(low, g.translation.y);
-      high = std::max<double>(high, g.translation.y);
+    double low = std::numeric_limits<double>::infinity(), high = -low;
+    for (std::size_t j = 0; j < globals.size(); ++j) {
+      if (fixed[j]) continue;
+      low = std::min<double>(low, globals[j].translation.y);
+      high = std::max<double>(high, globals[j].translation.y);
     }
-    for (const Vec3& e : ends) {
-      low = std::min<double>(low, e.y);
-      high = std::max<double>(high, e.y);
+    for (std::size_t e = 0; e < ends.size(); ++e) {
+      if (fixed[static_cast<std::size_t>(s.end_sites[e].joint)]) continue;
+      low = std::min<double>(low, ends[e].y);
+      high = std::max<double>(high, ends[e].y);
     }
     if (head >= 0) {
       // Top of the head: the head joint or an end site hanging from it.

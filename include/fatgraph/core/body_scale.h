@@ -4,7 +4,8 @@
 // not always upright, so the height is measured on the motion itself: for
 // each frame, the top of the head (the head joint, or the highest point of a
 // head end site) above the lowest point of the body; the median over frames
-// ignores kicks, jumps and crouches.
+// ignores kicks, jumps and crouches. Joints fixed in the world (a static root
+// above the hips, see body_root.h) are left out: they are not the body.
 #pragma once
 
 #include <span>
