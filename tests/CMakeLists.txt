@@ -31,6 +31,7 @@ add_executable(fatgraph_offline_tests
   offline/dtw_test.cpp
   offline/synthetic_walk_test.cpp
   offline/graph_builder_test.cpp
+  offline/static_root_test.cpp
   offline/project_test.cpp
   test_paths.cpp
 )

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fatgraph/core/body_root.h"
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/forward_kinematics.h"
 
@@ -16,6 +17,19 @@ std::vector<double> default_joint_weights(const Skeleton& skeleton) {
         k < skeleton.has_position_channels.size() && skeleton.has_position_channels[k];
     if (skeleton.parents[k] >= 0 && !animated && length(skeleton.offsets[k]) < 1e-3f) w[k] = 0.0;
   }
+  return w;
+}
+
+std::vector<double> default_joint_weights(std::span<const Motion* const> clips) {
+  std::vector<double> w = default_joint_weights(clips[0]->skeleton);
+  std::vector<bool> fixed_everywhere(w.size(), true);
+  for (const Motion* m : clips) {
+    const std::vector<bool> fixed = joints_fixed_in_world(*m);
+    for (std::size_t j = 0; j < w.size(); ++j)
+      fixed_everywhere[j] = fixed_everywhere[j] && fixed[j];
+  }
+  for (std::size_t j = 0; j < w.size(); ++j)
+    if (fixed_everywhere[j]) w[j] = 0.0;
   return w;
 }
 
@@ -57,7 +71,7 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
                      std::to_string(kMaxWindowFrames) + " the distance engine supports"};
 
   pf.weights_ =
-      options.joint_weights.empty() ? default_joint_weights(m0.skeleton) : options.joint_weights;
+      options.joint_weights.empty() ? default_joint_weights(clips) : options.joint_weights;
   if (static_cast<int>(pf.weights_.size()) != pf.joints_)
     return Error{who, 0,
                  "expected " + std::to_string(pf.joints_) + " joint weights, got " +

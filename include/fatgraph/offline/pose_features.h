@@ -34,7 +34,7 @@ struct PoseFeatureOptions {
   // Frames per window in [1, kMaxWindowFrames]; 0 picks round(fps / 3) (10 at
   // 30 fps), at least 1.
   int window = 0;
-  // One non-negative weight per joint; empty uses default_joint_weights().
+  // One non-negative weight per joint; empty uses default_joint_weights(clips).
   std::vector<double> joint_weights;
   // Character height in metres that distances are divided by; 0 measures it
   // (median over the clips of measure_height(), see body_scale.h).
@@ -47,6 +47,14 @@ struct PoseFeatureOptions {
 // duplicates do not count twice. Uniform weights serve locomotion and kicks
 // alike: the feet and hands carry as much weight as the spine.
 std::vector<double> default_joint_weights(const Skeleton& skeleton);
+
+// The weights PoseFeatures::build uses when none are given: those of the
+// first clip's skeleton (above), and 0 for every joint fixed in the world in
+// every clip (joints_fixed_in_world(), body_root.h), such as a static root
+// above the hips: a point that never moves is no part of the pose, yet the
+// window alignment would move it and so make it count. Precondition: clips
+// is non-empty and every clip has the first clip's joint count.
+std::vector<double> default_joint_weights(std::span<const Motion* const> clips);
 
 // The features of a corpus, immutable once built. Memory: about
 // 24 bytes × joints + 72 bytes per frame (positions kept for the reference).
