@@ -3,6 +3,7 @@
 #include <set>
 
 #include "cli_common.h"
+#include "fatgraph/core/body_root.h"
 
 namespace fg::cli {
 
@@ -22,6 +23,10 @@ Command add_info_command(CLI::App& root) {
             auto loaded = load(args->file, args->import);
             if (!loaded) return fail(loaded.error());
             const Motion& m = loaded->motion;
+            // The joint that carries the body: differs from the file's root
+            // when the exporter put a static root above the hips.
+            const std::string& body_root =
+                m.skeleton.names[static_cast<std::size_t>(find_body_root(m))];
             std::set<std::string> orders;
             for (int j = 0; j < m.joint_count(); ++j)
               orders.insert(
@@ -42,6 +47,7 @@ Command add_info_command(CLI::App& root) {
               j["source_frames"] = loaded->source_frames;
               j["channel_orders"] = orders;
               j["joint_names"] = m.skeleton.names;
+              j["body_root"] = body_root;
               if (!loaded->skeleton_path.empty()) j["skeleton_file"] = loaded->skeleton_path;
               print_json(j);
               return 0;
@@ -55,7 +61,9 @@ Command add_info_command(CLI::App& root) {
                       << (loaded->scale_detected ? " m/unit, detected)\n" : " m/unit, given)\n")
                       << "  rotations:";
             for (const auto& o : orders) std::cout << " " << o;
-            std::cout << "\n  root:      " << m.skeleton.names[0] << "\n";
+            std::cout << "\n  root:      " << m.skeleton.names[0] << "\n"
+                      << "  body root: " << body_root
+                      << (body_root == m.skeleton.names[0] ? "\n" : " (below a static root)\n");
             return 0;
           }};
 }

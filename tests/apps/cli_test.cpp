@@ -98,6 +98,34 @@ TEST_F(Cli, InfoJsonHasTheDocumentedKeys) {
   EXPECT_NE(r.out.find("\"scale\": 0.01"), std::string::npos) << r.out;
 }
 
+// The tiny clip under a root that stays at the origin (all six values 0),
+// as some exporters write it.
+const char* kStaticRootBvh =
+    "HIERARCHY\nROOT Origin\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition "
+    "Zrotation Xrotation Yrotation\n JOINT Hips\n {\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition "
+    "Yposition Zposition Zrotation Xrotation Yrotation\n  JOINT Head\n  {\n   OFFSET 0 70 0\n"
+    "   CHANNELS 3 Zrotation Xrotation Yrotation\n   End Site\n   {\n    OFFSET 0 20 0\n   }\n"
+    "  }\n  JOINT Foot\n  {\n   OFFSET 0 -90 0\n   CHANNELS 3 Zrotation Xrotation Yrotation\n"
+    "  }\n }\n}\nMOTION\nFrames: 3\nFrame Time: 0.0333333\n"
+    "0 0 0 0 0 0 0 90 0 0 0 0 0 0 0 0 0 0\n0 0 0 0 0 0 10 90 0 0 0 0 0 0 0 0 0 0\n"
+    "0 0 0 0 0 0 20 90 0 0 0 90 0 0 0 0 0 0\n";
+
+TEST_F(Cli, InfoNamesTheBodyRoot) {
+  const CliRun plain = run_cli("info --json " + shq(tiny_));
+  ASSERT_EQ(plain.status, 0) << plain.err;
+  EXPECT_NE(plain.out.find("\"body_root\": \"Hips\""), std::string::npos) << plain.out;
+  const std::string wrapped = (dir_ / "static_root.bvh").string();
+  std::ofstream(wrapped) << kStaticRootBvh;
+  const CliRun json = run_cli("info --json " + shq(wrapped));
+  ASSERT_EQ(json.status, 0) << json.err;
+  EXPECT_NE(json.out.find("\"body_root\": \"Hips\""), std::string::npos) << json.out;
+  // Measured on the body, not down to the origin: the same 1.8 m as without.
+  EXPECT_NE(json.out.find("\"scale\": 0.01"), std::string::npos) << json.out;
+  const CliRun text = run_cli("info " + shq(wrapped));
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_NE(text.out.find("body root: Hips (below a static root)"), std::string::npos) << text.out;
+}
+
 TEST_F(Cli, PositionsJsonInMetres) {
   const CliRun r = run_cli("positions --json --frame 1 " + shq(tiny_));
   ASSERT_EQ(r.status, 0) << r.err;
