@@ -13,6 +13,7 @@ add_executable(fatgraph_core_tests
   core/resample_test.cpp
   core/body_scale_test.cpp
   core/body_root_test.cpp
+  core/up_axis_test.cpp
   core/asf_amc_reader_test.cpp
   core/mocap_corpus_test.cpp
   core/malformed_input_test.cpp

@@ -20,6 +20,11 @@ void add_import_options(CLI::App& command, ImportArgs& args) {
       "The file's own rate when it does not store one (AMC; BVH with 'Frame Time: 0')");
   command.add_option("--asf", args.asf,
                      "Skeleton (.asf) for an AMC file (default: found beside it)");
+  command
+      .add_option("--up", args.up,
+                  "The file's up axis: y, or z to turn a Z-up file to Y-up ('info' tells)")
+      ->check(CLI::IsMember({"y", "z"}))
+      ->default_val("y");
 }
 
 Result<ImportOptions> to_import_options(const ImportArgs& args) {
@@ -36,6 +41,7 @@ Result<ImportOptions> to_import_options(const ImportArgs& args) {
   if (args.fps != 0.0) o.fps = args.fps;
   if (args.source_fps != 0.0) o.source_fps = args.source_fps;
   o.asf_path = args.asf;
+  o.up = args.up == "z" ? UpAxis::kZ : UpAxis::kY;
   return o;
 }
 

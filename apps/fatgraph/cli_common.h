@@ -18,9 +18,10 @@ struct ImportArgs {
   double fps = 0.0;
   double source_fps = 0.0;
   std::string asf;
+  std::string up = "y";
 };
 
-// Adds --scale, --fps, --source-fps and --asf to a subcommand.
+// Adds --scale, --fps, --source-fps, --asf and --up to a subcommand.
 void add_import_options(CLI::App& command, ImportArgs& args);
 
 // Validated options, or an Error naming the offending option.

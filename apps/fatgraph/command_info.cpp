@@ -4,6 +4,7 @@
 
 #include "cli_common.h"
 #include "fatgraph/core/body_root.h"
+#include "fatgraph/core/up_axis.h"
 
 namespace fg::cli {
 
@@ -27,6 +28,9 @@ Command add_info_command(CLI::App& root) {
             // when the exporter put a static root above the hips.
             const std::string& body_root =
                 m.skeleton.names[static_cast<std::size_t>(find_body_root(m))];
+            // After --up: "y" when the clip is now upright, "z" when the file
+            // is Z-up and --up z was not given, empty when it cannot tell.
+            const std::optional<UpAxis> up = detect_up_axis(m);
             std::set<std::string> orders;
             for (int j = 0; j < m.joint_count(); ++j)
               orders.insert(
@@ -48,6 +52,7 @@ Command add_info_command(CLI::App& root) {
               j["channel_orders"] = orders;
               j["joint_names"] = m.skeleton.names;
               j["body_root"] = body_root;
+              j["up"] = up ? nlohmann::json(to_string(*up)) : nlohmann::json();
               if (!loaded->skeleton_path.empty()) j["skeleton_file"] = loaded->skeleton_path;
               print_json(j);
               return 0;
@@ -63,7 +68,11 @@ Command add_info_command(CLI::App& root) {
             for (const auto& o : orders) std::cout << " " << o;
             std::cout << "\n  root:      " << m.skeleton.names[0] << "\n"
                       << "  body root: " << body_root
-                      << (body_root == m.skeleton.names[0] ? "\n" : " (below a static root)\n");
+                      << (body_root == m.skeleton.names[0] ? "\n" : " (below a static root)\n")
+                      << "  up:        "
+                      << (!up                 ? "cannot tell (no head joint, or not upright)\n"
+                          : *up == UpAxis::kY ? "y\n"
+                                              : "z (the file is Z-up: pass --up z)\n");
             return 0;
           }};
 }

@@ -9,6 +9,7 @@ add_library(fatgraph_core
   resample.cpp
   body_scale.cpp
   body_root.cpp
+  up_axis.cpp
   text_scanner.cpp
   bvh_reader.cpp
   bvh_writer.cpp

@@ -25,13 +25,17 @@ constexpr std::array<double, 5> kUnits{1.0, 0.01, 0.001, 0.0254, 0.0254 / 0.45};
 
 }  // namespace
 
+int find_head_joint(const Skeleton& s) {
+  for (int j = 0; j < s.joint_count(); ++j)
+    if (is_head_name(s.names[static_cast<std::size_t>(j)])) return j;
+  return -1;
+}
+
 double measure_height(const Motion& m) {
   if (m.frame_count == 0 || m.joint_count() == 0) return 0.0;
   const Skeleton& s = m.skeleton;
-  // The head: the first joint named like one, and the end sites below it.
-  int head = -1;
-  for (int j = 0; j < s.joint_count() && head < 0; ++j)
-    if (is_head_name(s.names[static_cast<std::size_t>(j)])) head = j;
+  // The head, and the end sites below it.
+  const int head = find_head_joint(s);
 
   // Scaffolding fixed in the world (a static root at the origin) is no part
   // of the body: it would stretch the height down to the origin.

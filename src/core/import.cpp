@@ -63,6 +63,7 @@ Result<ImportedMotion> import_motion(const std::string& path, const ImportOption
   } else {
     return Error{path, 0, "unknown motion file type '" + ext + "': expected .bvh or .amc"};
   }
+  if (options.up == UpAxis::kZ) convert_z_up_to_y_up(out.motion);
   out.source_fps = out.motion.fps();
   out.source_frames = out.motion.frame_count;
 

@@ -126,6 +126,17 @@ TEST_F(Cli, InfoNamesTheBodyRoot) {
   EXPECT_NE(text.out.find("body root: Hips (below a static root)"), std::string::npos) << text.out;
 }
 
+TEST_F(Cli, InfoTellsWhichWayIsUp) {
+  const CliRun y = run_cli("info --json " + shq(tiny_));
+  ASSERT_EQ(y.status, 0) << y.err;
+  EXPECT_NE(y.out.find("\"up\": \"y\""), std::string::npos) << y.out;
+  // Read as Z-up, the Y-up figure lies along -Z: no longer upright.
+  const CliRun z = run_cli("info --up z " + shq(tiny_));
+  ASSERT_EQ(z.status, 0) << z.err;
+  EXPECT_NE(z.out.find("up:        cannot tell"), std::string::npos) << z.out;
+  EXPECT_NE(run_cli("info --up sideways " + shq(tiny_)).status, 0);
+}
+
 TEST_F(Cli, PositionsJsonInMetres) {
   const CliRun r = run_cli("positions --json --frame 1 " + shq(tiny_));
   ASSERT_EQ(r.status, 0) << r.err;

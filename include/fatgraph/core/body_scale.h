@@ -14,6 +14,10 @@
 
 namespace fg {
 
+// The first joint whose name contains "head" in any case ("forehead"
+// excepted), or -1.
+int find_head_joint(const Skeleton& skeleton);
+
 // Median standing height of the character in the motion's own units.
 // Returns 0 for a motion without frames.
 double measure_height(const Motion& motion);

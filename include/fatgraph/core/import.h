@@ -8,6 +8,7 @@
 
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/motion.h"
+#include "fatgraph/core/up_axis.h"
 
 namespace fg {
 
@@ -21,6 +22,9 @@ struct ImportOptions {
   std::optional<double> source_fps;
   // Skeleton for an AMC file; empty finds it with find_asf_for_amc().
   std::string asf_path;
+  // The file's up axis. kZ turns the clip to Y-up (convert_z_up_to_y_up(),
+  // up_axis.h) right after reading, before the unit and height are measured.
+  UpAxis up = UpAxis::kY;
 };
 
 struct ImportedMotion {
