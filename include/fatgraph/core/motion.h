@@ -46,6 +46,9 @@ struct Motion {
     return {translations.data() + static_cast<size_t>(f) * joint_count(),
             static_cast<size_t>(joint_count())};
   }
+  // Local translation of joint 0, the file's root. Root motion (the body's
+  // path and facing) belongs to find_body_root() (body_root.h), which is
+  // joint 0 unless the file puts a static root above the hips.
   Vec3 root_translation(int f) const {
     return translations[static_cast<size_t>(f) * joint_count()];
   }
