@@ -12,6 +12,8 @@ add_executable(fatgraph_core_tests
   core/bvh_writer_test.cpp
   core/resample_test.cpp
   core/body_scale_test.cpp
+  core/body_root_test.cpp
+  core/up_axis_test.cpp
   core/asf_amc_reader_test.cpp
   core/mocap_corpus_test.cpp
   core/malformed_input_test.cpp
@@ -30,6 +32,7 @@ add_executable(fatgraph_offline_tests
   offline/dtw_test.cpp
   offline/synthetic_walk_test.cpp
   offline/graph_builder_test.cpp
+  offline/static_root_test.cpp
   offline/project_test.cpp
   offline/compile_test.cpp
   test_paths.cpp

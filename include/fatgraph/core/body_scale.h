@@ -4,7 +4,8 @@
 // not always upright, so the height is measured on the motion itself: for
 // each frame, the top of the head (the head joint, or the highest point of a
 // head end site) above the lowest point of the body; the median over frames
-// ignores kicks, jumps and crouches.
+// ignores kicks, jumps and crouches. Joints fixed in the world (a static root
+// above the hips, see body_root.h) are left out: they are not the body.
 #pragma once
 
 #include <span>
@@ -12,6 +13,10 @@
 #include "fatgraph/core/motion.h"
 
 namespace fg {
+
+// The first joint whose name contains "head" in any case ("forehead"
+// excepted), or -1.
+int find_head_joint(const Skeleton& skeleton);
 
 // Median standing height of the character in the motion's own units.
 // Returns 0 for a motion without frames.
