@@ -6,7 +6,9 @@
 #include <functional>
 #include <numeric>
 
+#include "fatgraph/core/body_root.h"
 #include "fatgraph/core/resample.h"
+#include "fatgraph/core/transform.h"
 #include "fatgraph/offline/dtw.h"
 
 namespace fg {
@@ -92,6 +94,44 @@ float heading_of(Quat root, Vec3 axis) {
   return std::atan2(f.x, f.z);
 }
 
+// The clip with its body root (core/body_root.h) as the skeleton's root:
+// the static joints above it are dropped and the body root's world
+// transform becomes the root's rotation and translation in every frame, so
+// root motion, heading and height are the body's. The body root's subtree
+// is every joint from it on (the walk down only passes joints with one child).
+Motion from_body_root(const Motion& m, int body) {
+  if (body == 0) return m;
+  Motion out;
+  const Skeleton& s = m.skeleton;
+  for (int j = body; j < s.joint_count(); ++j) {
+    const auto u = static_cast<std::size_t>(j);
+    const int parent = j == body ? -1 : s.parents[u] - body;
+    out.skeleton.add_joint(s.names[u], parent, j == body ? Vec3{} : s.offsets[u],
+                           s.rotation_orders[u],
+                           j == body ? true : static_cast<bool>(s.has_position_channels[u]));
+  }
+  for (const EndSite& e : s.end_sites)
+    if (e.joint >= body) out.skeleton.end_sites.push_back({e.joint - body, e.offset});
+  out.frame_time = m.frame_time;
+  out.source = m.source;
+  out.resize(m.frame_count);
+  for (int f = 0; f < m.frame_count; ++f) {
+    Transform world{};
+    for (int j = 0; j <= body; ++j)  // the chain above the body: parent j - 1
+      world = world * Transform{m.frame_rotations(f)[static_cast<std::size_t>(j)],
+                                m.frame_translations(f)[static_cast<std::size_t>(j)]};
+    auto rot = out.frame_rotations(f);
+    auto tr = out.frame_translations(f);
+    for (int j = body; j < s.joint_count(); ++j) {
+      rot[static_cast<std::size_t>(j - body)] = m.frame_rotations(f)[static_cast<std::size_t>(j)];
+      tr[static_cast<std::size_t>(j - body)] = m.frame_translations(f)[static_cast<std::size_t>(j)];
+    }
+    rot[0] = world.rotation;
+    tr[0] = world.translation;
+  }
+  return out;
+}
+
 std::string check_same_skeleton(const Skeleton& a, const Skeleton& b) {
   if (a.joint_count() != b.joint_count())
     return "has " + std::to_string(b.joint_count()) + " joints, the character (clip 0) has " +
@@ -129,9 +169,20 @@ std::vector<float> dense_time_map(const TimeMap& map, int ref_frames, int member
 
 }  // namespace
 
-Result<rt::Asset> compile_project(const Project& project, const std::vector<Motion>& clips,
+Result<rt::Asset> compile_project(const Project& project, const std::vector<Motion>& source_clips,
                                   const PoseFeatures& features, const CompileOptions& options,
                                   CompileReport* report) {
+  // Play on the body: clips whose file root sits still above the hips are
+  // re-rooted at their body root (a copy only for those).
+  std::vector<Motion> rerooted;
+  std::vector<int> body_roots;
+  for (const Motion& m : source_clips) body_roots.push_back(find_body_root(m));
+  const bool any_static =
+      std::any_of(body_roots.begin(), body_roots.end(), [](int b) { return b > 0; });
+  if (any_static)
+    for (std::size_t c = 0; c < source_clips.size(); ++c)
+      rerooted.push_back(from_body_root(source_clips[c], body_roots[c]));
+  const std::vector<Motion>& clips = any_static ? rerooted : source_clips;
   const std::string file = "compile";
   auto fail = [&](std::string message) -> Result<rt::Asset> {
     return Error{"", 0, std::move(message)};

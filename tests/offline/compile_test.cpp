@@ -9,6 +9,7 @@
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/synthesize.h"
 #include "runtime_fixtures.h"
+#include "static_root_bvh.h"
 #include "test_import.h"
 #include "test_paths.h"
 
@@ -120,6 +121,39 @@ TEST(Synthesize, ScriptErrorsNameTheLine) {
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().line, 2);
   EXPECT_NE(r.error().message.find("members"), std::string::npos);
+}
+
+// A file whose root sits still above the hips compiles to the asset of the
+// file without it: the compiler plays on the body root.
+TEST(Compile, StaticRootAboveTheHipsGivesTheSameAsset) {
+  FG_REQUIRE_MOCAP();
+  const std::string file = test::mocap_dir() + "/walk/cmu_cgspeed/144_03.bvh";
+  auto original = import_motion(file, test::import_at_fps(30.0));
+  ASSERT_TRUE(original) << original.error().to_string();
+  // Shifted along the floor and turned 30 degrees about the vertical.
+  auto wrapped = test::import_with_static_root(file, "40 0 -25 0 0 30", test::import_at_fps(30.0));
+  ASSERT_TRUE(wrapped) << wrapped.error().to_string();
+  ASSERT_EQ(wrapped->motion.joint_count(), original->motion.joint_count() + 1);
+  const test::CompiledCorpus a = test::compile_clips({original->motion}, {file});
+  const test::CompiledCorpus b = test::compile_clips({wrapped->motion}, {file});
+  EXPECT_EQ(b.asset.skeleton.names, a.asset.skeleton.names);
+  ASSERT_EQ(b.asset.fat_edges.size(), a.asset.fat_edges.size());
+  ASSERT_EQ(b.asset.frame_count(), a.asset.frame_count());
+  ASSERT_EQ(b.asset.rotations.size(), a.asset.rotations.size());
+  double worst_root = 0.0, worst_rotation = 0.0;
+  for (int f = 0; f < a.asset.frame_count(); ++f) {
+    const rt::RootSample& p = a.asset.roots[static_cast<std::size_t>(f)];
+    const rt::RootSample& q = b.asset.roots[static_cast<std::size_t>(f)];
+    worst_root = std::max({worst_root, double(std::fabs(p.x - q.x)), double(std::fabs(p.z - q.z)),
+                           double(std::fabs(p.heading - q.heading)),
+                           double(std::fabs(p.height - q.height))});
+    for (int j = 0; j < a.asset.joint_count(); ++j)
+      worst_rotation =
+          std::max(worst_rotation,
+                   1.0 - std::fabs(double(dot(a.asset.rotation(f, j), b.asset.rotation(f, j)))));
+  }
+  EXPECT_LT(worst_root, 1e-4);
+  EXPECT_LT(worst_rotation, 1e-6);
 }
 
 // The walking figure: a 60 s walk with weights changing at every

@@ -2,9 +2,11 @@
 // (DESIGN.md step 8; runtime/asset.h says what the asset holds).
 //
 // What it decides:
-// - The character skeleton is clip 0's; every clip must have the same joints
-//   (names and tree). Clips of other proportions play with their own
-//   rotations and root motion as recorded.
+// - The character skeleton is clip 0's from its body root down
+//   (core/body_root.h: a file root that sits still above the hips is
+//   dropped, and root motion is the body's); every clip must have the same
+//   joints below its body root (names and tree). Clips of other proportions
+//   play with their own rotations and root motion as recorded.
 // - The graph is pruned to its largest strongly connected part (hubs joined
 //   by fat edges, measured by the segments it holds), as motion graphs are
 //   (Kovar, Gleicher & Pighin 2002), so a character can never reach a hub it
