@@ -3,21 +3,63 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <sstream>
 
+#include "fatgraph/offline/project.h"
 #include "fatgraph/offline/synthetic_walk.h"
 
 namespace fg::cli {
+
+CLI::Validator positive_number(double max, const std::string& what) {
+  return CLI::Validator(
+      [max, what](std::string& text) -> std::string {
+        double x = 0.0;
+        const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+        // NaN would pass a plain "> 0" test, and "0 = default" would hide it.
+        if (ec != std::errc() || ptr != text.data() + text.size() || !(x > 0.0 && x <= max)) {
+          std::ostringstream range;
+          range << "expected " << what << " above 0 and at most " << max << ", got '"
+                << text.substr(0, 40) << (text.size() > 40 ? "...'" : "'");
+          return range.str();
+        }
+        return {};
+      },
+      "POSITIVE");
+}
+
+CLI::Validator whole_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (!text.empty() && text.find_first_not_of("0123456789") == std::string::npos) return {};
+        return "expected a whole number (0 or more), got '" + text.substr(0, 40) + "'";
+      },
+      "N");
+}
+
+CLI::Validator frame_ref_check() {
+  return CLI::Validator([](std::string& text) { return frame_ref_syntax_error(text); },
+                        "CLIP:FRAME");
+}
+
+bool same_file(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  return std::filesystem::equivalent(a, b, ec) && !ec;
+}
 
 void add_import_options(CLI::App& command, ImportArgs& args) {
   command
       .add_option("--scale", args.scale,
                   "Metres per file unit, or 'auto' to detect it from the character's height")
       ->default_val("auto");
-  command.add_option("--fps", args.fps, "Resample to this frame rate (frames per second)");
-  command.add_option(
-      "--source-fps", args.source_fps,
-      "The file's own rate when it does not store one (AMC; BVH with 'Frame Time: 0')");
+  command.add_option("--fps", args.fps, "Resample to this frame rate (frames per second)")
+      ->check(positive_number(kMaxFps, "a frame rate"));
+  command
+      .add_option("--source-fps", args.source_fps,
+                  "The file's own rate when it does not store one (AMC; BVH with 'Frame Time: 0')")
+      ->check(positive_number(kMaxFps, "a frame rate"));
   command.add_option("--asf", args.asf,
                      "Skeleton (.asf) for an AMC file (default: found beside it)");
 }
@@ -58,8 +100,65 @@ Motion synthetic_bench_clip(double seconds, double fps) {
 int fail(const Error& error) { return fail(error.to_string()); }
 
 int fail(const std::string& message) {
-  std::cerr << "fatgraph: error: " << message << "\n";
+  // One line whatever a file name or value holds, and never a screenful.
+  constexpr std::size_t kMaxMessage = 2000;
+  std::string line;
+  for (const char c : message.substr(0, kMaxMessage))
+    line += c == '\n' ? std::string("\\n") : c == '\r' ? std::string("\\r") : std::string(1, c);
+  if (message.size() > kMaxMessage) line += "... (message cut)";
+  std::cerr << "fatgraph: error: " << line << "\n";
   return 1;
+}
+
+namespace {
+
+// Copies `s` with every byte that is not part of a UTF-8 sequence written
+// as the text "\xNN": JSON must be UTF-8, and names in files need not be.
+std::string utf8_or_escaped(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size();) {
+    const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+    const unsigned char c = b(i);
+    std::size_t n = c < 0x80                 ? 1
+                    : c >= 0xC2 && c <= 0xDF ? 2
+                    : c >= 0xE0 && c <= 0xEF ? 3
+                    : c >= 0xF0 && c <= 0xF4 ? 4
+                                             : 0;
+    bool ok = n > 0 && i + n <= s.size();
+    for (std::size_t k = 1; ok && k < n; ++k) ok = b(i + k) >= 0x80 && b(i + k) <= 0xBF;
+    // Overlong forms, surrogates and code points above U+10FFFF.
+    if (ok && n == 3 && ((c == 0xE0 && b(i + 1) < 0xA0) || (c == 0xED && b(i + 1) > 0x9F)))
+      ok = false;
+    if (ok && n == 4 && ((c == 0xF0 && b(i + 1) < 0x90) || (c == 0xF4 && b(i + 1) > 0x8F)))
+      ok = false;
+    if (ok) {
+      out.append(s, i, n);
+      i += n;
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+      ++i;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+nlohmann::json utf8_json(const nlohmann::json& j) {
+  if (j.is_string()) return utf8_or_escaped(j.get_ref<const std::string&>());
+  if (j.is_array()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& v : j) out.push_back(utf8_json(v));
+    return out;
+  }
+  if (j.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [k, v] : j.items()) out[utf8_or_escaped(k)] = utf8_json(v);
+    return out;
+  }
+  return j;
 }
 
 double json_number(float f) {
@@ -70,6 +169,6 @@ double json_number(float f) {
   return d;
 }
 
-void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << "\n"; }
+void print_json(const nlohmann::json& j) { std::cout << utf8_json(j).dump(2) << "\n"; }
 
 }  // namespace fg::cli

@@ -20,6 +20,26 @@ struct ImportArgs {
   std::string asf;
 };
 
+// Highest rate any command accepts (import.h refuses higher ones too).
+inline constexpr double kMaxFps = 10000.0;
+
+// A check for options that must be a finite number in (0, max]: refuses
+// NaN, infinities and 0 at parse time (a usage error, exit 2).
+CLI::Validator positive_number(double max, const std::string& what);
+
+// A check for counts and indices: digits only (CLI11's own NonNegativeNumber
+// prints DBL_MAX in full, and "-1" would wrap in an unsigned option). The
+// option's type still refuses values it cannot hold.
+CLI::Validator whole_number();
+
+// A check that an option is of the form CLIP:FRAME (frame_ref_syntax_error
+// in offline/project.h), for build --base and edit's frame options.
+CLI::Validator frame_ref_check();
+
+// Whether two paths name the same existing file (an output that would
+// replace an input).
+bool same_file(const std::string& a, const std::string& b);
+
 // Adds --scale, --fps, --source-fps and --asf to a subcommand.
 void add_import_options(CLI::App& command, ImportArgs& args);
 
@@ -41,7 +61,12 @@ int fail(const std::string& message);
 // 0.1 rather than 0.09999999403953552 for a float.
 double json_number(float f);
 
-// Prints JSON (indented) to stdout.
+// `j` with every string that is not valid UTF-8 made so, its stray bytes
+// written as "\xNN" (names in motion files and file names need not be
+// UTF-8, JSON must be).
+nlohmann::json utf8_json(const nlohmann::json& j);
+
+// Prints JSON (indented, through utf8_json) to stdout.
 void print_json(const nlohmann::json& j);
 
 // Subcommands: each registers itself and sets `run` to its body.

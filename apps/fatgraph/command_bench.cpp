@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli_common.h"
+#include "fatgraph/core/atomic_file.h"
 #include "fatgraph/core/bvh_reader.h"
 #include "fatgraph/core/bvh_writer.h"
 
@@ -87,9 +88,10 @@ Command add_bench_parse_command(CLI::App& bench) {
               write_bvh(out, synthetic_bench_clip(37.0, 120.0), {.unit_scale = 100.0});
               text = out.str();
             } else {
-              std::ifstream in(name, std::ios::binary);
-              if (!in) return fail(name + ": cannot open file for reading");
-              text.assign(std::istreambuf_iterator<char>(in), {});
+              // A regular file within the readers' own limit: not a folder or an endless stream.
+              auto read = read_regular_file(name, 1ull << 31);
+              if (!read) return fail(read.error());
+              text = std::move(*read);
             }
             int frames = 0;
             std::string failure;

@@ -2,6 +2,7 @@
 // corpus (Shin & Oh, section 3).
 #include "command_build.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -15,32 +16,26 @@ namespace fg::cli {
 
 namespace {
 
-// "CLIP:FRAME" with CLIP a clip index or a file stem, FRAME local (working rate).
-Result<int> global_frame(const std::vector<std::string>& files, const PoseFeatures& f,
-                         const std::string& ref) {
-  const auto colon = ref.rfind(':');
-  if (colon == std::string::npos)
-    return Error{"--base", 0, "expected CLIP:FRAME, got '" + ref + "'"};
-  const std::string clip_text = ref.substr(0, colon), frame_text = ref.substr(colon + 1);
-  int clip = -1;
-  for (std::size_t c = 0; c < files.size(); ++c)
-    if (std::filesystem::path(files[c]).stem().string() == clip_text) clip = static_cast<int>(c);
-  if (clip < 0 && !clip_text.empty() &&
-      clip_text.find_first_not_of("0123456789") == std::string::npos)
-    clip = std::stoi(clip_text);
-  if (clip < 0 || clip >= f.clip_count())
-    return Error{"--base", 0,
-                 "no clip '" + clip_text + "' (give an index 0.." +
-                     std::to_string(f.clip_count() - 1) + " or a file stem)"};
-  if (frame_text.empty() || frame_text.find_first_not_of("0123456789") != std::string::npos)
-    return Error{"--base", 0, "expected a frame number after ':' in '" + ref + "'"};
-  const long frame = std::stol(frame_text);
-  const int frames = f.clip_first(clip + 1) - f.clip_first(clip);
-  if (frame >= frames)
-    return Error{"--base", 0,
-                 "frame " + frame_text + " is outside clip '" + clip_text + "' (0.." +
-                     std::to_string(frames - 1) + " at the working rate)"};
-  return f.clip_first(clip) + static_cast<int>(frame);
+// The clips of a build as a project's clips, so that --base reads CLIP:FRAME
+// with the parser `edit` uses.
+Project project_of_clips(const std::vector<std::string>& files, const ImportOptions& import,
+                         const PoseFeatures& features) {
+  Project p;
+  for (std::size_t c = 0; c < files.size(); ++c) {
+    ProjectClip clip;
+    clip.path = std::filesystem::absolute(files[c]).lexically_normal().string();
+    clip.path_absolute = std::filesystem::path(files[c]).is_absolute();
+    clip.scale = import.scale;
+    clip.source_fps = import.source_fps;
+    if (!import.asf_path.empty()) {
+      clip.asf = std::filesystem::absolute(import.asf_path).lexically_normal().string();
+      clip.asf_absolute = std::filesystem::path(import.asf_path).is_absolute();
+    }
+    clip.frames =
+        features.clip_first(static_cast<int>(c) + 1) - features.clip_first(static_cast<int>(c));
+    p.clips.push_back(std::move(clip));
+  }
+  return p;
 }
 
 }  // namespace
@@ -82,18 +77,7 @@ Status save_built_project(const std::string& path, const std::vector<std::string
                           const GraphBuildOptions& options, const FatGraph& graph) {
   auto import_options = to_import_options(import);
   if (!import_options) return import_options.error();
-  Project p;
-  for (std::size_t c = 0; c < files.size(); ++c) {
-    ProjectClip clip;
-    clip.path = std::filesystem::absolute(files[c]).lexically_normal().string();
-    clip.scale = import_options->scale;
-    clip.source_fps = import_options->source_fps;
-    if (!import.asf.empty())
-      clip.asf = std::filesystem::absolute(import.asf).lexically_normal().string();
-    clip.frames =
-        features.clip_first(static_cast<int>(c) + 1) - features.clip_first(static_cast<int>(c));
-    p.clips.push_back(std::move(clip));
-  }
+  Project p = project_of_clips(files, *import_options, features);
   p.fps = import_options->fps.value_or(30.0);
   p.window = features.window();
   p.height = features.height();
@@ -127,25 +111,30 @@ Command add_build_command(CLI::App& root) {
       ->check(CLI::Range(0, 1000));
   app->add_option("--pose-threshold", args->graph.pose_threshold,
                   "Match threshold on D (default 0.05)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number(1e300, "a threshold"));
   app->add_option("--edge-threshold", args->graph.edge_threshold,
                   "Fat-edge linkage threshold (default 0.07)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number(1e300, "a threshold"));
   app->add_option("--hubs", args->graph.hubs,
                   "Automatic hubs to find (default: all with enough matches)")
-      ->check(CLI::Range(0, 64));
+      ->check(CLI::Range(0, kMaxAutomaticHubs));
   app->add_option("--min-matches", args->graph.min_matches,
                   "Smallest match set worth a hub (default 3)")
       ->check(CLI::Range(0, 1000000));
   app->add_option("--min-gap", args->graph.min_gap_s,
                   "Seconds between matches of one hub (default 0.3)")
-      ->check(CLI::PositiveNumber);
-  app->add_option("--base", args->bases, "A base frame CLIP:FRAME you choose (repeatable)");
+      ->check(positive_number(kMaxMinGapSeconds, "a duration in seconds"));
+  app->add_option("--base", args->bases, "A base frame CLIP:FRAME you choose (repeatable)")
+      ->check(frame_ref_check());
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress line");
   app->get_option("--fps")->default_val(30.0);
   return {app, [args]() -> int {
             const auto t0 = std::chrono::steady_clock::now();
+            for (const std::string& file : args->files)
+              if (!args->output.empty() && same_file(file, args->output))
+                return fail("-o " + args->output + " is the input " + file +
+                            "; refusing to replace a motion file with the project");
             std::vector<Motion> clips;
             for (const std::string& file : args->files) {
               auto m = load(file, args->import);
@@ -159,9 +148,15 @@ Command add_build_command(CLI::App& root) {
             auto features = PoseFeatures::build(pointers, fo);
             if (!features) return fail(features.error());
             GraphBuildOptions o = args->graph;
+            auto import_options = to_import_options(args->import);
+            if (!import_options) return fail(import_options.error());
+            const Project refs = project_of_clips(args->files, *import_options, *features);
             for (const std::string& b : args->bases) {
-              auto g = global_frame(args->files, *features, b);
-              if (!g) return fail(g.error());
+              auto g = parse_frame_ref(refs, b);
+              if (!g) return fail("--base " + g.error().message);
+              if (std::find(o.base_frames.begin(), o.base_frames.end(), *g) != o.base_frames.end())
+                return fail("--base " + b + ": frame " + format_frame_ref(refs, *g) +
+                            " is already a base (each hub needs its own)");
               o.base_frames.push_back(*g);
             }
             o.progress = terminal_progress("build", args->quiet);

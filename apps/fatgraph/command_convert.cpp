@@ -47,13 +47,19 @@ Command add_convert_command(CLI::App& root) {
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("convert", "Convert a motion file to BVH (metres, Y up)");
   app->add_option("input", args->in, "Motion file (.bvh or .amc)")->required();
-  app->add_option("output", args->out, "BVH file to write")->required();
+  app->add_option("output", args->out, "BVH file to write")
+      ->required()
+      ->check(CLI::Validator(
+          [](std::string& out) { return out.empty() ? std::string("expected a file name") : ""; },
+          "FILE"));
   add_import_options(*app, args->import);
   app->add_option("--frames", args->frames, "Keep frames A:B (after resampling; B exclusive)");
   app->add_option("--units", args->units, "Unit of the written lengths")
       ->check(CLI::IsMember({"m", "cm", "mm"}))
       ->default_val("m");
   return {app, [args]() -> int {
+            if (same_file(args->in, args->out))
+              return fail(args->out + " is the input file; refusing to replace it");
             auto loaded = load(args->in, args->import);
             if (!loaded) return fail(loaded.error());
             Motion m = std::move(loaded->motion);

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <utility>
 
 #include "cli_common.h"
 #include "fatgraph/core/atomic_file.h"
@@ -61,6 +62,12 @@ Command add_distance_command(CLI::App& root) {
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress line");
   return {app, [args]() -> int {
+            for (const auto& f : args->files)
+              for (const auto& [flag, out] :
+                   {std::pair{"--csv", &args->csv}, std::pair{"--png", &args->png}})
+                if (!out->empty() && same_file(f, *out))
+                  return fail(std::string(flag) + " " + *out + " is the input " + f +
+                              "; refusing to replace it");
             std::vector<ImportedMotion> clips;
             for (const auto& f : args->files) {
               auto m = load(f, args->import);

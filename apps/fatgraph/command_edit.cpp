@@ -148,13 +148,14 @@ Command add_edit_command(CLI::App& root) {
   auto hub_option = [&](CLI::App* s) {
     s->add_option("--hub", args->hub, "Hub index (see `edit P show`)")
         ->required()
-        ->check(CLI::NonNegativeNumber);
+        ->check(whole_number());
   };
   auto frame_option = [&](CLI::App* s, const char* name, std::string& into, const char* what) {
     s->add_option(
          name, into,
          std::string(what) + " as CLIP:FRAME (clip index or file stem, frame at the working rate)")
-        ->required();
+        ->required()
+        ->check(frame_ref_check());
   };
   CLI::App* add_match = app->add_subcommand("add-match", "Add a match frame to a hub by hand");
   hub_option(add_match);
@@ -181,24 +182,24 @@ Command add_edit_command(CLI::App& root) {
       app->add_subcommand("thresholds", "Change thresholds and rebuild (hand edits are kept)");
   CLI::Option* pose_opt =
       thresholds->add_option("--pose-threshold", args->pose_threshold, "Pose threshold")
-          ->check(CLI::PositiveNumber);
+          ->check(positive_number(1e300, "a threshold"));
   CLI::Option* edge_opt =
       thresholds->add_option("--edge-threshold", args->edge_threshold, "Edge threshold")
-          ->check(CLI::PositiveNumber);
+          ->check(positive_number(1e300, "a threshold"));
   CLI::Option* min_opt =
       thresholds->add_option("--min-matches", args->min_matches, "Smallest match set worth a hub")
-          ->check(CLI::NonNegativeNumber);
+          ->check(whole_number());
   CLI::Option* hubs_opt =
       thresholds->add_option("--hubs", args->hubs, "Automatic hubs (0 = as many as qualify)")
-          ->check(CLI::NonNegativeNumber);
+          ->check(CLI::Range(0, kMaxAutomaticHubs));
   CLI::App* move_edge = app->add_subcommand(
       "move-edge", "Move an edge into another fat edge, or into one of its own");
   move_edge->add_option("--edge", args->edge, "Edge index")
       ->required()
-      ->check(CLI::NonNegativeNumber);
+      ->check(whole_number());
   CLI::Option* to_fat =
       move_edge->add_option("--to-fat-edge", args->fat_edge, "Target fat edge index")
-          ->check(CLI::NonNegativeNumber);
+          ->check(whole_number());
   CLI::Option* alone =
       move_edge->add_flag("--alone", args->alone, "Give the edge a fat edge of its own");
   to_fat->excludes(alone);
@@ -207,14 +208,16 @@ Command add_edit_command(CLI::App& root) {
       app->add_subcommand("rename", "Name a fat edge (e.g. walk, kick_left_high; empty clears)");
   rename->add_option("--fat-edge", args->fat_edge, "Fat edge index")
       ->required()
-      ->check(CLI::NonNegativeNumber);
+      ->check(whole_number());
   rename->add_option("--name", args->name, "The name")->required();
   CLI::App* show = app->add_subcommand("show", "Print the hubs and fat edges");
   show->add_flag("--json", args->json, "As JSON");
 
   return {
       app, [=]() -> int {
-        auto loaded = load_project(args->project);
+        // What was read, so that a save never replaces another command's save.
+        FileStamp stamp;
+        auto loaded = load_project(args->project, &stamp);
         if (!loaded) return fail(loaded.error());
         Project project = std::move(*loaded);
         FatGraph& graph = project.graph;
@@ -247,7 +250,7 @@ Command add_edit_command(CLI::App& root) {
           return 1;
 
         auto save = [&]() -> int {
-          if (auto st = save_project(args->project, project); !st) return fail(st.error());
+          if (auto st = save_project(args->project, project, &stamp); !st) return fail(st.error());
           if (!args->quiet)
             std::cout << "saved " << args->project << ": " << graph.hubs.size() << " hub(s), "
                       << graph.edges.size() << " edge(s), " << graph.fat_edges.size()

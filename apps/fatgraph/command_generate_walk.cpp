@@ -67,7 +67,9 @@ Command add_generate_walk_command(CLI::App& root) {
   app->add_option("--steps", args->steps,
                   "Steps per clip, heel strike to heel strike (2 steps = 1 gait cycle)")
       ->default_val(20);
-  app->add_option("--seed", args->seed, "Random seed; clip k uses seed + k")->default_val(1);
+  app->add_option("--seed", args->seed, "Random seed; clip k uses seed + k")
+      ->default_val(1)
+      ->check(whole_number());  // "-1" would wrap to 18446744073709551615
   app->add_option("--fps", args->fps, "Frame rate")->default_val(30.0);
   app->add_option("--clips", args->clips, "Number of clips")
       ->default_val(4)

@@ -27,6 +27,7 @@ Command add_positions_command(CLI::App& root) {
             auto loaded = load(args->file, args->import);
             if (!loaded) return fail(loaded.error());
             const Motion& m = loaded->motion;
+            if (m.frame_count == 0) return fail(args->file + ": the file has no frames");
             if (args->frame < 0 || args->frame >= m.frame_count)
               return fail(args->file + ": --frame " + std::to_string(args->frame) +
                           " is outside 0.." + std::to_string(m.frame_count - 1));

@@ -101,7 +101,7 @@ Command add_report_command(CLI::App& root) {
                    << summary["fat_edges"][k]["frames_max"] << " frames\n";
             }
             auto json_saved = write_file_atomically(dir + "summary.json", [&](std::ostream& out) {
-              out << summary.dump(2) << "\n";
+              out << utf8_json(summary).dump(2) << "\n";
               return std::string();
             });
             if (!json_saved) return fail(json_saved.error());

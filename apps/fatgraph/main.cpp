@@ -1,6 +1,8 @@
 // fatgraph: command-line tools for building interactive characters from
 // motion capture (Shin & Oh, "Fat Graphs").
+#include <exception>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "cli_common.h"
@@ -27,7 +29,13 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
-  for (auto& c : commands)
-    if (c.app->parsed()) return c.run();
+  // Each failure has its own message where it arises; this only keeps an
+  // unforeseen throw from aborting with a core dump.
+  try {
+    for (auto& c : commands)
+      if (c.app->parsed()) return c.run();
+  } catch (const std::exception& e) {
+    return fg::cli::fail(std::string("unexpected failure: ") + e.what());
+  }
   return 2;
 }

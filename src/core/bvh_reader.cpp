@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string_view>
 #include <vector>
 
 #include "text_scanner.h"
@@ -9,6 +10,26 @@
 namespace fg {
 
 namespace {
+
+// Headers print 1/rate rounded ("0.0333333", ".0083333"). When a rate with
+// at most three decimals gives back the printed digits, that rate is what
+// the file means: taking it exactly keeps a clip at 30 or 120 fps from being
+// resampled (and losing its last frame) when that rate is asked for.
+double exact_frame_time(std::string_view token, double frame_time) {
+  const auto dot = token.find('.');
+  if (dot == std::string_view::npos || token.find_first_of("eE") != std::string_view::npos)
+    return frame_time;
+  const double half_unit = 0.5 * std::pow(10.0, -static_cast<double>(token.size() - dot - 1));
+  for (const double step : {1.0, 100.0, 1000.0}) {
+    const double rate = std::round(step / frame_time) / step;
+    const double diff = std::fabs(1.0 / rate - frame_time);
+    // The relative bound keeps a short token ("0.3") from snapping to a
+    // nearby round rate it does not mean.
+    if (rate > 0.0 && diff <= half_unit * (1.0 + 1e-9) && diff <= 5e-5 * frame_time)
+      return 1.0 / rate;
+  }
+  return frame_time;
+}
 
 using detail::parse_int;
 using detail::parse_number;
@@ -219,10 +240,16 @@ class BvhParser {
                    quote_token(time_token));
     if (frame_time == 0.0) {
       if (!(options_.fps_if_unknown > 0.0))
-        return error("'Frame Time: 0' does not give the frame rate: pass it with --fps");
+        return error("'Frame Time: 0' does not give the frame rate: pass it with --source-fps");
       frame_time = 1.0 / options_.fps_if_unknown;
+    } else {
+      frame_time = exact_frame_time(time_token, frame_time);
     }
-    if (frame_time > 3600.0) return error("frame time " + std::string(time_token) + " s is absurd");
+    if (frame_time > 3600.0)
+      return error("frame time " + quote_token(time_token) + " s is absurd (limit 3600 s)");
+    if (frame_time < 1e-4)
+      return error("frame time " + quote_token(time_token) +
+                   " s is below 0.0001 s (rates above 10000 fps are not supported)");
     const int header_line = scan_.line();
 
     // Refuse counts the file cannot hold before allocating anything: every

@@ -26,11 +26,12 @@ bool valid_rate(double fps) { return std::isfinite(fps) && fps > 0.0 && fps <= 1
 
 Result<ImportedMotion> import_motion(const std::string& path, const ImportOptions& options) {
   if (options.fps && !valid_rate(*options.fps))
-    return Error{path, 0, "--fps must be a frame rate in (0, 10000]"};
+    return Error{path, 0, "the rate to resample to must be in (0, 10000] fps"};
   if (options.source_fps && !valid_rate(*options.source_fps))
     return Error{path, 0, "the source frame rate must be in (0, 10000]"};
-  if (options.scale && !(std::isfinite(*options.scale) && *options.scale > 0.0))
-    return Error{path, 0, "--scale must be a positive number (metres per file unit) or 'auto'"};
+  if (options.scale && !(*options.scale >= kMinImportScale && *options.scale <= kMaxImportScale))
+    return Error{path, 0,
+                 "the scale must be between 1e-6 and 1e6 metres per file unit (or 'auto')"};
 
   ImportedMotion out;
   double unit_hint = 0.0;  // metres per unit the file itself states, if any
@@ -76,8 +77,22 @@ Result<ImportedMotion> import_motion(const std::string& path, const ImportOption
     out.scale_detected = true;
   }
   if (out.scale != 1.0) scale_motion(out.motion, out.scale);
-  if (options.fps && std::fabs(*options.fps - out.motion.fps()) > 1e-9 * *options.fps)
+  if (options.fps && std::fabs(*options.fps - out.motion.fps()) > 1e-9 * *options.fps) {
+    // Bound what resampling allocates before it does: a long frame time
+    // asked at a high rate would otherwise mean billions of frames.
+    const double span = std::max(0, out.motion.frame_count - 1) * out.motion.frame_time;
+    const double frames = std::floor(span * *options.fps) + 1.0;
+    const double samples = frames * std::max(1, out.motion.joint_count());
+    if (frames > kMaxResampledFrames || samples > kMaxResampledSamples)
+      return Error{
+          path, 0,
+          "resampling " + std::to_string(out.motion.frame_count) + " frames of " +
+              std::to_string(out.motion.frame_time) + " s to " + std::to_string(*options.fps) +
+              " fps would give " + std::to_string(static_cast<long long>(frames)) +
+              " frames, more than the limit of " + std::to_string(kMaxResampledFrames) + " (or " +
+              std::to_string(kMaxResampledSamples) + " joint samples); use a lower rate"};
     out.motion = resample(out.motion, *options.fps);
+  }
   out.height_m = measure_height(out.motion);
   out.motion.source = path;
   return out;

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <system_error>
 
+#include "fatgraph/core/atomic_file.h"
+
 namespace fg::detail {
 
 namespace {
@@ -15,20 +17,7 @@ bool is_space(char c) { return is_blank(c) || is_line_end(c); }
 }  // namespace
 
 Result<std::string> read_text_file(const std::string& path, std::uint64_t max_bytes) {
-  std::error_code ec;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path, 0, "cannot open file for reading"};
-  in.seekg(0, std::ios::end);
-  const std::streamoff size = in.tellg();
-  if (size < 0) return Error{path, 0, "cannot determine file size (not a regular file?)"};
-  if (static_cast<std::uint64_t>(size) > max_bytes)
-    return Error{path, 0,
-                 "file is too large (" + std::to_string(size) + " bytes; limit " +
-                     std::to_string(max_bytes) + ")"};
-  in.seekg(0, std::ios::beg);
-  std::string text(static_cast<std::size_t>(size), '\0');
-  if (size > 0 && !in.read(text.data(), size)) return Error{path, 0, "read error"};
-  return text;
+  return read_regular_file(path, max_bytes);
 }
 
 bool parse_number(std::string_view token, double& out) {

@@ -284,14 +284,24 @@ Status rebuild_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
 
 Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions& o,
                                  const FatGraph* previous) {
+  // NaN compares false everywhere: refuse it before "0 = default" reads it as unset.
+  if (std::isnan(o.pose_threshold)) return Error{"", 0, "pose threshold must be a number"};
+  if (std::isnan(o.edge_threshold)) return Error{"", 0, "edge threshold must be a number"};
+  if (!(o.min_gap_s >= 0.0 && o.min_gap_s <= kMaxMinGapSeconds))
+    return Error{"", 0,
+                 "minimum gap between matches must be between 0 and " +
+                     std::to_string(static_cast<int>(kMaxMinGapSeconds)) + " s"};
   const double pose_threshold = o.pose_threshold > 0.0 ? o.pose_threshold : kDefaultPoseThreshold;
   const double edge_threshold = o.edge_threshold > 0.0 ? o.edge_threshold : kDefaultEdgeThreshold;
   if (!std::isfinite(pose_threshold) || o.pose_threshold < 0.0)
-    return Error{"", 0, "--pose-threshold must be positive"};
+    return Error{"", 0, "the pose threshold must be positive"};
   if (!std::isfinite(edge_threshold) || o.edge_threshold < 0.0)
-    return Error{"", 0, "--edge-threshold must be positive"};
-  if (o.hubs < 0 || o.hubs > 64) return Error{"", 0, "--hubs must be between 0 and 64"};
-  if (o.min_matches < 0) return Error{"", 0, "--min-matches must not be negative"};
+    return Error{"", 0, "the edge threshold must be positive"};
+  if (o.hubs < 0 || o.hubs > kMaxAutomaticHubs)
+    return Error{
+        "", 0,
+        "the number of automatic hubs must be between 0 and " + std::to_string(kMaxAutomaticHubs)};
+  if (o.min_matches < 0) return Error{"", 0, "the minimum match count must not be negative"};
   const int min_matches = o.min_matches > 0 ? o.min_matches : 3;
   const double gap_s = o.min_gap_s > 0.0 ? o.min_gap_s : kDefaultMinGapSeconds;
   const int gap = std::max(1, static_cast<int>(std::lround(gap_s / f.frame_time())));

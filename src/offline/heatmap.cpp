@@ -40,7 +40,9 @@ double DistanceImage::robust_max() const {
   std::vector<double> v;
   v.reserve(sum_.size());
   for (int y = 0; y < size_; ++y)
-    for (int x = 0; x < size_; ++x) v.push_back(pixel(x, y));
+    for (int x = 0; x < size_; ++x)
+      if (std::isfinite(pixel(x, y))) v.push_back(pixel(x, y));  // NaN breaks nth_element
+  if (v.empty()) return 1.0;
   const auto k = static_cast<std::size_t>(0.99 * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k] > 0.0 ? v[k] : 1.0;
@@ -55,7 +57,8 @@ std::array<unsigned char, 3> ramp(double u) {
                                          {0.13, 0.57, 0.55},
                                          {0.37, 0.79, 0.38},
                                          {0.99, 0.91, 0.14}};
-  u = std::clamp(u, 0.0, 1.0) * 4.0;
+  // NaN (a distance that overflowed) must not become an index below.
+  u = std::isnan(u) ? 4.0 : std::clamp(u, 0.0, 1.0) * 4.0;
   const int k = std::min(3, static_cast<int>(u));
   const double t = u - k;
   std::array<unsigned char, 3> rgb{};
@@ -68,7 +71,8 @@ std::array<unsigned char, 3> ramp(double u) {
 }  // namespace
 
 Status DistanceImage::write_png(const std::string& path, double top) const {
-  if (top <= 0.0) top = robust_max();
+  if (!(top > 0.0) || !std::isfinite(top)) top = robust_max();
+  if (!std::isfinite(top)) top = 1.0;
   RgbImage image(size_, size_);
   for (int y = 0; y < size_; ++y)
     for (int x = 0; x < size_; ++x) {

@@ -4,10 +4,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -39,6 +41,80 @@ std::string index_path(const std::string& where, std::size_t i) {
 }
 
 std::string clip_stem(const ProjectClip& clip) { return fs::path(clip.path).stem().string(); }
+
+bool is_digits(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+bool parse_int(std::string_view s, int& out) {
+  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+  return !s.empty() && ec == std::errc() && ptr == s.data() + s.size();
+}
+
+// Length of the UTF-8 sequence starting at s[i], or 0 when it is not one.
+std::size_t utf8_sequence(std::string_view s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = b(i);
+  if (c < 0x80) return 1;
+  std::size_t n = 0;
+  unsigned lo = 0x80, hi = 0xBF;  // allowed range of the second byte
+  if (c >= 0xC2 && c <= 0xDF)
+    n = 2;
+  else if (c == 0xE0)
+    n = 3, lo = 0xA0;
+  else if (c >= 0xE1 && c <= 0xEC)
+    n = 3;
+  else if (c == 0xED)
+    n = 3, hi = 0x9F;  // no UTF-16 surrogates
+  else if (c >= 0xEE && c <= 0xEF)
+    n = 3;
+  else if (c == 0xF0)
+    n = 4, lo = 0x90;
+  else if (c >= 0xF1 && c <= 0xF3)
+    n = 4;
+  else if (c == 0xF4)
+    n = 4, hi = 0x8F;
+  else
+    return 0;
+  if (i + n > s.size() || b(i + 1) < lo || b(i + 1) > hi) return 0;
+  for (std::size_t k = 2; k < n; ++k)
+    if (b(i + k) < 0x80 || b(i + k) > 0xBF) return 0;
+  return n;
+}
+
+bool valid_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t n = utf8_sequence(s, i);
+    if (n == 0) return false;
+    i += n;
+  }
+  return true;
+}
+
+// A user's string quoted for a one-line message: bytes that are not UTF-8
+// text escaped, and long strings cut.
+std::string printable(std::string_view s) {
+  constexpr std::size_t kMax = 120;
+  std::string out = "'";
+  std::size_t i = 0;
+  for (; i < s.size() && out.size() < kMax;) {
+    const std::size_t n = utf8_sequence(s, i);
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (n == 0 || c < 0x20 || c == 0x7F) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+      ++i;
+    } else {
+      out.append(s.substr(i, n));
+      i += n;
+    }
+  }
+  if (i < s.size())
+    out += "...' (" + std::to_string(s.size()) + " bytes)";
+  else
+    out += "'";
+  return out;
+}
 
 // A JSON object with a fixed set of keys: unknown keys are refused (they are
 // usually typos of a real one), missing required keys named.
@@ -139,7 +215,15 @@ std::string describe(const Project& p, const Frames& fr, int f) {
 }
 
 bool is_finite_positive(double x) { return std::isfinite(x) && x > 0.0; }
-bool is_finite_non_negative(double x) { return std::isfinite(x) && x >= 0.0; }
+bool in_rate_range(double fps) { return fps > 0.0 && fps <= 10000.0; }
+
+// Bounds of the metric: outside them distances overflow to infinity and NaN.
+constexpr double kMinHeight = 1e-3, kMaxHeight = 1e3, kMaxJointWeight = 1e6;
+// What a project file may be: its size, and how deep its JSON nests.
+constexpr std::uint64_t kMaxProjectBytes = 256ull << 20;
+constexpr int kMaxJsonDepth = 64;
+// Every global frame, and their count, must fit an int.
+constexpr long long kMaxProjectFrames = std::numeric_limits<int>::max() - 1;
 
 void check_frame(const Frames& fr, int f, const std::string& where) {
   if (f < 0 || f >= fr.total())
@@ -170,33 +254,53 @@ void check_clip_range(const Project& p, const Frames& fr, int clip, int first, i
   if (first >= last) invalid(where + ": first frame must come before last frame");
 }
 
+void check_text(const std::string& text, const std::string& where) {
+  if (!valid_utf8(text))
+    invalid(where + ": " + printable(text) +
+            " is not valid UTF-8 (a project is JSON text; rename it with UTF-8 characters)");
+}
+
 void validate(const Project& p) {
   if (p.clips.empty()) invalid("clips: a project needs at least one clip");
+  long long total = 0;
   for (std::size_t c = 0; c < p.clips.size(); ++c) {
     const ProjectClip& clip = p.clips[c];
     const std::string where = index_path("clips", c);
     if (clip.path.empty()) invalid(where + ".path: empty");
+    check_text(clip.path, where + ".path");
+    check_text(clip.asf, where + ".asf");
     if (clip.frames <= 0) invalid(where + ".frames: expected a positive frame count");
-    if (clip.scale && !is_finite_positive(*clip.scale))
-      invalid(where + ".scale: expected a positive number");
-    if (clip.source_fps && !is_finite_positive(*clip.source_fps))
-      invalid(where + ".source_fps: expected a positive number");
+    total += clip.frames;
+    if (total > kMaxProjectFrames)
+      invalid(where + ".frames: the clips hold more than " + std::to_string(kMaxProjectFrames) +
+              " frames in all");
+    if (clip.scale && !(*clip.scale >= kMinImportScale && *clip.scale <= kMaxImportScale))
+      invalid(where + ".scale: expected metres per file unit between 1e-6 and 1e6");
+    if (clip.source_fps && !in_rate_range(*clip.source_fps))
+      invalid(where + ".source_fps: expected a frame rate in (0, 10000]");
   }
-  if (!is_finite_positive(p.fps)) invalid("metric.fps: expected a positive frame rate");
-  if (p.window < 0) invalid("metric.window: expected 0 (automatic) or a positive frame count");
+  if (!in_rate_range(p.fps)) invalid("metric.fps: expected a frame rate in (0, 10000]");
+  if (p.window < 0 || p.window > kMaxWindowFrames)
+    invalid("metric.window: expected 0 (automatic) or a frame count up to " +
+            std::to_string(kMaxWindowFrames));
   for (std::size_t j = 0; j < p.joint_weights.size(); ++j)
-    if (!is_finite_non_negative(p.joint_weights[j]))
-      invalid(index_path("metric.joint_weights", j) + ": expected a non-negative weight");
-  if (!is_finite_non_negative(p.height))
-    invalid("metric.height: expected 0 (measured) or a positive height");
+    if (!(p.joint_weights[j] >= 0.0 && p.joint_weights[j] <= kMaxJointWeight))
+      invalid(index_path("metric.joint_weights", j) + ": expected a weight between 0 and 1e6");
+  if (!(p.height == 0.0 || (p.height >= kMinHeight && p.height <= kMaxHeight)))
+    invalid("metric.height: expected 0 (measured) or a height between 0.001 and 1000 metres");
   if (!is_finite_positive(p.pose_threshold))
     invalid("build.pose_threshold: expected a positive threshold");
   if (!is_finite_positive(p.edge_threshold))
     invalid("build.edge_threshold: expected a positive threshold");
-  if (p.hubs < 0) invalid("build.hubs: expected 0 (automatic) or a positive count");
+  if (p.hubs < 0 || p.hubs > kMaxAutomaticHubs)
+    invalid("build.hubs: expected 0 (automatic) or a count up to " +
+            std::to_string(kMaxAutomaticHubs));
   if (p.min_matches < 0) invalid("build.min_matches: expected 0 (default) or a positive count");
-  if (!is_finite_non_negative(p.min_gap_s))
-    invalid("build.min_gap_s: expected a non-negative duration");
+  if (!(p.min_gap_s >= 0.0 && p.min_gap_s <= kMaxMinGapSeconds))
+    invalid("build.min_gap_s: expected a duration between 0 and " +
+            std::to_string(static_cast<int>(kMaxMinGapSeconds)) + " seconds");
+  for (std::size_t f = 0; f < p.graph.fat_edges.size(); ++f)
+    check_text(p.graph.fat_edges[f].name, index_path("fat_edges", f) + ".name");
   if (!p.parameterization.is_object())
     invalid(std::string("parameterization: expected an object, got ") +
             p.parameterization.type_name());
@@ -290,6 +394,11 @@ std::string relative_to(const std::string& path, const fs::path& folder) {
   return rel.empty() ? abs.generic_string() : rel.generic_string();
 }
 
+std::string file_path(const std::string& path, bool absolute, const fs::path& folder) {
+  return absolute ? fs::absolute(path).lexically_normal().generic_string()
+                  : relative_to(path, folder);
+}
+
 ordered_json frame_json(const Frames& fr, int f) {
   const int c = fr.clip_of(f);
   return ordered_json{{"clip", c}, {"frame", f - fr.first[static_cast<std::size_t>(c)]}};
@@ -313,10 +422,10 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
   j["version"] = kProjectVersion;
   ordered_json clips = ordered_json::array();
   for (const ProjectClip& c : p.clips) {
-    ordered_json cj{{"path", relative_to(c.path, folder)}, {"frames", c.frames}};
+    ordered_json cj{{"path", file_path(c.path, c.path_absolute, folder)}, {"frames", c.frames}};
     if (c.scale) cj["scale"] = *c.scale;
     if (c.source_fps) cj["source_fps"] = *c.source_fps;
-    if (!c.asf.empty()) cj["asf"] = relative_to(c.asf, folder);
+    if (!c.asf.empty()) cj["asf"] = file_path(c.asf, c.asf_absolute, folder);
     clips.push_back(std::move(cj));
   }
   j["clips"] = std::move(clips);
@@ -439,6 +548,36 @@ std::string parse_message(const std::string& what) {
   return m;
 }
 
+// The folder clip paths are relative to: that of the real file, so that a
+// project reached through a symlink finds its clips beside its target.
+fs::path project_folder(const std::string& path) {
+  std::error_code ec;
+  fs::path real = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  if (ec || real.empty()) real = fs::absolute(path, ec);
+  return real.parent_path().lexically_normal();
+}
+
+// JSON the project may hold: nesting at most kMaxJsonDepth deep (deeper
+// input would make every recursive step slow or overflow the stack) and no
+// key twice in one object (JSON readers differ on which one wins).
+json::parser_callback_t strict_json_callback() {
+  auto keys = std::make_shared<std::vector<std::set<std::string>>>();
+  return [keys](int depth, json::parse_event_t event, json& parsed) {
+    if (depth > kMaxJsonDepth)
+      invalid("nested more than " + std::to_string(kMaxJsonDepth) + " levels deep");
+    if (event == json::parse_event_t::object_start) {
+      keys->emplace_back();
+    } else if (event == json::parse_event_t::object_end) {
+      if (!keys->empty()) keys->pop_back();
+    } else if (event == json::parse_event_t::key && !keys->empty()) {
+      const std::string& k = parsed.get_ref<const std::string&>();
+      if (!keys->back().insert(k).second)
+        invalid("the key " + printable(k) + " appears twice in one object");
+    }
+    return true;
+  };
+}
+
 class ProjectReader {
  public:
   explicit ProjectReader(fs::path folder) : folder_(std::move(folder)) {}
@@ -466,6 +605,11 @@ class ProjectReader {
     for (std::size_t c = 0; c < clips.size(); ++c)
       p.clips.push_back(read_clip(clips[c], index_path("clips", c)));
     if (p.clips.empty()) invalid("clips: a project needs at least one clip");
+    long long total = 0;
+    for (std::size_t c = 0; c < p.clips.size(); ++c)
+      if ((total += p.clips[c].frames) > kMaxProjectFrames)
+        invalid(index_path("clips", c) + ".frames: the clips hold more than " +
+                std::to_string(kMaxProjectFrames) + " frames in all");
     fr_.first = clip_first_frames(p);
 
     {
@@ -563,13 +707,8 @@ class ProjectReader {
     ObjectReader r(j, where, {"path", "frames", "scale", "source_fps", "asf"});
     ProjectClip c;
     const std::string path = r.string("path");
-    if (path.empty()) invalid(r.path("path") + ": empty");
-    c.path = resolve(path).string();
-    std::error_code ec;
-    if (!fs::is_regular_file(c.path, ec))
-      invalid(r.path("path") + ": clip file '" + path + "' does not exist (looked for " + c.path +
-              (fs::path(path).is_absolute() ? std::string(")")
-                                            : ", relative to the project's folder)"));
+    c.path = existing_file(path, r.path("path"), "clip file");
+    c.path_absolute = fs::path(path).is_absolute();
     c.frames = r.integer("frames");
     if (c.frames <= 0) invalid(r.path("frames") + ": expected a positive frame count");
     if (r.has("scale")) c.scale = r.number("scale");
@@ -577,13 +716,32 @@ class ProjectReader {
     if (r.has("asf")) {
       const std::string asf = r.string("asf");
       if (!asf.empty()) {
-        c.asf = resolve(asf).string();
-        if (!fs::is_regular_file(c.asf, ec))
-          invalid(r.path("asf") + ": skeleton file '" + asf + "' does not exist (looked for " +
-                  c.asf + ")");
+        c.asf = existing_file(asf, r.path("asf"), "skeleton file");
+        c.asf_absolute = fs::path(asf).is_absolute();
       }
     }
     return c;
+  }
+
+  // `path` as written, resolved, and checked to name a regular file.
+  std::string existing_file(const std::string& path, const std::string& where,
+                            const char* what) const {
+    if (path.empty()) invalid(where + ": empty");
+    if (path.find('\0') != std::string::npos)
+      invalid(where + ": " + printable(path) + " contains a NUL byte");
+    const std::string full = resolve(path).string();
+    const std::string looked =
+        " (looked for " + printable(full) +
+        (fs::path(path).is_absolute() ? std::string(")") : ", relative to the project's folder)");
+    std::error_code ec;
+    const fs::file_status st = fs::status(full, ec);
+    if (!fs::exists(st))
+      invalid(where + ": " + what + " " + printable(path) + " does not exist" + looked);
+    if (fs::is_directory(st))
+      invalid(where + ": " + what + " " + printable(path) + " is a folder, not a file" + looked);
+    if (!fs::is_regular_file(st))
+      invalid(where + ": " + what + " " + printable(path) + " is not a regular file" + looked);
+    return full;
   }
 
   int clip_index(const json& j, const std::string& where) const {
@@ -646,35 +804,38 @@ Status validate_project(const Project& project, const std::string& file) {
   return Ok{};
 }
 
-Status save_project(const std::string& path, const Project& project) {
+Status save_project(const std::string& path, const Project& project,
+                    const FileStamp* unchanged_since) {
   if (auto st = validate_project(project, path); !st) return st;
   std::string text;
   try {
-    const fs::path folder = fs::absolute(path).parent_path().lexically_normal();
-    write_pretty(text, to_json(project, folder), 0);
+    write_pretty(text, to_json(project, project_folder(path)), 0);
   } catch (const std::exception& e) {  // filesystem or JSON failure: report, never throw
     return Error{path, 0, std::string("cannot write the project: ") + e.what()};
   }
   text += "\n";
-  return write_file_atomically(path, [&](std::ostream& out) -> std::string {
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    return {};
-  });
+  return write_file_atomically(
+      path,
+      [&](std::ostream& out) -> std::string {
+        out.write(text.data(), static_cast<std::streamsize>(text.size()));
+        return {};
+      },
+      unchanged_since);
 }
 
-Result<Project> load_project(const std::string& path) {
-  std::string text;
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Error{path, 0, "cannot open the project file"};
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) return Error{path, 0, "cannot read the project file"};
-    text = std::move(ss).str();
+Result<Project> load_project(const std::string& path, FileStamp* stamp) {
+  auto read = read_regular_file(path, kMaxProjectBytes, stamp);
+  if (!read) {
+    Error e = read.error();
+    e.message = "cannot open the project file: " + e.message;
+    return e;
   }
+  const std::string& text = *read;
   json root;
   try {
-    root = json::parse(text);
+    root = json::parse(text, strict_json_callback());
+  } catch (const Invalid& e) {
+    return Error{path, 0, "not valid JSON: " + e.message};
   } catch (const json::parse_error& e) {
     return Error{path, line_of_byte(text, e.byte), "not valid JSON: " + parse_message(e.what())};
   } catch (
@@ -682,9 +843,7 @@ Result<Project> load_project(const std::string& path) {
     return Error{path, 0, "not valid JSON: " + parse_message(e.what())};
   }
   try {
-    std::error_code ec;
-    fs::path folder = fs::absolute(path, ec).parent_path().lexically_normal();
-    ProjectReader reader(std::move(folder));
+    ProjectReader reader(project_folder(path));
     Project p = reader.read(root);
     validate(p);
     return p;
@@ -755,51 +914,68 @@ GraphBuildOptions graph_build_options(const Project& project) {
 
 int min_gap_frames(const Project& project) {
   const double s = project.min_gap_s > 0.0 ? project.min_gap_s : kDefaultMinGapSeconds;
-  return std::max(1, static_cast<int>(std::lround(s * project.fps)));
+  // Clamped in double first: an unvalidated project must not overflow lround.
+  return static_cast<int>(std::lround(std::clamp(s * project.fps, 1.0, 1e9)));
+}
+
+std::string frame_ref_syntax_error(std::string_view text) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string_view::npos || colon == 0 || colon + 1 == text.size())
+    return printable(text) + ": expected CLIP:FRAME (clip index or file stem, then a frame)";
+  const std::string_view clip_text = text.substr(0, colon), frame_text = text.substr(colon + 1);
+  int x = 0;
+  if (is_digits(clip_text) && !parse_int(clip_text, x))
+    return printable(text) + ": clip index " + printable(clip_text) + " out of range (too large)";
+  const bool negative = !frame_text.empty() && frame_text[0] == '-';
+  if (is_digits(frame_text.substr(negative ? 1 : 0)) && (negative || !parse_int(frame_text, x)))
+    return printable(text) + ": frame " + printable(frame_text) +
+           " out of range (frames count from 0 and fit an int)";
+  if (!parse_int(frame_text, x)) return printable(text) + ": expected an integer frame after ':'";
+  return {};
 }
 
 Result<int> parse_frame_ref(const Project& project, std::string_view text) {
-  const std::string quoted = "'" + std::string(text) + "'";
+  if (std::string e = frame_ref_syntax_error(text); !e.empty()) return Error{"", 0, e};
+  const std::string quoted = printable(text);
   const auto colon = text.rfind(':');
-  if (colon == std::string_view::npos || colon == 0 || colon + 1 == text.size())
-    return Error{"", 0, quoted + ": expected CLIP:FRAME (clip index or file stem, then a frame)"};
   const std::string_view clip_text = text.substr(0, colon), frame_text = text.substr(colon + 1);
-  auto parse_int = [](std::string_view s, int& out) {
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-    return ec == std::errc() && ptr == s.data() + s.size();
-  };
   const int clips = static_cast<int>(project.clips.size());
+  // Every clip whose stem is clip_text: two make the stem ambiguous, and one
+  // that is not the clip of that index makes a number ambiguous.
+  std::vector<int> named;
+  for (int c = 0; c < clips; ++c)
+    if (clip_stem(project.clips[static_cast<std::size_t>(c)]) == clip_text) named.push_back(c);
+  if (named.size() > 1)
+    return Error{"", 0,
+                 quoted + ": clips " + std::to_string(named[0]) + " and " +
+                     std::to_string(named[1]) + " both have the stem " + printable(clip_text) +
+                     (is_digits(clip_text) ? "; rename one of the files" : "; use the clip index")};
   int clip = -1;
-  if (std::all_of(clip_text.begin(), clip_text.end(),
-                  [](char ch) { return ch >= '0' && ch <= '9'; })) {
-    if (!parse_int(clip_text, clip) || clip >= clips)
+  if (is_digits(clip_text)) {
+    parse_int(clip_text, clip);
+    if (!named.empty() && named[0] != clip)
+      return Error{"", 0,
+                   quoted + ": '" + std::string(clip_text) + "' is both clip index " +
+                       std::string(clip_text) + " and the stem of clip " +
+                       std::to_string(named[0]) + "; rename the file or give the other clip"};
+    if (clip >= clips)
       return Error{"", 0,
                    quoted + ": clip index " + std::string(clip_text) + " out of range (" +
                        std::to_string(clips) + " clips)"};
   } else {
-    for (int c = 0; c < clips; ++c) {
-      if (clip_stem(project.clips[static_cast<std::size_t>(c)]) != clip_text) continue;
-      if (clip >= 0)
-        return Error{"", 0,
-                     quoted + ": clips " + std::to_string(clip) + " and " + std::to_string(c) +
-                         " both have the stem '" + std::string(clip_text) +
-                         "'; use the clip index"};
-      clip = c;
-    }
-    if (clip < 0) {
+    if (named.empty()) {
       std::string stems;
       for (const ProjectClip& c : project.clips)
         stems += (stems.empty() ? "" : ", ") + clip_stem(c);
-      return Error{
-          "", 0,
-          quoted + ": no clip named '" + std::string(clip_text) + "' (clips: " + stems + ")"};
+      return Error{"", 0,
+                   quoted + ": no clip named " + printable(clip_text) + " (clips: " + stems + ")"};
     }
+    clip = named[0];
   }
   int frame = 0;
-  if (!parse_int(frame_text, frame))
-    return Error{"", 0, quoted + ": expected an integer frame after ':'"};
+  parse_int(frame_text, frame);
   const int frames = project.clips[static_cast<std::size_t>(clip)].frames;
-  if (frame < 0 || frame >= frames)
+  if (frame >= frames)
     return Error{"", 0,
                  quoted + ": frame " + std::to_string(frame) + " out of range for clip " +
                      std::to_string(clip) + " (" + std::to_string(frames) + " frames: 0.." +

@@ -1,6 +1,7 @@
 // The `fatgraph` command as a user runs it: exit status, one-line errors on
 // bad input, --help everywhere, and the JSON shapes other tools rely on.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -149,7 +150,7 @@ TEST_F(Cli, GenerateBuildAndReportTheDemoCorpus) {
   // A base frame outside its clip is refused with one line.
   const CliRun bad = run_cli("build " + clips + " --base walk_5_0:99999 --quiet");
   EXPECT_EQ(bad.status, 1);
-  EXPECT_NE(bad.err.find("outside clip"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("out of range for clip 0"), std::string::npos) << bad.err;
 }
 
 TEST_F(Cli, DistanceWritesPictureCsvAndJson) {
@@ -157,7 +158,8 @@ TEST_F(Cli, DistanceWritesPictureCsvAndJson) {
   ASSERT_EQ(run_cli("generate-walk -o " + shq(corpus) + " --steps 8 --clips 2 --seed 3").status, 0);
   const std::string clips = shq(corpus + "/walk_3_0.bvh") + " " + shq(corpus + "/walk_3_1.bvh");
   const std::string png = (dir_ / "d.png").string(), csv = (dir_ / "d.csv").string();
-  const CliRun r = run_cli("distance " + clips + " --png " + shq(png) + " --csv " + shq(csv) + " --json --quiet");
+  const CliRun r = run_cli("distance " + clips + " --png " + shq(png) + " --csv " + shq(csv) +
+                           " --json --quiet");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("\"clips\""), std::string::npos) << r.out;
   EXPECT_GT(fs::file_size(png), 100u);
@@ -192,4 +194,270 @@ TEST_F(Cli, EveryMalformedFileExitsOneWithOneLineNamingIt) {
   EXPECT_EQ(run_cli("info " + shq(dir + "/EXPECTED_BVH.tsv")).status, 1);
 }
 
+// kTinyBvh's figure with `frames` frames of `frame_time` and the head joint
+// called `head`.
+std::string figure_bvh(int frames, const std::string& frame_time,
+                       const std::string& head = "Head") {
+  std::string text = kTinyBvh;
+  text = text.substr(0, text.find("MOTION"));
+  text.replace(text.find("JOINT Head"), 10, "JOINT " + head);
+  text += "MOTION\nFrames: " + std::to_string(frames) + "\nFrame Time: " + frame_time + "\n";
+  for (int f = 0; f < frames; ++f)
+    text += std::to_string(f) + " 90 0 0 " + std::to_string(f % 7) + " 0 0 0 0 0 0 0\n";
+  return text;
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void expect_one_line_error(const CliRun& r, int status, const std::string& needle) {
+  EXPECT_EQ(r.status, status) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+}
+
+// A small walking corpus and its project, for the tests that need a graph.
+class CliProject : public Cli {
+ protected:
+  void SetUp() override {
+    Cli::SetUp();
+    corpus_ = (dir_ / "walk").string();
+    ASSERT_EQ(run_cli("generate-walk -o " + shq(corpus_) + " --steps 8 --clips 2 --seed 4").status,
+              0);
+    clip0_ = corpus_ + "/walk_4_0.bvh";
+    clip1_ = corpus_ + "/walk_4_1.bvh";
+    project_ = (dir_ / "walk.fgproj").string();
+    const CliRun b =
+        run_cli("build " + shq(clip0_) + " " + shq(clip1_) + " -o " + shq(project_) + " --quiet");
+    ASSERT_EQ(b.status, 0) << b.err;
+  }
+  // Replaces the first `from` in the project file by `to`.
+  void edit_project(const std::string& from, const std::string& to) {
+    std::string text = read_all(project_);
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    std::ofstream(project_, std::ios::binary) << text;
+  }
+  std::string corpus_, clip0_, clip1_, project_;
+};
+
+TEST_F(Cli, OverlongNumbersAreUsageErrors) {
+  for (const char* base : {"99999999999999999999:0", "0:99999999999999999999", "0:-1", "0"}) {
+    SCOPED_TRACE(base);
+    const CliRun r = run_cli("build " + shq(tiny_) + " --base " + base);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(run_cli("edit p.fgproj add-hub --frame " + std::string(base)).status, 2);
+  }
+}
+
+TEST_F(Cli, NonUtf8NamesAreEscapedInJson) {
+  const std::string latin1 = (dir_ / "caf\xe9.bvh").string();
+  std::ofstream(latin1) << figure_bvh(3, "0.0333333", "Sp\xfcne");
+  const CliRun info = run_cli("info --json " + shq(latin1));
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_NE(info.out.find("Sp\\\\xfcne"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("caf\\\\xe9.bvh"), std::string::npos) << info.out;
+  const CliRun pos = run_cli("positions --json --frame 0 " + shq(latin1));
+  ASSERT_EQ(pos.status, 0) << pos.err;
+  EXPECT_NE(pos.out.find("Sp\\\\xfcne"), std::string::npos) << pos.out;
+  const CliRun bench = run_cli("bench parse --repeats 1 --json --file " + shq(latin1));
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  EXPECT_NE(bench.out.find("caf\\\\xe9.bvh"), std::string::npos) << bench.out;
+}
+
+TEST_F(CliProject, NonUtf8JsonOutputOfDistanceAndReport) {
+  const std::string latin1 = (dir_ / "caf\xe9.bvh").string();
+  fs::copy_file(clip0_, latin1);
+  const CliRun d = run_cli("distance --json --quiet " + shq(latin1));
+  ASSERT_EQ(d.status, 0) << d.err;
+  EXPECT_NE(d.out.find("caf\\\\xe9.bvh"), std::string::npos) << d.out;
+  const std::string linked = (dir_ / "w\xe4lk.fgproj").string();
+  fs::copy_file(project_, linked);
+  const std::string report = (dir_ / "report").string();
+  const CliRun r = run_cli("report " + shq(linked) + " -o " + shq(report) + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(read_all(report + "/summary.json").find("w\\\\xe4lk"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(report))
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST_F(CliProject, NonUtf8PathOrNameIsRefusedBeforeSaving) {
+  const std::string latin1 = (dir_ / "caf\xe9.bvh").string();
+  fs::copy_file(clip0_, latin1);
+  const std::string out = (dir_ / "u.fgproj").string();
+  expect_one_line_error(run_cli("build " + shq(latin1) + " -o " + shq(out) + " --quiet"), 1,
+                        "not valid UTF-8");
+  EXPECT_FALSE(fs::exists(out));
+  const std::string before = read_all(project_);
+  expect_one_line_error(
+      run_cli("edit " + shq(project_) + " rename --fat-edge 0 --name 'l\xe4ufer'"), 1,
+      "not valid UTF-8");
+  EXPECT_EQ(read_all(project_), before);
+  EXPECT_EQ(run_cli("edit " + shq(project_) + " rename --fat-edge 0 --name 'l\xc3\xa4ufer' --quiet")
+                .status,
+            0);
+  EXPECT_EQ(run_cli("edit " + shq(project_) + " show").status, 0);
+}
+
+TEST_F(CliProject, MetricsThatOverflowAreRefusedAtLoad) {
+  const std::string report = (dir_ / "report").string();
+  const std::string text = read_all(project_);
+  const std::size_t h = text.find("\"height\": ");
+  ASSERT_NE(h, std::string::npos);
+  const std::string height = text.substr(h, text.find_first_of(",}", h) - h);
+  for (const std::string& bad :
+       {std::string("\"height\": 1e-21"), std::string("\"height\": 1e308")}) {
+    SCOPED_TRACE(bad);
+    std::ofstream(project_, std::ios::binary) << text;
+    edit_project(height, bad);
+    expect_one_line_error(run_cli("report " + shq(project_) + " -o " + shq(report) + " --quiet"), 1,
+                          "metric.height");
+    expect_one_line_error(run_cli("edit " + shq(project_) + " show"), 1, "metric.height");
+  }
+  std::ofstream(project_, std::ios::binary) << text;
+  edit_project("\"window\": 10", "\"window\": 513");
+  expect_one_line_error(run_cli("edit " + shq(project_) + " show"), 1, "metric.window");
+  std::ofstream(project_, std::ios::binary) << text;
+  edit_project("\"hubs\": 0", "\"hubs\": 1000");
+  expect_one_line_error(run_cli("edit " + shq(project_) + " show"), 1, "build.hubs");
+}
+
+TEST_F(Cli, EndlessStreamsFoldersAndFifosAreRefused) {
+  expect_one_line_error(run_cli("edit /dev/zero show"), 1, "not a regular file");
+  expect_one_line_error(run_cli("report /dev/urandom -o " + shq((dir_ / "r").string())), 1,
+                        "not a regular file");
+  expect_one_line_error(run_cli("bench parse --file /dev/zero"), 1, "not a regular file");
+  expect_one_line_error(run_cli("bench parse --file " + shq(dir_.string())), 1, "is a folder");
+  expect_one_line_error(run_cli("info " + shq(dir_.string() + "/")), 1, "");
+  const std::string fifo = (dir_ / "f.bvh").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  expect_one_line_error(run_cli("info " + shq(fifo)), 1, "not a regular file");
+  expect_one_line_error(run_cli("convert " + shq(tiny_) + " " + shq(fifo)), 1,
+                        "not a regular file");
+  expect_one_line_error(run_cli("convert " + shq(tiny_) + " /dev/full"), 1, "not a regular file");
+}
+
+TEST_F(Cli, ResamplingIsBounded) {
+  const std::string slow = (dir_ / "slow.bvh").string();
+  std::ofstream(slow) << figure_bvh(61, "3600");
+  expect_one_line_error(run_cli("info " + shq(slow) + " --fps 10000"), 1, "more than the limit");
+  expect_one_line_error(run_cli("build " + shq(slow) + " --quiet"), 1, "more than the limit");
+  const std::string fast = (dir_ / "fast.bvh").string();
+  std::ofstream(fast) << figure_bvh(3, "1e-300");
+  const CliRun r = run_cli("info " + shq(fast));
+  expect_one_line_error(r, 1, "10000 fps");
+  EXPECT_LT(r.err.size(), 300u) << r.err;
+}
+
+TEST_F(CliProject, OutputThatIsAnInputIsRefused) {
+  const std::string before = read_all(clip0_);
+  expect_one_line_error(run_cli("build " + shq(clip0_) + " -o " + shq(clip0_) + " --quiet"), 1,
+                        "is the input");
+  for (const char* flag : {"--csv", "--png"})
+    expect_one_line_error(
+        run_cli("distance " + shq(clip0_) + " " + flag + " " + shq(clip0_) + " --quiet"), 1,
+        "is the input");
+  expect_one_line_error(run_cli("convert " + shq(clip0_) + " " + shq(clip0_)), 1, "is the input");
+  EXPECT_EQ(read_all(clip0_), before);
+}
+
+TEST_F(CliProject, WritesGoThroughSymlinksAndKeepTheMode) {
+  // A project reached through a symlink from another folder: its clips are
+  // found beside the real file, and a save replaces the target.
+  fs::create_directories(dir_ / "sym");
+  const std::string link = (dir_ / "sym/link.fgproj").string();
+  fs::create_symlink(project_, link);
+  ASSERT_EQ(::chmod(project_.c_str(), 0600), 0);
+  const CliRun shown = run_cli("edit " + shq(link) + " show");
+  ASSERT_EQ(shown.status, 0) << shown.err;
+  ASSERT_EQ(run_cli("edit " + shq(link) + " rename --fat-edge 0 --name stride --quiet").status, 0);
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_NE(read_all(project_).find("stride"), std::string::npos);
+  struct stat st;
+  ASSERT_EQ(::stat(project_.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  // A read-only target is not replaced.
+  const std::string out = (dir_ / "ro.bvh").string();
+  std::ofstream(out) << "keep";
+  ASSERT_EQ(::chmod(out.c_str(), 0444), 0);
+  if (::access(out.c_str(), W_OK) != 0) {  // root may write anyway
+    expect_one_line_error(run_cli("convert " + shq(tiny_) + " " + shq(out)), 1, "read-only");
+    EXPECT_EQ(read_all(out), "keep");
+  }
+}
+
+TEST_F(CliProject, StaleTemporaryFilesAreRemovedOnTheNextSave) {
+  const std::string stale = project_ + ".tmp999999999";
+  std::ofstream(stale) << "left by a killed save";
+  ASSERT_EQ(run_cli("edit " + shq(project_) + " rename --fat-edge 0 --name w --quiet").status, 0);
+  EXPECT_FALSE(fs::exists(stale));
+}
+
+TEST_F(Cli, RatesEqualWithinTheHeaderKeepEveryFrame) {
+  for (const auto& [time, fps] : {std::pair{"0.0333333", "30"}, std::pair{".0083333", "120"}}) {
+    SCOPED_TRACE(time);
+    const std::string file = (dir_ / "r.bvh").string();
+    std::ofstream(file) << figure_bvh(61, time);
+    const CliRun r = run_cli("info --json " + shq(file) + " --fps " + fps);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("\"frames\": 61"), std::string::npos) << r.out;
+    // Untouched: frame 60's root x is still 60 cm.
+    const CliRun p = run_cli("positions --frame 60 --scale 0.01 " + shq(file) + " --fps " + fps);
+    ASSERT_EQ(p.status, 0) << p.err;
+    EXPECT_NE(p.out.find("0.60000"), std::string::npos) << p.out;
+  }
+}
+
+TEST_F(Cli, BadNumbersAreUsageErrors) {
+  for (const char* opt : {"--fps 0", "--fps nan", "--fps -3", "--min-gap 8e7", "--min-gap nan",
+                          "--pose-threshold nan", "--edge-threshold nan", "--pose-threshold inf",
+                          "--source-fps 0", "--hubs 65"}) {
+    SCOPED_TRACE(opt);
+    EXPECT_EQ(run_cli("build " + shq(tiny_) + " " + opt).status, 2);
+  }
+  for (const char* opt : {"--pose-threshold nan", "--edge-threshold 0", "--hubs 1000"})
+    EXPECT_EQ(run_cli("edit p.fgproj thresholds " + std::string(opt)).status, 2) << opt;
+  EXPECT_EQ(run_cli("info " + shq(tiny_) + " --fps 0").status, 2);
+  EXPECT_EQ(run_cli("generate-walk -o " + shq((dir_ / "g").string()) + " --seed -1").status, 2);
+  EXPECT_EQ(run_cli("convert " + shq(tiny_) + " ''").status, 2);
+}
+
+TEST_F(Cli, ClipReferencesHaveOneMeaning) {
+  const std::string corpus = (dir_ / "walk").string();
+  ASSERT_EQ(run_cli("generate-walk -o " + shq(corpus) + " --steps 8 --clips 2 --seed 4").status, 0);
+  const std::string one = (dir_ / "1.bvh").string(), zero = (dir_ / "0.bvh").string();
+  fs::copy_file(corpus + "/walk_4_0.bvh", one);
+  fs::copy_file(corpus + "/walk_4_1.bvh", zero);
+  expect_one_line_error(run_cli("build " + shq(one) + " " + shq(zero) + " --base 1:10 --quiet"), 1,
+                        "is both clip index 1 and the stem of clip 0");
+  fs::create_directories(dir_ / "b");
+  const std::string same = (dir_ / "b/1.bvh").string();
+  fs::copy_file(one, same);
+  expect_one_line_error(run_cli("build " + shq(corpus + "/walk_4_0.bvh") + " " + shq(one) + " " +
+                                shq(same) + " --base 1:10 --quiet"),
+                        1, "");
+  const std::string w0 = shq(corpus + "/walk_4_0.bvh"), w1 = shq(corpus + "/walk_4_1.bvh");
+  expect_one_line_error(
+      run_cli("build " + w0 + " " + w1 + " --base 0:10 --base walk_4_0:10 --quiet"), 1,
+      "already a base");
+  const CliRun ok = run_cli("build " + w0 + " " + w1 + " --base walk_4_1:10 --quiet --json");
+  ASSERT_EQ(ok.status, 0) << ok.err;
+  EXPECT_NE(ok.out.find("\"clip\": 1"), std::string::npos) << ok.out;
+}
+
+TEST_F(Cli, SmallMessagesSayWhatTheUserGave) {
+  const std::string zero_time = (dir_ / "z.bvh").string();
+  std::ofstream(zero_time) << figure_bvh(3, "0");
+  expect_one_line_error(run_cli("info " + shq(zero_time)), 1, "--source-fps");
+  const std::string empty = (dir_ / "e.bvh").string();
+  std::ofstream(empty) << figure_bvh(0, "0.0333333");
+  expect_one_line_error(run_cli("positions --frame 0 " + shq(empty)), 1, "has no frames");
+  // A huge file name is cut, not echoed whole.
+  const CliRun r = run_cli("info " + shq("/no/" + std::string(20000, 'x') + ".bvh"));
+  expect_one_line_error(r, 1, "message cut");
+  EXPECT_LT(r.err.size(), 2200u);
+}
 }  // namespace

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <string>
+#include <utility>
 
 #include "fatgraph/core/forward_kinematics.h"
 
@@ -19,6 +21,25 @@ std::string two_joint_bvh(const std::string& frame_time, const std::string& fram
          std::to_string(frames) + "\nFrame Time: " + frame_time + "\n" + frames_text;
 }
 
+TEST(BvhReader, RoundedFrameTimesMeanTheirRate) {
+  const std::string frames = "0 1 0 0 0 0 0 0 0\n";
+  for (const auto& [token, fps] :
+       {std::pair{"0.0333333", 30.0}, std::pair{".0083333", 120.0}, std::pair{"0.033333", 30.0},
+        std::pair{"0.0333667", 29.97}, std::pair{"0.04", 25.0}}) {
+    auto m = parse_bvh(two_joint_bvh(token, frames, 1), "r.bvh");
+    ASSERT_TRUE(m) << token << ": " << m.error().to_string();
+    EXPECT_DOUBLE_EQ(m->frame_time, 1.0 / fps) << token;
+  }
+  // Digits that no round rate gives back are kept as they are.
+  for (const char* token : {"0.3", "0.0123456", "1e-2"}) {
+    auto m = parse_bvh(two_joint_bvh(token, frames, 1), "r.bvh");
+    ASSERT_TRUE(m) << token;
+    double t = 0.0;
+    std::sscanf(token, "%lf", &t);
+    EXPECT_EQ(m->frame_time, t) << token;
+  }
+}
+
 TEST(BvhReader, CmuStyleCrlfTabsAndLeadingDotFrameTime) {
   std::string text =
       two_joint_bvh(".0083333", "0 1 0 0 0 0 0 0 0\n-0.00000 1.5 2 10 20 30 1 2 3\n");
@@ -31,7 +52,8 @@ TEST(BvhReader, CmuStyleCrlfTabsAndLeadingDotFrameTime) {
   auto m = parse_bvh(crlf, "crlf.bvh");
   ASSERT_TRUE(m) << m.error().to_string();
   EXPECT_EQ(m->frame_count, 2);
-  EXPECT_NEAR(m->frame_time, 0.0083333, 1e-12);
+  // ".0083333" is 1/120 rounded by the header: read as exactly 1/120.
+  EXPECT_DOUBLE_EQ(m->frame_time, 1.0 / 120.0);
   EXPECT_EQ(m->skeleton.rotation_orders[0], RotationOrder::kZYX);
   EXPECT_TRUE(m->skeleton.has_position_channels[0]);
   EXPECT_FALSE(m->skeleton.has_position_channels[1]);
@@ -57,7 +79,7 @@ TEST(BvhReader, FrameTimeZeroNeedsARate) {
   const std::string text = two_joint_bvh("0.0", "0 1 0 0 0 0 0 0 0\n0 1 0 0 0 0 0 0 0\n");
   auto refused = parse_bvh(text, "zero.bvh");
   ASSERT_FALSE(refused);
-  EXPECT_NE(refused.error().message.find("--fps"), std::string::npos);
+  EXPECT_NE(refused.error().message.find("--source-fps"), std::string::npos);
   BvhReadOptions o;
   o.fps_if_unknown = 60.0;
   auto m = parse_bvh(text, "zero.bvh", o);

@@ -1,4 +1,4 @@
-# libFuzzer targets for the readers. Needs clang:
+# libFuzzer targets for the readers and the project loader. Needs clang:
 #   cmake -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DFATGRAPH_BUILD_FUZZ=ON
 # scripts/fuzz builds and runs them for a fixed time.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -10,3 +10,7 @@ foreach(name bvh asf_amc)
   target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
+add_executable(fuzz_project fuzz_project.cpp)
+target_link_libraries(fuzz_project PRIVATE fatgraph::offline fatgraph_warnings)
+target_compile_options(fuzz_project PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(fuzz_project PRIVATE -fsanitize=fuzzer,address,undefined)

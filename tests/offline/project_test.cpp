@@ -13,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "fatgraph/core/atomic_file.h"
 #include "fatgraph/core/bvh_writer.h"
 #include "fatgraph/offline/synthetic_walk.h"
 
@@ -348,7 +349,31 @@ TEST(Project, ValidationErrors) {
        [](json& j) { j["metric"]["height"] = std::numeric_limits<double>::infinity(); },
        "metric.height: expected a number, got null"},
       {"negative weight", [](json& j) { j["metric"]["joint_weights"][1] = -1; },
-       "metric.joint_weights[1]: expected a non-negative weight"},
+       "metric.joint_weights[1]: expected a weight between 0 and 1e6"},
+      // Values that load but whose distances overflow to NaN, or that every
+      // later command refuses: refused at load.
+      {"tiny height", [](json& j) { j["metric"]["height"] = 1e-21; },
+       "metric.height: expected 0 (measured) or a height between"},
+      {"huge scale", [](json& j) { j["clips"][0]["scale"] = 1e308; },
+       "clips[0].scale: expected metres per file unit between"},
+      {"huge weight", [](json& j) { j["metric"]["joint_weights"][0] = 1e308; },
+       "metric.joint_weights[0]: expected a weight between 0 and 1e6"},
+      {"window too long", [](json& j) { j["metric"]["window"] = 513; },
+       "metric.window: expected 0 (automatic) or a frame count up to 512"},
+      {"too many hubs", [](json& j) { j["build"]["hubs"] = 1000; },
+       "build.hubs: expected 0 (automatic) or a count up to 64"},
+      {"rate too high", [](json& j) { j["metric"]["fps"] = 1e6; }, "metric.fps"},
+      {"huge gap", [](json& j) { j["build"]["min_gap_s"] = 8e7; }, "build.min_gap_s"},
+      {"frames overflow",
+       [](json& j) {
+         j["clips"][0]["frames"] = 2147483647;
+         j["clips"][1]["frames"] = 2147483647;
+       },
+       "clips[0].frames: the clips hold more than 2147483646 frames"},
+      {"NUL in a path", [](json& j) { j["clips"][0]["path"] = std::string("a\0b.bvh", 7); },
+       "clips[0].path: 'a\\x00b.bvh' contains a NUL byte"},
+      {"clip is a folder", [](json& j) { j["clips"][0]["path"] = "clips"; },
+       "clips[0].path: clip file 'clips' is a folder, not a file"},
       {"base not a match", [](json& j) { j["hubs"][1]["matches"].erase(1); },
        "hubs[1].matches: must hold the base frame b:30"},
       {"matches unsorted",
@@ -388,6 +413,132 @@ TEST(Project, OverflowingLiteralIsRefused) {
   EXPECT_NE(p.error().message.find("number overflow parsing '1e999'"), std::string::npos)
       << p.error().to_string();
   EXPECT_EQ(p.error().message.find("json.exception"), std::string::npos) << p.error().to_string();
+}
+
+TEST(Project, DeepNestingIsRefusedQuickly) {
+  TempDir dir;
+  const std::string path = dir.file("deep.fgproj");
+  ASSERT_TRUE(save_project(path, sample_project(dir)));
+  std::string text = read_text(path);
+  const auto at = text.find("\"parameterization\": ");
+  ASSERT_NE(at, std::string::npos);
+  for (const int depth : {100, 10000, 200000}) {
+    SCOPED_TRACE(depth);
+    std::string deep;
+    for (int i = 0; i < depth; ++i) deep += "{\"a\": ";
+    deep += "{}";
+    deep += std::string(static_cast<std::size_t>(depth), '}');
+    write_text(path, text.substr(0, at) + "\"parameterization\": " + deep + "\n}\n");
+    auto p = load_project(path);
+    ASSERT_FALSE(p);
+    EXPECT_NE(p.error().message.find("nested more than 64 levels"), std::string::npos)
+        << p.error().message;
+  }
+  // Deep but allowed: loads, and saves back the same bytes.
+  Project p = sample_project(dir);
+  json nested = json::object();
+  for (int i = 0; i < 50; ++i) nested = json{{"a", nested}};
+  p.parameterization = nested;
+  ASSERT_TRUE(save_project(path, p));
+  const std::string saved = read_text(path);
+  auto loaded = load_project(path);
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
+  ASSERT_TRUE(save_project(path, *loaded));
+  EXPECT_EQ(read_text(path), saved);
+}
+
+TEST(Project, DuplicateKeysAreRefused) {
+  TempDir dir;
+  const std::string path = dir.file("dup.fgproj");
+  ASSERT_TRUE(save_project(path, sample_project(dir)));
+  std::string text = read_text(path);
+  const auto at = text.find("\"window\": 9");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 11, "\"window\": 9, \"window\": 10");
+  write_text(path, text);
+  auto p = load_project(path);
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.error().message.find("the key 'window' appears twice"), std::string::npos)
+      << p.error().message;
+}
+
+TEST(Project, OnlyRegularFilesAreRead) {
+  TempDir dir;
+  for (const std::string& path : {std::string("/dev/zero"), dir.path().string()}) {
+    auto p = load_project(path);
+    ASSERT_FALSE(p);
+    EXPECT_NE(p.error().message.find("cannot open the project file"), std::string::npos)
+        << p.error().message;
+  }
+}
+
+TEST(Project, AbsolutePathsStayAbsolute) {
+  TempDir dir;
+  const std::string path = dir.file("proj/walk.fgproj");
+  fs::create_directories(dir.path() / "proj");
+  Project p = sample_project(dir);
+  p.clips[0].path_absolute = true;
+  ASSERT_TRUE(save_project(path, p));
+  json j = json::parse(read_text(path));
+  EXPECT_EQ(j["clips"][0]["path"], fs::path(dir.file("clips/a.bvh")).generic_string());
+  EXPECT_EQ(j["clips"][1]["path"], "../b.bvh");
+  auto loaded = load_project(path);
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
+  EXPECT_TRUE(loaded->clips[0].path_absolute);
+  EXPECT_FALSE(loaded->clips[1].path_absolute);
+  ASSERT_TRUE(save_project(path, *loaded));
+  j = json::parse(read_text(path));
+  EXPECT_EQ(j["clips"][0]["path"], fs::path(dir.file("clips/a.bvh")).generic_string());
+}
+
+TEST(Project, ReachedThroughASymlinkFindsClipsBesideTheRealFile) {
+  TempDir dir;
+  const std::string real = dir.file("real.fgproj");
+  ASSERT_TRUE(save_project(real, sample_project(dir)));  // clips/a.bvh and b.bvh beside it
+  fs::create_directories(dir.path() / "sym");
+  const std::string link = dir.file("sym/link.fgproj");
+  fs::create_symlink(real, link);
+  auto loaded = load_project(link);
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
+  EXPECT_EQ(loaded->clips[1].path, dir.file("b.bvh"));
+  // Saving through the link rewrites the real file and keeps the link.
+  loaded->graph.fat_edges[1].name = "through";
+  ASSERT_TRUE(save_project(link, *loaded));
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_NE(read_text(real).find("through"), std::string::npos);
+  EXPECT_EQ(json::parse(read_text(real))["clips"][1]["path"], "b.bvh");
+}
+
+TEST(Project, SaveRefusesAFileChangedSinceItWasRead) {
+  TempDir dir;
+  const std::string path = dir.file("walk.fgproj");
+  ASSERT_TRUE(save_project(path, sample_project(dir)));
+  FileStamp first, second;
+  auto a = load_project(path, &first);
+  auto b = load_project(path, &second);
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(first, second);
+  a->graph.fat_edges[1].name = "renamed";
+  ASSERT_TRUE(save_project(path, *a, &first));
+  // The second reader read the old version: its save would lose the rename.
+  b->pose_threshold = 0.07;
+  auto st = save_project(path, *b, &second);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("changed since it was read"), std::string::npos)
+      << st.error().message;
+  EXPECT_NE(read_text(path).find("renamed"), std::string::npos);
+}
+
+TEST(Project, NonUtf8TextIsRefusedOnSave) {
+  TempDir dir;
+  Project p = sample_project(dir);
+  p.graph.fat_edges[0].name = "l\xe4ufer";
+  auto st = save_project(dir.file("u.fgproj"), p);
+  ASSERT_FALSE(st);
+  EXPECT_NE(st.error().message.find("fat_edges[0].name: 'l\\xe4ufer' is not valid UTF-8"),
+            std::string::npos)
+      << st.error().message;
+  EXPECT_FALSE(fs::exists(dir.file("u.fgproj")));
 }
 
 TEST(Project, SaveRefusesInvalidAndKeepsOldFile) {
@@ -462,6 +613,7 @@ TEST(Project, ParseFrameRef) {
   bad("a:", "expected CLIP:FRAME");
   bad("a:1x", "expected an integer frame");
   bad("99999999999:1", "out of range");
+  bad("0:99999999999", "out of range");
   p.clips[1].path = dir.file("other/a.bvh");
   bad("a:1", "both have the stem 'a'; use the clip index");
 

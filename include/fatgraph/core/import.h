@@ -11,6 +11,13 @@
 
 namespace fg {
 
+// Limits of import: metres per file unit, and what resampling may produce
+// (frames, and frames times joints: about 1 GB of poses).
+inline constexpr double kMinImportScale = 1e-6;
+inline constexpr double kMaxImportScale = 1e6;
+inline constexpr int kMaxResampledFrames = 1'000'000;  // over 9 hours at 30 fps
+inline constexpr double kMaxResampledSamples = 32.0 * 1024 * 1024;
+
 struct ImportOptions {
   // Metres per file unit; nullopt detects it (see body_scale.h).
   std::optional<double> scale;

@@ -21,6 +21,10 @@ inline constexpr double kDefaultPoseThreshold = 0.05;
 // scale as the pose threshold.
 inline constexpr double kDefaultEdgeThreshold = 0.07;
 inline constexpr double kDefaultMinGapSeconds = 0.3;
+// Longest minimum gap accepted (seconds): keeps the gap in frames an int.
+inline constexpr double kMaxMinGapSeconds = 3600.0;
+// Most automatic hubs a build may ask for.
+inline constexpr int kMaxAutomaticHubs = 64;
 
 struct GraphBuildOptions {
   // D below which a local minimum joins a match set; 0 = kDefaultPoseThreshold.

@@ -19,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fatgraph/core/atomic_file.h"
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/import.h"
 #include "fatgraph/core/motion.h"
@@ -41,6 +42,9 @@ struct ProjectClip {
   std::optional<double> scale;
   std::optional<double> source_fps;
   std::string asf;  // skeleton for an AMC clip; empty finds it beside the AMC
+  // Written absolute in the file (kept so by every save), else relative.
+  bool path_absolute = false;
+  bool asf_absolute = false;
   // Frames at the working rate, as built (positive in a saved project).
   // import_project_clips() checks the file still gives this many (0 = not
   // built yet: not checked).
@@ -70,17 +74,25 @@ struct Project {
 // First global frame of every clip, and the total at the end (size clips + 1).
 std::vector<int> clip_first_frames(const Project& project);
 
-// Writes the project atomically (temporary file beside `path`, then rename),
-// clip and skeleton paths relative to the folder of `path`. Validates first
-// (validate_project); on any failure the old file is left untouched.
-Status save_project(const std::string& path, const Project& project);
+// Writes the project atomically (write_file_atomically: through symlinks,
+// keeping the file's mode), clip and skeleton paths relative to the folder
+// of the real file at `path` unless marked absolute. Validates first
+// (validate_project); on any failure the old file is left untouched. With
+// `unchanged_since` (from load_project), refuses to replace a file another
+// process saved after that load.
+Status save_project(const std::string& path, const Project& project,
+                    const FileStamp* unchanged_since = nullptr);
 
 // Reads and validates a project: JSON syntax (with the line of the error),
 // "format", "version" (newer than kProjectVersion is refused), every field's
 // presence and type, unknown keys, that each clip file exists (relative
 // paths from the project's folder), and everything validate_project checks.
 // Errors name the file and, in the message, the field ("graph.edges[3].from").
-Result<Project> load_project(const std::string& path);
+// Only regular files up to 256 MB; JSON nested at most 64 deep, without
+// duplicate keys. Relative paths are taken from the folder of the real file
+// (symlinks resolved). `stamp`, when given, receives the identity of the
+// file read (for save_project).
+Result<Project> load_project(const std::string& path, FileStamp* stamp = nullptr);
 
 // The consistency checks of load_project() on an in-memory project (no file
 // access): clip frames positive; settings finite and in range (thresholds
@@ -115,8 +127,13 @@ int min_gap_frames(const Project& project);
 
 // "CLIP:FRAME" to a global frame. CLIP is a clip index (all digits) or the
 // stem of a clip's file name ("144_03" for .../144_03.bvh; it must name one
-// clip only); FRAME is a local frame at the working rate inside that clip.
+// clip only, and a number that is also another clip's stem is refused);
+// FRAME is a local frame at the working rate inside that clip.
 Result<int> parse_frame_ref(const Project& project, std::string_view text);
+
+// Why `text` cannot be a CLIP:FRAME whatever the clips (empty when it can):
+// the form, and numbers that do not fit an int. For command-line checks.
+std::string frame_ref_syntax_error(std::string_view text);
 
 // A global frame as "CLIP:FRAME" with the clip's stem when it is unique
 // among the clips, else its index. Precondition: 0 <= frame < total frames.
