@@ -194,9 +194,7 @@ Command add_edit_command(CLI::App& root) {
           ->check(CLI::Range(0, kMaxAutomaticHubs));
   CLI::App* move_edge = app->add_subcommand(
       "move-edge", "Move an edge into another fat edge, or into one of its own");
-  move_edge->add_option("--edge", args->edge, "Edge index")
-      ->required()
-      ->check(whole_number());
+  move_edge->add_option("--edge", args->edge, "Edge index")->required()->check(whole_number());
   CLI::Option* to_fat =
       move_edge->add_option("--to-fat-edge", args->fat_edge, "Target fat edge index")
           ->check(whole_number());

@@ -135,7 +135,8 @@ Status write_file_atomically(const std::string& path,
     if (S_ISDIR(st.st_mode)) return Error{path, 0, "is a folder; give a file name"};
     if (!S_ISREG(st.st_mode))
       return Error{path, 0, "is not a regular file (a FIFO or device); refusing to write to it"};
-    if (::access(target.c_str(), W_OK) != 0)
+    // The mode bits too: root may write a 0444 file, but its owner said no.
+    if ((st.st_mode & 0222) == 0 || ::access(target.c_str(), W_OK) != 0)
       return Error{path, 0, "the file is read-only; not replacing it"};
   }
   // Held from the check below until the rename, so that two writers that

@@ -383,10 +383,8 @@ TEST_F(CliProject, WritesGoThroughSymlinksAndKeepTheMode) {
   const std::string out = (dir_ / "ro.bvh").string();
   std::ofstream(out) << "keep";
   ASSERT_EQ(::chmod(out.c_str(), 0444), 0);
-  if (::access(out.c_str(), W_OK) != 0) {  // root may write anyway
-    expect_one_line_error(run_cli("convert " + shq(tiny_) + " " + shq(out)), 1, "read-only");
-    EXPECT_EQ(read_all(out), "keep");
-  }
+  expect_one_line_error(run_cli("convert " + shq(tiny_) + " " + shq(out)), 1, "read-only");
+  EXPECT_EQ(read_all(out), "keep");
 }
 
 TEST_F(CliProject, StaleTemporaryFilesAreRemovedOnTheNextSave) {
@@ -421,7 +419,12 @@ TEST_F(Cli, BadNumbersAreUsageErrors) {
   for (const char* opt : {"--pose-threshold nan", "--edge-threshold 0", "--hubs 1000"})
     EXPECT_EQ(run_cli("edit p.fgproj thresholds " + std::string(opt)).status, 2) << opt;
   EXPECT_EQ(run_cli("info " + shq(tiny_) + " --fps 0").status, 2);
-  EXPECT_EQ(run_cli("generate-walk -o " + shq((dir_ / "g").string()) + " --seed -1").status, 2);
+  const CliRun seed = run_cli("generate-walk -o " + shq((dir_ / "g").string()) + " --seed -1");
+  EXPECT_EQ(seed.status, 2);
+  EXPECT_LT(seed.err.size(), 300u) << seed.err;  // no 309-digit range
+  const CliRun hub = run_cli("edit p.fgproj remove-hub --hub -1");
+  EXPECT_EQ(hub.status, 2);
+  EXPECT_LT(hub.err.size(), 300u) << hub.err;
   EXPECT_EQ(run_cli("convert " + shq(tiny_) + " ''").status, 2);
 }
 

@@ -6,11 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <limits>
 #include <random>
 #include <thread>
 
 #include "fatgraph/core/import.h"
 #include "fatgraph/core/quat.h"
+#include "fatgraph/offline/heatmap.h"
 #include "fatgraph/offline/synthetic_walk.h"
 #include "pair_products.h"
 #include "test_import.h"
@@ -375,6 +378,24 @@ TEST(DistanceMatrix, DefaultWeightsDropJointsOnTopOfTheirParent) {
   s.add_joint("LeftUpLeg", 1, {0.1f, -0.1f, 0});
   const auto w = default_joint_weights(s);
   EXPECT_EQ(w, (std::vector<double>{1.0, 0.0, 1.0}));
+}
+
+TEST(DistanceImage, NanAndInfinityNeverReachAPixelIndex) {
+  // Distances that overflowed (a degenerate metric) must draw, not crash.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  const float values[4] = {0.0f, nan, inf, 1.0f};
+  DistanceBlock block;
+  block.row_count = block.col_count = 2;
+  block.values = values;
+  block.stride = 2;
+  DistanceImage image(2, 2);
+  image.add(block);
+  EXPECT_TRUE(std::isfinite(image.robust_max()));
+  const std::string path = (std::filesystem::temp_directory_path() / "fg_nan_heatmap.png").string();
+  EXPECT_TRUE(image.write_png(path));
+  EXPECT_TRUE(image.write_png(path, std::nan("")));
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -69,6 +69,28 @@ TEST(GraphBuilder, SyntheticWalkGivesOneHubAndOneFatEdgeOfAllCycles) {
   }
 }
 
+TEST(GraphBuilder, NanThresholdsAndHugeGapsAreRefused) {
+  SyntheticWalkOptions o;
+  o.steps = 8;
+  auto w = generate_synthetic_walk(o);
+  ASSERT_TRUE(w);
+  Corpus c = make_corpus({w->motion});
+  // NaN is not "0 = the default"; a gap of 8e7 s would overflow lround.
+  GraphBuildOptions bad;
+  bad.pose_threshold = std::nan("");
+  EXPECT_FALSE(build_fat_graph(c.features, bad));
+  bad = {};
+  bad.edge_threshold = std::nan("");
+  EXPECT_FALSE(build_fat_graph(c.features, bad));
+  for (const double gap : {8e7, -1.0, std::nan("")}) {
+    bad = {};
+    bad.min_gap_s = gap;
+    auto g = build_fat_graph(c.features, bad);
+    ASSERT_FALSE(g) << gap;
+    EXPECT_NE(g.error().message.find("minimum gap"), std::string::npos) << g.error().message;
+  }
+}
+
 TEST(GraphBuilder, UserBaseAndHandEditsSurviveARebuild) {
   SyntheticWalkOptions o;
   o.steps = 16;
