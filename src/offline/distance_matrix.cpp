@@ -125,7 +125,9 @@ struct Tile {
 // GCC 12's _mm512_cvtps_pd starts from an undefined vector, which
 // -Wmaybe-uninitialized reports (a known false positive in its headers).
 #pragma GCC diagnostic push
+#ifndef __clang__  // clang has no such warning, and -Werror refuses the unknown name
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 // 1/√a to ~6e-9 relative: the 14-bit estimate and one Newton step.
 __attribute__((target("avx512f,avx512vl,avx512dq,fma"), always_inline)) inline __m256 refined_rsqrt(
     __m256 a) {
