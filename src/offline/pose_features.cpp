@@ -76,7 +76,7 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
       return Error{m->source.empty() ? who : m->source, 0,
                    "clip has " + std::to_string(m->frame_count) +
                        " frames, fewer than the window of " + std::to_string(pf.window_) +
-                       " (use a smaller --window)"};
+                       " (use a smaller window: --window, or metric.window in a project)"};
     pf.clip_first_.push_back(pf.clip_first_.back() + m->frame_count);
     heights.push_back(measure_height(*m));
   }

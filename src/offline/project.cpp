@@ -390,7 +390,12 @@ void validate(const Project& p) {
 
 std::string relative_to(const std::string& path, const fs::path& folder) {
   const fs::path abs = fs::absolute(path).lexically_normal();
-  const fs::path rel = abs.lexically_relative(folder);
+  // The clip's folder with symlinks resolved, as project_folder() resolves
+  // the project's (the clip itself may stay a link).
+  std::error_code ec;
+  fs::path real = fs::weakly_canonical(abs.parent_path(), ec) / abs.filename();
+  if (ec) real = abs;
+  const fs::path rel = real.lexically_relative(folder);
   return rel.empty() ? abs.generic_string() : rel.generic_string();
 }
 

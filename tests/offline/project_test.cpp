@@ -507,6 +507,14 @@ TEST(Project, ReachedThroughASymlinkFindsClipsBesideTheRealFile) {
   EXPECT_TRUE(fs::is_symlink(link));
   EXPECT_NE(read_text(real).find("through"), std::string::npos);
   EXPECT_EQ(json::parse(read_text(real))["clips"][1]["path"], "b.bvh");
+
+  // A folder reached through a link: clips beside the project stay "b.bvh".
+  const fs::path linked_dir = dir.path() / "linked";
+  fs::create_directory_symlink(dir.path(), linked_dir);
+  Project p = sample_project(dir);
+  p.clips[1].path = (linked_dir / "b.bvh").string();
+  ASSERT_TRUE(save_project((linked_dir / "p.fgproj").string(), p));
+  EXPECT_EQ(json::parse(read_text(dir.file("p.fgproj")))["clips"][1]["path"], "b.bvh");
 }
 
 TEST(Project, SaveRefusesAFileChangedSinceItWasRead) {
