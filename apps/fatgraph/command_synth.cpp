@@ -8,6 +8,7 @@
 
 #include "cli_common.h"
 #include "command_runtime.h"
+#include "fatgraph/core/atomic_file.h"
 #include "fatgraph/core/bvh_writer.h"
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/synthesize.h"
@@ -16,19 +17,6 @@
 namespace fg::cli {
 
 namespace {
-
-Result<std::string> read_text(const std::string& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    return Error{path, 0, "not a readable regular file"};
-  if (std::filesystem::file_size(path, ec) > (64u << 20))
-    return Error{path, 0, "larger than 64 MiB"};
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path, 0, "cannot open the file"};
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 nlohmann::json quality_json(const MotionQuality& q) {
   return {{"frames", q.frames},
@@ -73,7 +61,7 @@ Command add_synth_command(CLI::App& root) {
             if (!asset) return fail(asset.error());
             std::vector<ScriptEvent> events;
             if (!args->script.empty()) {
-              auto text = read_text(args->script);
+              auto text = read_regular_file(args->script, 64u << 20);
               if (!text) return fail(text.error());
               auto parsed = parse_script(*text, args->script);
               if (!parsed) return fail(parsed.error());
