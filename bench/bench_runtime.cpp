@@ -35,33 +35,23 @@ std::vector<Samples> make(int members) {
   return out;
 }
 
-void BM_BlendPower1(benchmark::State& state) {
+// One blend per iteration over 256 joints' samples; `steps` 0 = nlerp.
+template <int steps>
+void BM_Blend(benchmark::State& state) {
   const auto data = make(static_cast<int>(state.range(0)));
   std::size_t i = 0;
   for (auto _ : state) {
     const Samples& s = data[i++ & 255];
-    benchmark::DoNotOptimize(fg::rt::blend_rotations_power(s.q, s.w, s.start, 1));
+    if constexpr (steps == 0)
+      benchmark::DoNotOptimize(fg::rt::blend_rotations_nlerp(s.q, s.w));
+    else
+      benchmark::DoNotOptimize(fg::rt::blend_rotations_power(s.q, s.w, s.start, steps));
   }
   state.SetItemsProcessed(state.iterations());
 }
-void BM_BlendPower2(benchmark::State& state) {
-  const auto data = make(static_cast<int>(state.range(0)));
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const Samples& s = data[i++ & 255];
-    benchmark::DoNotOptimize(fg::rt::blend_rotations_power(s.q, s.w, s.start, 2));
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-void BM_BlendNlerp(benchmark::State& state) {
-  const auto data = make(static_cast<int>(state.range(0)));
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const Samples& s = data[i++ & 255];
-    benchmark::DoNotOptimize(fg::rt::blend_rotations_nlerp(s.q, s.w));
-  }
-  state.SetItemsProcessed(state.iterations());
-}
+void BM_BlendNlerp(benchmark::State& state) { BM_Blend<0>(state); }
+void BM_BlendPower1(benchmark::State& state) { BM_Blend<1>(state); }
+void BM_BlendPower2(benchmark::State& state) { BM_Blend<2>(state); }
 BENCHMARK(BM_BlendNlerp)->Arg(2)->Arg(4)->Arg(8)->Arg(28);
 BENCHMARK(BM_BlendPower1)->Arg(2)->Arg(4)->Arg(8)->Arg(28);
 BENCHMARK(BM_BlendPower2)->Arg(2)->Arg(4)->Arg(8)->Arg(28);

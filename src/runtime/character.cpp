@@ -167,7 +167,8 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   return c;
 }
 
-Status Character::check_weights(int fat_edge, std::span<const float> weights, double& sum) const {
+Status Character::store_weights(int fat_edge, std::span<const float> weights,
+                                std::vector<float>& into) const {
   if (fat_edge < 0 || fat_edge >= static_cast<int>(asset_->fat_edges.size()))
     return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " does not exist"};
   const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
@@ -175,32 +176,25 @@ Status Character::check_weights(int fat_edge, std::span<const float> weights, do
     return Error{"", 0,
                  "fat edge " + std::to_string(fat_edge) + " has " + std::to_string(e.member_count) +
                      " members, " + std::to_string(weights.size()) + " weights given"};
-  sum = 0.0;
+  double sum = 0.0;
   for (float w : weights) {
     if (!(std::isfinite(w) && w >= 0.0f)) return Error{"", 0, "weights must be finite and >= 0"};
     sum += w;
   }
   if (!(sum > 0.0) || !std::isfinite(sum)) return Error{"", 0, "the weights are all 0"};
+  for (std::size_t i = 0; i < weights.size(); ++i)
+    into[static_cast<std::size_t>(e.first_member) + i] = static_cast<float>(weights[i] / sum);
   return Ok{};
 }
 
 Status Character::set_weights_at_next_start(int fat_edge, std::span<const float> weights) {
-  double sum = 0.0;
-  if (Status s = check_weights(fat_edge, weights, sum); !s) return s;
-  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
-  for (std::size_t i = 0; i < weights.size(); ++i)
-    pending_weights_[static_cast<std::size_t>(e.first_member) + i] =
-        static_cast<float>(weights[i] / sum);
+  if (Status s = store_weights(fat_edge, weights, pending_weights_); !s) return s;
   pending_[static_cast<std::size_t>(fat_edge)] = 1;
   return Ok{};
 }
 
 Status Character::set_weights(int fat_edge, std::span<const float> weights) {
-  double sum = 0.0;
-  if (Status s = check_weights(fat_edge, weights, sum); !s) return s;
-  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
-  for (std::size_t i = 0; i < weights.size(); ++i)
-    weights_[static_cast<std::size_t>(e.first_member) + i] = static_cast<float>(weights[i] / sum);
+  if (Status s = store_weights(fat_edge, weights, weights_); !s) return s;
   if (fat_edge == edge_) rebuild_active();
   return Ok{};
 }

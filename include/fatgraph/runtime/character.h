@@ -103,7 +103,10 @@ class Character {
   struct Sample;  // a member's frame pair for one evaluation
   void start_edge(int fat_edge, bool transition);
   void rebuild_active();
-  Status check_weights(int fat_edge, std::span<const float> weights, double& sum) const;
+  // Checks the weights (set_weights' errors) and writes them normalised into
+  // `into` (laid out like Asset::members) over the edge's range.
+  Status store_weights(int fat_edge, std::span<const float> weights,
+                       std::vector<float>& into) const;
   float reference_rate() const;      // reference frames per output frame, at time_
   float rate_on_piece(int r) const;  // the same on reference piece [r, r + 1]
   void advance_root(float t0, float t1);
