@@ -80,7 +80,8 @@ class Reader {
       return {};
     }
     std::vector<T> v(static_cast<std::size_t>(n));
-    std::memcpy(v.data(), bytes_.data() + pos_, static_cast<std::size_t>(n) * sizeof(T));
+    // An empty vector's data() may be null, which memcpy must never get.
+    if (n > 0) std::memcpy(v.data(), bytes_.data() + pos_, static_cast<std::size_t>(n) * sizeof(T));
     pos_ += static_cast<std::size_t>(n) * sizeof(T);
     return v;
   }
