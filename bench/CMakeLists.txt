@@ -14,3 +14,6 @@ target_compile_definitions(fatgraph_bench_distance PRIVATE FATGRAPH_MOCAP_DIR="$
 
 add_executable(fatgraph_bench_runtime bench_runtime.cpp)
 target_link_libraries(fatgraph_bench_runtime PRIVATE fatgraph::runtime benchmark::benchmark fatgraph_warnings)
+
+add_executable(fatgraph_bench_control bench_control.cpp)
+target_link_libraries(fatgraph_bench_control PRIVATE fatgraph::offline benchmark::benchmark fatgraph_warnings)

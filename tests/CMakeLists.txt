@@ -35,6 +35,7 @@ add_executable(fatgraph_offline_tests
   offline/static_root_test.cpp
   offline/project_test.cpp
   offline/compile_test.cpp
+  offline/parameterize_test.cpp
   test_paths.cpp
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).

@@ -95,12 +95,20 @@ Command add_synth_command(CLI::App& root) {
                   {"clip_p99_angular_acceleration", quantile(profile.acceleration, 0.99)},
                   {"clip_max_angular_acceleration", quantile(profile.acceleration, 1.0)}};
               j["segments"] = nlohmann::json::array();
-              for (const PlayedEdge& e : s->edges)
-                j["segments"].push_back(
-                    {{"start", e.start},
-                     {"fat_edge", e.fat_edge},
-                     {"name", asset->fat_edges[static_cast<std::size_t>(e.fat_edge)].name},
-                     {"nonzero_weights", e.nonzero_weights}});
+              for (const PlayedEdge& e : s->edges) {
+                nlohmann::json seg = {
+                    {"start", e.start},
+                    {"fat_edge", e.fat_edge},
+                    {"name", asset->fat_edges[static_cast<std::size_t>(e.fat_edge)].name},
+                    {"nonzero_weights", e.nonzero_weights}};
+                if (e.joint >= 0) {
+                  seg["parameter_joint"] = asset->skeleton.names[static_cast<std::size_t>(e.joint)];
+                  seg["parameter_time"] = e.time;
+                }
+                if (e.has_target) seg["target"] = {e.target.x, e.target.y, e.target.z};
+                if (e.has_expected) seg["expected"] = {e.expected.x, e.expected.y, e.expected.z};
+                j["segments"].push_back(std::move(seg));
+              }
               print_json(j);
             } else {
               std::cout << args->output << ": " << s->motion.frame_count << " frames, "

@@ -1,5 +1,9 @@
 find_package(PNG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # PCA of the parameter samples
+find_package(CGAL REQUIRED)                  # Delaunay triangulation of the parameter spaces
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg)  # labelled pictures
 
 add_library(fatgraph_offline
   pose_features.cpp
@@ -15,6 +19,9 @@ add_library(fatgraph_offline
   compile.cpp
   synthesize.cpp
   motion_quality.cpp
+  parameterize.cpp
+  parameter_settings.cpp
+  parameter_picture.cpp
 )
 add_library(fatgraph::offline ALIAS fatgraph_offline)
 target_include_directories(fatgraph_offline PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
@@ -23,7 +30,7 @@ target_include_directories(fatgraph_offline PUBLIC $<BUILD_INTERFACE:${PROJECT_S
 # against one) and keeps its threads inside.
 target_link_libraries(fatgraph_offline
   PUBLIC fatgraph::core fatgraph::runtime nlohmann_json::nlohmann_json
-  PRIVATE Threads::Threads PNG::PNG $<BUILD_INTERFACE:fatgraph_warnings>)
+  PRIVATE Threads::Threads PNG::PNG Eigen3::Eigen CGAL::CGAL PkgConfig::CAIRO $<BUILD_INTERFACE:fatgraph_warnings>)
 # sqrt without errno lets the per-pair loops vectorise; results are unchanged
 # (no fast-math: the arguments are never negative).
 set_source_files_properties(distance_matrix.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

@@ -7,9 +7,12 @@
 #include <numeric>
 
 #include "fatgraph/core/body_root.h"
+#include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/resample.h"
 #include "fatgraph/core/transform.h"
 #include "fatgraph/offline/dtw.h"
+#include "fatgraph/offline/parameter_settings.h"
+#include "fatgraph/offline/parameterize.h"
 
 namespace fg {
 
@@ -165,6 +168,41 @@ std::vector<float> dense_time_map(const TimeMap& map, int ref_frames, int member
   out.back() = last;
   for (std::size_t r = out.size() - 1; r-- > 1;) out[r] = std::min(out[r], out[r + 1] - min_slope);
   return out;
+}
+
+// The parameter spaces the project's settings ask for (asset fat edges of
+// two members or more), installed into the asset.
+Status build_parameter_spaces(const Project& project, double ratio, CompileReport& rep,
+                              rt::Asset& asset) {
+  ParameterSettings settings;
+  if (std::string m = parse_parameter_settings(
+          project.parameterization, static_cast<int>(project.graph.fat_edges.size()), settings);
+      !m.empty())
+    return Error{"", 0, m};
+  for (std::size_t k = 0; k < project.graph.fat_edges.size(); ++k) {
+    const int a = rep.fat_edge_index[k];
+    if (a < 0 || asset.fat_edges[static_cast<std::size_t>(a)].member_count < 2) continue;
+    const EdgeParameterSettings* given = find_edge_settings(settings, static_cast<int>(k));
+    if (given ? !given->enabled : !settings.automatic) continue;
+    const EdgeParameterSettings s = given ? *given : EdgeParameterSettings{};
+    const std::string where = "parameterization of fat edge " + std::to_string(k);
+    ParameterizeOptions o;
+    o.samples = s.samples;
+    o.grid = s.grid;
+    o.seed = s.seed;
+    if (!s.joint.empty()) {
+      const std::optional<int> j = asset.skeleton.find(s.joint);
+      if (!j) return Error{"", 0, where + ": the skeleton has no joint \"" + s.joint + "\""};
+      o.joint = *j;
+    }
+    if (s.time >= 0.0) o.time = s.time * ratio;
+    Result<Parameterization> p = parameterize_edge(asset, a, o);
+    if (!p) return Error{"", 0, where + ": " + p.error().message};
+    install_parameterization(asset, *p);
+    rep.spaces.push_back(
+        {a, p->space.joint, p->space.time, p->locomotion, p->space.residual / asset.height});
+  }
+  return rt::validate_asset(asset, "compile");
 }
 
 }  // namespace
@@ -382,7 +420,11 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
     });
   rep.segments = static_cast<int>(asset.segments.size());
   rep.frames = asset.frame_count();
+  asset.height =
+      static_cast<float>(project.height > 0.0 ? project.height : measure_height(clips[0]));
   if (Status s = rt::validate_asset(asset, file); !s) return s.error();
+  if (options.parameterize)
+    if (Status s = build_parameter_spaces(project, ratio, rep, asset); !s) return s.error();
   if (report) *report = std::move(rep);
   return asset;
 }

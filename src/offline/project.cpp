@@ -15,6 +15,7 @@
 #include <tuple>
 #include <utility>
 
+#include "fatgraph/offline/parameter_settings.h"
 #include "fatgraph/core/atomic_file.h"
 
 namespace fg {
@@ -304,6 +305,11 @@ void validate(const Project& p) {
   if (!p.parameterization.is_object())
     invalid(std::string("parameterization: expected an object, got ") +
             p.parameterization.type_name());
+  ParameterSettings settings;
+  if (std::string m = parse_parameter_settings(
+          p.parameterization, static_cast<int>(p.graph.fat_edges.size()), settings);
+      !m.empty())
+    invalid(m);
 
   Frames fr{clip_first_frames(p)};
   const FatGraph& g = p.graph;

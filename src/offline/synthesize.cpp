@@ -5,18 +5,11 @@
 #include <cmath>
 #include <sstream>
 
+#include "fatgraph/offline/random.h"
+
 namespace fg {
 
 namespace {
-
-// SplitMix64: small, seeded, and the same on every platform.
-std::uint64_t next_random(std::uint64_t& s) {
-  std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
-double uniform(std::uint64_t& s) { return static_cast<double>(next_random(s) >> 11) * 0x1.0p-53; }
 
 bool parse_double(std::string_view t, double& v) {
   const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
@@ -86,9 +79,25 @@ Result<std::vector<ScriptEvent>> parse_script(std::string_view text, const std::
     } else if (words[2] == "random-weights") {
       if (words.size() != 3) return fail("'random-weights' takes nothing after it");
       e.kind = ScriptEvent::Kind::kRandomWeights;
+    } else if (words[2] == "control" || words[2] == "target") {
+      const bool control = words[2] == "control";
+      const std::size_t n = control ? 2 : 3;
+      if (words.size() != 3 + n)
+        return fail(control ? "expected 'at T control U V' (each in -1..1)"
+                            : "expected 'at T target X Y Z' (world metres)");
+      e.kind = control ? ScriptEvent::Kind::kControl : ScriptEvent::Kind::kTarget;
+      for (std::size_t i = 3; i < words.size(); ++i) {
+        double v = 0.0;
+        const double limit = control ? 1.0 : 1e6;
+        if (!parse_double(words[i], v) || v < -limit || v > limit)
+          return fail(std::string("expected a number between ") +
+                      (control ? "-1 and 1" : "-1e6 and 1e6") + ", got '" + words[i].substr(0, 40) +
+                      "'");
+        e.weights.push_back(static_cast<float>(v));
+      }
     } else {
       return fail("unknown event '" + words[2].substr(0, 40) +
-                  "' (expected action, weights or random-weights)");
+                  "' (expected action, weights, random-weights, control or target)");
     }
     events.push_back(std::move(e));
     if (end == text.size()) break;
@@ -134,6 +143,8 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
   out.motion.source = "synthesized";
   std::size_t next_event = 0;
   std::uint64_t seen = 0;
+  std::vector<Vec3> targets;  // arrived, not yet handed to the character
+  std::size_t next_target = 0;
   for (int f = 0; f < frames; ++f) {
     const double now = f * dt;
     if (f > 0) ch.update(static_cast<float>(dt));
@@ -157,6 +168,12 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
                              asset.fat_edges[static_cast<std::size_t>(ch.fat_edge())].name +
                              "' plays at this time)"};
           break;
+        case ScriptEvent::Kind::kControl:
+          (void)ch.set_control(e.weights[0], e.weights[1]);  // finite by the parser
+          break;
+        case ScriptEvent::Kind::kTarget:
+          targets.push_back({e.weights[0], e.weights[1], e.weights[2]});
+          break;
         case ScriptEvent::Kind::kRandomWeights:
           (void)ch.set_weights(
               ch.fat_edge(),
@@ -167,9 +184,27 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
       if (f > 0 || e.kind != ScriptEvent::Kind::kAction)
         ch.update(0.0f);  // the frame shows the change
     }
+    // One target per edge, in order: the first edge takes one given at its
+    // very start, later ones wait for the edge after the one playing.
+    if (next_target < targets.size() && !ch.has_pending_target()) {
+      const bool at_start = f == 0 && rt::find_parameter_space(asset, ch.fat_edge()) != nullptr;
+      (void)ch.set_target(targets[next_target++], at_start);  // finite by the parser
+      if (at_start) ch.update(0.0f);
+    }
     if (ch.edges_started() != seen) {
       seen = ch.edges_started();
-      out.edges.push_back({ch.edge_start_time(), ch.fat_edge(), ch.active_members()});
+      PlayedEdge played{ch.edge_start_time(), ch.fat_edge(), ch.active_members()};
+      if (const rt::ParameterSpace* space = rt::find_parameter_space(asset, ch.fat_edge())) {
+        played.joint = space->joint;
+        played.time = space->time;
+        const rt::TargetReport& t = ch.target_report();
+        if (t.resolved && t.edge_serial == seen) {
+          played.has_target = played.has_expected = true;
+          played.target = t.target;
+          played.expected = t.expected;
+        }
+      }
+      out.edges.push_back(played);
       if (random_at_hubs) randomize_next();
     }
     auto rot = out.motion.frame_rotations(f);

@@ -6,6 +6,7 @@ add_library(fatgraph_runtime
   blend.cpp
   character.cpp
   crowd.cpp
+  parameter_space.cpp
 )
 add_library(fatgraph::runtime ALIAS fatgraph_runtime)
 target_include_directories(fatgraph_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)

@@ -32,6 +32,69 @@ bool unit(Quat q) {
   return std::isfinite(n) && std::fabs(n - 1.0f) < 2e-3f;
 }
 
+bool finite(Vec3 v) { return is_finite(v); }
+bool unit_vector(Vec3 v) { return finite(v) && std::fabs(dot(v, v) - 1.0f) < 1e-3f; }
+
+Status validate_parameter_spaces(const Asset& a, const std::string& file) {
+  auto fail = [&](std::size_t s, const std::string& message) -> Status {
+    return Error{file, 0, "parameter space " + std::to_string(s) + ": " + message};
+  };
+  std::vector<char> seen(a.fat_edges.size(), 0);
+  for (std::size_t s = 0; s < a.parameter_spaces.size(); ++s) {
+    const ParameterSpace& p = a.parameter_spaces[s];
+    if (p.fat_edge < 0 || p.fat_edge >= static_cast<int>(a.fat_edges.size()))
+      return fail(s, "names no fat edge");
+    if (seen[static_cast<std::size_t>(p.fat_edge)]++) return fail(s, "a second one for its edge");
+    const FatEdge& e = a.fat_edges[static_cast<std::size_t>(p.fat_edge)];
+    if (p.joint < 0 || p.joint >= a.joint_count()) return fail(s, "names no joint");
+    const int ref_frames = a.reference_segment(p.fat_edge).frame_count;
+    if (!(p.time >= 0.0f && p.time <= static_cast<float>(ref_frames - 1)))
+      return fail(s, "its time lies outside the reference timeline");
+    if (p.grid < kMinGrid || p.grid > kMaxGrid)
+      return fail(
+          s, "grid size outside " + std::to_string(kMinGrid) + ".." + std::to_string(kMaxGrid));
+    if (!finite(p.origin) || !unit_vector(p.axis_u) || !unit_vector(p.axis_v) ||
+        !unit_vector(p.normal) || std::fabs(dot(p.axis_u, p.axis_v)) > 1e-3f ||
+        std::fabs(dot(p.axis_u, p.normal)) > 1e-3f || std::fabs(dot(p.axis_v, p.normal)) > 1e-3f)
+      return fail(s, "the plane's axes are not orthonormal");
+    if (!finite(p.u_min) || !finite(p.u_max) || !finite(p.v_min) || !finite(p.v_max) ||
+        !(p.u_min <= p.u_max) || !(p.v_min <= p.v_max) || !finite(p.residual) ||
+        p.residual < 0.0f || p.u_max - p.u_min > 1000.0f || p.v_max - p.v_min > 1000.0f)
+      return fail(s, "the grid's box or the residual is not finite");
+    const std::int64_t points = static_cast<std::int64_t>(p.grid) * p.grid;
+    if (p.first_point < 0 ||
+        p.first_point + points > static_cast<std::int64_t>(a.grid_points.size()))
+      return fail(s, "its grid lies outside the grid table");
+    if (p.hull_count < 1 || p.hull_count > kMaxHullPoints || p.first_hull < 0 ||
+        static_cast<std::int64_t>(p.first_hull) + p.hull_count >
+            static_cast<std::int64_t>(a.hull.size()))
+      return fail(s, "its hull lies outside the hull table");
+    for (int h = 0; h < p.hull_count; ++h) {
+      const PlanePoint q = a.hull[static_cast<std::size_t>(p.first_hull + h)];
+      if (!finite(q.a) || !finite(q.b)) return fail(s, "a hull point is not finite");
+    }
+    for (std::int64_t g = 0; g < points; ++g) {
+      const GridPoint& gp = a.grid_points[static_cast<std::size_t>(p.first_point + g)];
+      if (gp.count < 1 || gp.count > kMaxGridEntries || gp.first < 0 ||
+          static_cast<std::int64_t>(gp.first) + gp.count >
+              static_cast<std::int64_t>(a.grid_entries.size()) ||
+          gp.kind < 0 || gp.kind > 1 || !finite(gp.reached.a) || !finite(gp.reached.b))
+        return fail(s, "grid point " + std::to_string(g) + " is out of range");
+      double sum = 0.0;
+      for (int k = 0; k < gp.count; ++k) {
+        const GridEntry& entry = a.grid_entries[static_cast<std::size_t>(gp.first + k)];
+        if (entry.member < 0 || entry.member >= e.member_count || !finite(entry.weight) ||
+            !(entry.weight > 0.0f) || entry.weight > 1.0001f)
+          return fail(s, "grid point " + std::to_string(g) + " has a bad weight");
+        sum += entry.weight;
+      }
+      if (std::fabs(sum - 1.0) > 1e-3)
+        return fail(s, "grid point " + std::to_string(g) + "'s weights do not sum to 1");
+    }
+  }
+  return Ok{};
+}
+
 }  // namespace
 
 Status validate_asset(const Asset& a, const std::string& file) {
@@ -118,7 +181,9 @@ Status validate_asset(const Asset& a, const std::string& file) {
           a.fat_edges[static_cast<std::size_t>(e)].from_hub != static_cast<int>(h))
         return fail("hub " + std::to_string(h) + " lists a fat edge that does not leave it");
   }
-  return Ok{};
+  if (!(std::isfinite(a.height) && a.height > 0.0f && a.height < 100.0f))
+    return fail("the character's height is not between 0 and 100 m");
+  return validate_parameter_spaces(a, file);
 }
 
 }  // namespace fg::rt

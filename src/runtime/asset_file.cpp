@@ -127,7 +127,8 @@ struct FatEdgeRecord {
 };
 static_assert(sizeof(SkeletonJointRecord) == 24 && sizeof(EndSiteRecord) == 16 &&
               sizeof(FatEdgeRecord) == 20 && sizeof(Segment) == 16 && sizeof(Member) == 8 &&
-              sizeof(RootSample) == 24 && sizeof(Quat) == 16);
+              sizeof(RootSample) == 24 && sizeof(Quat) == 16 && sizeof(ParameterSpace) == 96 &&
+              sizeof(GridPoint) == 16 && sizeof(GridEntry) == 8 && sizeof(PlanePoint) == 8);
 
 void write_payload(Writer& w, const Asset& a) {
   const Skeleton& s = a.skeleton;
@@ -160,6 +161,11 @@ void write_payload(Writer& w, const Asset& a) {
   }
   w.pod(static_cast<std::uint32_t>(a.clip_names.size()));
   for (const std::string& c : a.clip_names) w.string(c);
+  w.pod(a.height);
+  w.array(std::span<const ParameterSpace>(a.parameter_spaces));
+  w.array(std::span<const GridPoint>(a.grid_points));
+  w.array(std::span<const GridEntry>(a.grid_entries));
+  w.array(std::span<const PlanePoint>(a.hull));
 }
 
 bool read_payload(Reader& r, Asset& a) {
@@ -200,6 +206,11 @@ bool read_payload(Reader& r, Asset& a) {
   }
   const std::uint32_t clips = r.count(4);
   for (std::uint32_t c = 0; c < clips && !r.failed(); ++c) a.clip_names.push_back(r.string());
+  a.height = r.pod<float>();
+  a.parameter_spaces = r.array<ParameterSpace>();
+  a.grid_points = r.array<GridPoint>();
+  a.grid_entries = r.array<GridEntry>();
+  a.hull = r.array<PlanePoint>();
   return !r.failed() && r.at_end();
 }
 

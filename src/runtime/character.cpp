@@ -127,6 +127,8 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
     return Error{"", 0, "blend iterations must be between 1 and 8"};
   if (!is_finite(options.start_position) || !std::isfinite(options.start_heading))
     return Error{"", 0, "the start position and heading must be finite"};
+  if (options.start_edge < -1 || options.start_edge >= static_cast<int>(asset.fat_edges.size()))
+    return Error{"", 0, "start edge " + std::to_string(options.start_edge) + " does not exist"};
 
   Character c;
   c.asset_ = &asset;
@@ -157,8 +159,16 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.globals_.resize(joints);
   c.root_position_ = {options.start_position.x, 0.0f, options.start_position.z};
   c.heading_ = options.start_heading;
+  c.control_goal_.assign(members, 0.0f);
+  c.weight_speed_.assign(members, 0.0f);
+  c.spaces_.resize(asset.fat_edges.size());
+  for (std::size_t k = 0; k < asset.fat_edges.size(); ++k)
+    c.spaces_[k] = find_parameter_space(asset, static_cast<int>(k));
 
-  c.start_edge(c.default_action_[static_cast<std::size_t>(options.start_hub)], false);
+  c.start_edge(options.start_edge >= 0
+                   ? options.start_edge
+                   : c.default_action_[static_cast<std::size_t>(options.start_hub)],
+               false);
   // Seed the power iteration with the reference member's first frame.
   const Segment& ref = asset.reference_segment(c.edge_);
   const float* first = asset.frame_rotations(ref.first_frame);
@@ -218,6 +228,103 @@ Status Character::set_default_action(int hub, int fat_edge) {
   return Ok{};
 }
 
+bool Character::apply_control(float u, float v) {
+  const ParameterSpace* space = spaces_[static_cast<std::size_t>(edge_)];
+  if (!space) return false;
+  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(edge_)];
+  control_weights(
+      *asset_, *space, u, v,
+      std::span<float>(weights_.data() + e.first_member, static_cast<std::size_t>(e.member_count)));
+  return true;
+}
+
+Status Character::set_control(float u, float v) {
+  if (!std::isfinite(u) || !std::isfinite(v)) return Error{"", 0, "the control must be finite"};
+  const bool was_on = control_on_;
+  control_on_ = true;
+  const float cu = std::clamp(u, -1.0f, 1.0f), cv = std::clamp(v, -1.0f, 1.0f);
+  if (was_on && cu == control_u_ && cv == control_v_) return Ok{};
+  control_u_ = cu;
+  control_v_ = cv;
+  if (!was_on || options_.control_halflife <= 0.0f) {
+    if (apply_control(control_u_, control_v_)) rebuild_active();
+  } else {
+    control_settled_ = false;  // follow_control() carries the weights there
+  }
+  return Ok{};
+}
+
+TargetReport Character::resolve_target(int fat_edge, Vec3 world, Vec3 frame_position,
+                                       float frame_heading) const {
+  // World to the edge's start frame: undo the position, then the heading
+  // (the inverse of the turn advance_root applies).
+  const ParameterSpace& space = *spaces_[static_cast<std::size_t>(fat_edge)];
+  const float c = std::cos(frame_heading), s = std::sin(frame_heading);
+  const Vec3 d = world - frame_position;
+  const Vec3 local{c * d.x - s * d.z, d.y, s * d.x + c * d.z};
+  TargetReport r;
+  r.fat_edge = fat_edge;
+  r.resolved = true;
+  r.edge_serial = edges_started_;
+  r.target = world;
+  const PlanePoint p = position_to_plane(space, local, &r.off_plane);
+  PlanePoint q;
+  aim(*asset_, space, p, r.u, r.v, q, r.outside);
+  const Vec3 e = plane_to_position(space, q);
+  r.expected = frame_position + Vec3{c * e.x + s * e.z, e.y, -s * e.x + c * e.z};
+  return r;
+}
+
+Result<TargetReport> Character::set_target(Vec3 world_point, bool now) {
+  if (!is_finite(world_point)) return Error{"", 0, "the target must be finite"};
+  if (now) {
+    if (!spaces_[static_cast<std::size_t>(edge_)])
+      return Error{"", 0, "fat edge " + std::to_string(edge_) + " has no parameter space to aim"};
+    target_report_ = resolve_target(edge_, world_point, edge_start_position_, edge_start_heading_);
+    apply_control(target_report_.u, target_report_.v);
+    rebuild_active();
+    return target_report_;
+  }
+  target_pending_ = true;
+  target_ = world_point;
+  // A prediction: the next edge as if it started where this one should end.
+  const int next = next_edge();
+  TargetReport r;
+  r.fat_edge = next;
+  r.target = world_point;
+  if (spaces_[static_cast<std::size_t>(next)]) {
+    Vec3 end;
+    float heading;
+    predicted_edge_end(end, heading);
+    r = resolve_target(next, world_point, end, heading);
+    r.resolved = false;
+  }
+  return r;
+}
+
+void Character::predicted_edge_end(Vec3& position, float& heading) const {
+  // Integrated as update() does, a reference frame at a time (one step over
+  // the whole edge would blend the members' end points, which misses when
+  // they turn differently).
+  position = root_position_;
+  heading = heading_;
+  for (float t = time_; t < static_cast<float>(ref_last_);) {
+    const float next = std::min(std::floor(t) + 1.0f, static_cast<float>(ref_last_));
+    float dx, dz, dh;
+    root_delta(t, next, dx, dz, dh);
+    const float c = std::cos(heading), s = std::sin(heading);
+    position.x += c * dx + s * dz;
+    position.z += -s * dx + c * dz;
+    heading += dh;
+    t = next;
+  }
+  position.y = 0.0f;
+}
+
+float Character::reference_speed() const {
+  return reference_rate() * static_cast<float>(asset_->fps);
+}
+
 int Character::hub() const { return asset_->fat_edges[static_cast<std::size_t>(edge_)].from_hub; }
 
 void Character::rebuild_active() {
@@ -235,6 +342,10 @@ void Character::rebuild_active() {
 }
 
 void Character::start_edge(int fat_edge, bool transition) {
+  if (transition)
+    ++edges_started_;
+  else
+    edges_started_ = 1;
   edge_ = fat_edge;
   time_ = 0.0f;
   ref_last_ = asset_->reference_segment(edge_).frame_count - 1;
@@ -244,11 +355,18 @@ void Character::start_edge(int fat_edge, bool transition) {
     std::copy_n(pending_weights_.begin() + e.first_member, e.member_count,
                 weights_.begin() + e.first_member);
   }
+  edge_start_position_ = {root_position_.x, 0.0f, root_position_.z};
+  edge_start_heading_ = heading_;
+  if (target_pending_ && spaces_[static_cast<std::size_t>(edge_)]) {
+    target_pending_ = false;
+    target_report_ = resolve_target(edge_, target_, edge_start_position_, edge_start_heading_);
+    apply_control(target_report_.u, target_report_.v);
+  } else if (control_on_) {
+    apply_control(control_u_, control_v_);
+  }
+  control_settled_ = true;
+  std::fill(weight_speed_.begin(), weight_speed_.end(), 0.0f);
   rebuild_active();
-  if (transition)
-    ++edges_started_;
-  else
-    edges_started_ = 1;
   edge_start_clock_ = clock_;
 }
 
@@ -309,10 +427,10 @@ inline RootAt root_at(const Asset& a, std::int32_t frame, float b) {
 
 }  // namespace
 
-void Character::advance_root(float t0, float t1) {
+void Character::root_delta(float t0, float t1, float& dx, float& dz, float& dh) const {
   // Each member's displacement from t0 to t1 in its own heading frame at t0,
-  // blended, then turned into the world by the character's heading.
-  float dx = 0.0f, dz = 0.0f, dh = 0.0f;
+  // blended.
+  dx = dz = dh = 0.0f;
   for (std::size_t k = 0; k < active_.size(); ++k) {
     std::int32_t f0, f1;
     float b0, b1;
@@ -326,6 +444,12 @@ void Character::advance_root(float t0, float t1) {
     dz += w * (p.sin_h * wx + p.cos_h * wz);
     dh += w * (q.heading - p.heading);
   }
+}
+
+void Character::advance_root(float t0, float t1) {
+  // The blended displacement turned into the world by the character's heading.
+  float dx, dz, dh;
+  root_delta(t0, t1, dx, dz, dh);
   const float c = std::cos(heading_), s = std::sin(heading_);
   root_position_.x += c * dx + s * dz;
   root_position_.z += -s * dx + c * dz;
@@ -385,6 +509,39 @@ void Character::decay_offsets(float dt) {
   height_offset_velocity_ = (height_offset_velocity_ - jh * (y * dt)) * e;
 }
 
+void Character::follow_control(float dt) {
+  const ParameterSpace* space = spaces_[static_cast<std::size_t>(edge_)];
+  if (!control_on_ || control_settled_ || !space) return;
+  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(edge_)];
+  const auto n = static_cast<std::size_t>(e.member_count);
+  control_weights(*asset_, *space, control_u_, control_v_,
+                  std::span<float>(control_goal_.data(), n));
+  // Each weight on the offsets' critically damped spring towards the goal.
+  const float y = 2.0f * 0.69314718f / options_.control_halflife;
+  const float ex = std::exp(-y * dt);
+  float* w = weights_.data() + e.first_member;
+  float sum = 0.0f;
+  bool settled = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float d = w[i] - control_goal_[i];
+    const float j = weight_speed_[i] + d * y;
+    float x = control_goal_[i] + (d + j * dt) * ex;
+    weight_speed_[i] = (weight_speed_[i] - j * (y * dt)) * ex;
+    if (std::fabs(x - control_goal_[i]) < 1e-4f && std::fabs(weight_speed_[i]) < 1e-3f) {
+      x = control_goal_[i];
+      weight_speed_[i] = 0.0f;
+    } else {
+      settled = false;
+    }
+    w[i] = std::max(0.0f, x);
+    sum += w[i];
+  }
+  if (sum > 0.0f)
+    for (std::size_t i = 0; i < n; ++i) w[i] /= sum;
+  control_settled_ = settled;
+  rebuild_active();
+}
+
 void Character::transition() {
   const int next = next_edge();
   if (next == queued_) queued_ = -1;
@@ -429,6 +586,7 @@ void Character::update(float dt) {
   // Every member's time map is linear between reference frames, so Eq. (2)
   // has a constant rate on each piece [r, r + 1]: integrate it exactly,
   // piece by piece (a lone member then plays exactly at its own rate).
+  if (dt > 0.0f) follow_control(dt);
   for (int pieces = 0; frames_left > 0.0f && pieces < kMaxPiecesPerUpdate;) {
     const float t_start = time_;
     float used = 0.0f;

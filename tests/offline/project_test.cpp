@@ -103,7 +103,9 @@ Project sample_project(const TempDir& dir) {
   p.graph.assignments = {alone, with};
   p.graph.pose_threshold = p.pose_threshold;
   p.graph.edge_threshold = p.edge_threshold;
-  p.parameterization = json{{"walk", {{"joint", "LeftFoot"}, {"samples", {1, 2, 3}}}}};
+  p.parameterization = json{
+      {"automatic", true},
+      {"edges", json::array({json{{"fat_edge", 0}, {"joint", "LeftFoot"}, {"samples", 120}}})}};
   return p;
 }
 
@@ -388,6 +390,11 @@ TEST(Project, ValidationErrors) {
        "assignments[1].with: missing"},
       {"parameterization not an object", [](json& j) { j["parameterization"] = 3; },
        "parameterization: expected an object, got number"},
+      {"parameterization grid too small",
+       [](json& j) {
+         j["parameterization"] = json{{"edges", json::array({json{{"fat_edge", 0}, {"grid", 1}}})}};
+       },
+       "parameterization.edges[0].grid: expected 2 to 256"},
       {"no clips", [](json& j) { j["clips"] = json::array(); },
        "clips: a project needs at least one clip"},
   };
@@ -434,17 +441,15 @@ TEST(Project, DeepNestingIsRefusedQuickly) {
     EXPECT_NE(p.error().message.find("nested more than 64 levels"), std::string::npos)
         << p.error().message;
   }
-  // Deep but allowed: loads, and saves back the same bytes.
-  Project p = sample_project(dir);
-  json nested = json::object();
-  for (int i = 0; i < 50; ++i) nested = json{{"a", nested}};
-  p.parameterization = nested;
-  ASSERT_TRUE(save_project(path, p));
-  const std::string saved = read_text(path);
-  auto loaded = load_project(path);
-  ASSERT_TRUE(loaded) << loaded.error().to_string();
-  ASSERT_TRUE(save_project(path, *loaded));
-  EXPECT_EQ(read_text(path), saved);
+  // Deep but within the limit: parsed, then refused by the schema (the
+  // parameterization settings have no key "a"), not by the depth check.
+  std::string nested = "{}";
+  for (int i = 0; i < 50; ++i) nested = "{\"a\": " + nested + "}";
+  write_text(path, text.substr(0, at) + "\"parameterization\": " + nested + "\n}\n");
+  auto p = load_project(path);
+  ASSERT_FALSE(p);
+  EXPECT_NE(p.error().message.find("parameterization: unknown key \"a\""), std::string::npos)
+      << p.error().message;
 }
 
 TEST(Project, DuplicateKeysAreRefused) {

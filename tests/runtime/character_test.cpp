@@ -194,6 +194,65 @@ TEST(Character, NothingIsAllocatedPerFrame) {
   EXPECT_TRUE(is_finite(root));
 }
 
+TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {
+  const Asset& a = walk().asset;
+  const ParameterSpace* space = find_parameter_space(a, 0);
+  ASSERT_NE(space, nullptr) << "the compiler parameterizes the walk";
+  auto ch = Character::create(a);
+  ASSERT_TRUE(ch);
+  EXPECT_FALSE(ch->set_control(NAN, 0.0f));
+  EXPECT_FALSE(ch->set_target({NAN, 0.0f, 0.0f}));
+  std::uint64_t resolved = 0;
+  test::start_counting_allocations();
+  for (int f = 0; f < 5000; ++f) {
+    // The stick moves every frame; a target now and then.
+    const float t = 0.01f * static_cast<float>(f);
+    if (!ch->set_control(std::sin(t), std::cos(0.7f * t))) break;
+    if (f % 40 == 0) {
+      auto r = ch->set_target(ch->root().translation + Vec3{0.2f, 0.0f, 0.8f});
+      if (!r) break;
+    }
+    ch->update(1.0f / 30.0f);
+    ch->forward_kinematics();
+    if (ch->target_report().resolved) resolved = ch->target_report().edge_serial;
+  }
+  EXPECT_EQ(test::stop_counting_allocations(), 0);
+  EXPECT_GT(resolved, 10u);
+  // A reachable target, aimed at the very start: the report expects the
+  // target itself, and the step ends there.
+  auto fresh = Character::create(a);
+  ASSERT_TRUE(fresh);
+  // The reachable grid cell nearest the middle of the box.
+  PlanePoint p{};
+  float best = INFINITY;
+  for (int j = 0; j < 20; ++j)
+    for (int i = 0; i < 20; ++i) {
+      const float u = -0.95f + 0.1f * static_cast<float>(i),
+                  v = -0.95f + 0.1f * static_cast<float>(j);
+      const PlanePoint q = control_to_plane(*space, u, v);
+      if (is_reachable(a, *space, q) && u * u + v * v < best) {
+        best = u * u + v * v;
+        p = q;
+      }
+    }
+  ASSERT_TRUE(is_reachable(a, *space, p));
+  const Vec3 target = plane_to_position(*space, p);
+  auto report = fresh->set_target(target, true);
+  ASSERT_TRUE(report);
+  EXPECT_EQ(report->outside, 0.0f);
+  EXPECT_LT(length(report->expected - target), 1e-4f);
+  for (int f = 0; f < 1000 && fresh->edges_started() == 1; ++f) {
+    const Vec3 before = fresh->root().translation;
+    fresh->update(1.0f / 30.0f);
+    if (fresh->edges_started() != 1) {
+      // Between the last frame of the step and the first of the next.
+      EXPECT_LT(length(Vec3{before.x, target.y, before.z} - target), 0.06f * a.height);
+    }
+  }
+  EXPECT_LT(length(fresh->edge_start_position() - Vec3{target.x, 0.0f, target.z}),
+            0.01f * a.height);
+}
+
 TEST(Character, CrossesHubsWithoutAPop) {
   // With inertialization the largest frame-to-frame change of any joint
   // stays within the source's own; without it the hub mismatch shows.

@@ -35,6 +35,9 @@ struct CompileOptions {
   // Working rate of the asset; 0 = the project's. Other rates resample each
   // segment and scale its time maps.
   double fps = 0.0;
+  // Build the parameter spaces the project's settings ask for
+  // (parameter_settings.h; by default every fat edge of two members or more).
+  bool parameterize = true;
   // Fraction done in (0, 1]; may be empty.
   std::function<void(double)> progress;
 };
@@ -50,12 +53,23 @@ struct CompileReport {
   int frames = 0;
   // Root axis used for headings, in the root's own frame.
   Vec3 heading_axis{};
+  // Per parameter space built: asset fat edge, joint, time, whether the
+  // edge was found locomotion-like, and the out-of-plane residual / height.
+  struct Space {
+    int fat_edge = 0;
+    int joint = 0;
+    float time = 0.0f;
+    bool locomotion = false;
+    double residual = 0.0;
+  };
+  std::vector<Space> spaces;
 };
 
 // `clips` are the project's clips imported at its rate (import_project_clips)
 // and `features` their pose features (build_project_features). Errors: no fat
 // edge, clips whose skeletons differ from clip 0's, a graph whose largest
-// strongly connected part holds no fat edge, a bad rate.
+// strongly connected part holds no fat edge, a bad rate, parameterization
+// settings that name a joint the skeleton lacks or a time past the edge.
 [[nodiscard]] Result<rt::Asset> compile_project(const Project& project,
                                                 const std::vector<Motion>& clips,
                                                 const PoseFeatures& features,

@@ -67,7 +67,8 @@ struct Project {
   // The authored graph (global frames). Its pose_threshold / edge_threshold
   // mirror the fields above after load_project().
   FatGraph graph;
-  // Later parameterization settings, kept exactly as found; default {}.
+  // Parameterization settings (parameter_settings.h reads them; checked by
+  // validate_project), kept in the file as found; default {}.
   nlohmann::json parameterization = nlohmann::json::object();
 };
 

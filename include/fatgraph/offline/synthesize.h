@@ -8,6 +8,10 @@
 //   at T action NAME|INDEX    queue a fat edge; it starts at the next hub it leaves
 //   at T weights W0 W1 ...    weights over the members of the fat edge playing at T
 //   at T random-weights       a new random convex mix for the fat edge playing at T
+//   at T control U V          2D control in [-1, 1]^2 from T on (Character::set_control)
+//   at T target X Y Z         a world point (metres) for an edge's joint of interest:
+//                             targets queue up and each aims one edge, in order
+//                             (the first edge itself when given at 0)
 #pragma once
 
 #include <cstdint>
@@ -23,11 +27,11 @@
 namespace fg {
 
 struct ScriptEvent {
-  enum class Kind { kAction, kWeights, kRandomWeights };
+  enum class Kind { kAction, kWeights, kRandomWeights, kControl, kTarget };
   double time = 0.0;
   Kind kind = Kind::kAction;
   std::string action;          // kAction: a fat edge's name or index
-  std::vector<float> weights;  // kWeights
+  std::vector<float> weights;  // kWeights; kControl: u, v; kTarget: x, y, z
   int line = 0;                // in the script, for messages
 };
 
@@ -50,6 +54,13 @@ struct PlayedEdge {
   double start = 0.0;  // seconds
   int fat_edge = 0;
   int nonzero_weights = 0;
+  // The edge's parameter space's joint (-1: none), the target it was aimed
+  // at (when one was), and where the run time expects the joint to get
+  // for that target (world, metres).
+  int joint = -1;
+  bool has_target = false, has_expected = false;
+  Vec3 target{}, expected{};
+  float time = 0.0f;  // the space's time instance, reference frames
 };
 
 struct Synthesis {

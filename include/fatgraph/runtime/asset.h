@@ -27,6 +27,7 @@
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/quat.h"
 #include "fatgraph/core/skeleton.h"
+#include "fatgraph/runtime/parameter_space.h"
 
 namespace fg::rt {
 
@@ -99,6 +100,15 @@ struct Asset {
   std::vector<FatEdge> fat_edges;
   std::vector<Hub> hubs;
   std::vector<std::string> clip_names;
+  // The character's standing height (metres, measured on clip 0 as import
+  // does); errors and distances are reported as fractions of it.
+  float height = 1.7f;
+  // 2D parameter spaces (parameter_space.h), at most one per fat edge, with
+  // their grids and hulls.
+  std::vector<ParameterSpace> parameter_spaces;
+  std::vector<GridPoint> grid_points;
+  std::vector<GridEntry> grid_entries;
+  std::vector<PlanePoint> hull;
 
   int joint_count() const { return skeleton.joint_count(); }
   int frame_count() const { return static_cast<int>(roots.size()); }
@@ -133,7 +143,12 @@ struct Asset {
 // range, segments inside the frame arrays and at least 2 frames, time maps
 // strictly increasing from 0 to the member's last frame, every hub's
 // out_edges leaving it, every value finite, every quaternion unit within
-// 1e-3, and each root sample's cos/sin matching its heading within 1e-4. `file` names the errors.
+// 1e-3, each root sample's cos/sin matching its heading within 1e-4, a
+// positive height, and every parameter space sound (one per fat edge at
+// most, its joint and time inside the edge, orthonormal axes, a box of
+// finite extent, grid and hull ranges inside their tables, every grid
+// point's entries naming members of its edge, positive and summing to 1
+// within 1e-3, its landing point finite). `file` names the errors.
 // Characters rely on it: the loader and the compiler both run it.
 [[nodiscard]] Status validate_asset(const Asset& asset, const std::string& file);
 

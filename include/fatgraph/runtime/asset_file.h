@@ -23,7 +23,8 @@
 
 namespace fg::rt {
 
-inline constexpr std::uint32_t kAssetVersion = 1;
+// Version 2 added the height and the parameter spaces.
+inline constexpr std::uint32_t kAssetVersion = 2;
 // Larger files are refused before reading (a corrupt length, /dev/zero).
 inline constexpr std::uint64_t kMaxAssetBytes = std::uint64_t{4} << 30;
 

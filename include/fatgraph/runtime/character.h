@@ -23,6 +23,9 @@ namespace fg::rt {
 struct CharacterOptions {
   // Hub to start at; its default continuation plays first.
   int start_hub = 0;
+  // Fat edge to play first instead (it must exist; start_hub is then the
+  // hub it leaves); -1 = start_hub's default.
+  int start_edge = -1;
   // Half-life (seconds) of the decaying offset that removes the pose and
   // root-height mismatch at a hub (a critically damped spring towards 0,
   // Holden's formulation of Bollo's inertialization). 0.035 s leaves 0.3% of
@@ -33,10 +36,29 @@ struct CharacterOptions {
   // Power-iteration steps per joint and frame (see blend.h); the first frame
   // of a character takes 4 whatever this says.
   int blend_iterations = 1;
+  // Half-life (seconds) of the springs that carry the blend weights towards
+  // a new set_control() value's while an edge plays, so a stick flicked
+  // from long to short steps changes the blend over a few frames, not in
+  // one (a pop). At an edge's start the control applies at once. 0 = at
+  // once always.
+  float control_halflife = 0.08f;
   // World placement of the start: floor position (y ignored) and heading
   // (radians about +Y; 0 faces +Z).
   Vec3 start_position{};
   float start_heading = 0.0f;
+};
+
+// What a target (Character::set_target) resolved to.
+struct TargetReport {
+  int fat_edge = -1;         // the edge aimed (-1: none yet)
+  bool resolved = false;     // false: a prediction, made before the edge started
+  float u = 0.0f, v = 0.0f;  // the control it maps to, in [-1, 1]^2
+  float outside = 0.0f;      // metres from the target's plane point to the reachable region
+  float off_plane = 0.0f;    // metres from the target to the edge's plane (signed)
+  Vec3 target{};             // world
+  Vec3 expected{};           // world position the joint is expected to reach
+  // Character::edges_started() of the edge it was resolved for.
+  std::uint64_t edge_serial = 0;
 };
 
 // Longest time one update() may advance (seconds); longer steps are clamped
@@ -72,6 +94,31 @@ class Character {
   // hub's largest outgoing edge). Error: the edge does not leave the hub.
   [[nodiscard]] Status set_default_action(int hub, int fat_edge);
 
+  // 2D control (parameter_space.h): (u, v) in [-1, 1]^2 (clamped) over the
+  // parameter space of the edge playing (followed by a spring, see
+  // CharacterOptions::control_halflife) and of every edge that starts later
+  // (at once), until clear_control(). Edges without a parameter space
+  // keep their weights. Constant time, no allocation. Error: not finite.
+  [[nodiscard]] Status set_control(float u, float v);
+  void clear_control() { control_on_ = false; }
+  bool has_control() const { return control_on_; }
+
+  // Aims an edge's joint of interest at a world point (metres): the point is
+  // taken into the edge's start frame and onto its plane, and the grid gives
+  // the weights (parameter_space.h's aim(): outside the reachable region,
+  // those of the reachable grid point that lands nearest).
+  // `now`: the edge playing, in the frame where it started (best called when
+  // it has just started: the motion already played used the old weights).
+  // Otherwise the next edge that starts, resolved exactly in its own start
+  // frame when it starts; the report returned is then a prediction from
+  // where the current edge is expected to end (target_report() has the
+  // resolved one afterwards). A newer target replaces a pending one. Errors:
+  // a point not finite; `now` on an edge without a parameter space. A
+  // pending target waits for the next edge that has a parameter space.
+  [[nodiscard]] Result<TargetReport> set_target(Vec3 world_point, bool now = false);
+  bool has_pending_target() const { return target_pending_; }
+  const TargetReport& target_report() const { return target_report_; }
+
   // Advances by dt seconds (clamped to [0, kMaxUpdateSeconds]).
   void update(float dt);
 
@@ -82,6 +129,15 @@ class Character {
   double time() const { return clock_; }           // seconds since create()
   double edge_start_time() const { return edge_start_clock_; }
   std::uint64_t edges_started() const { return edges_started_; }  // counts the first edge
+  // Eq. (2)'s dT/dt now: reference frames per second at the current time.
+  float reference_speed() const;
+  // The frame the current edge started in: floor position (y = 0) and
+  // heading (radians about +Y) of the root then.
+  Vec3 edge_start_position() const { return edge_start_position_; }
+  float edge_start_heading() const { return edge_start_heading_; }
+  // Where the current edge is expected to end with the current weights: the
+  // root's floor position (y = 0) and heading.
+  void predicted_edge_end(Vec3& position, float& heading) const;
   int active_members() const { return static_cast<int>(active_.size()); }
   Transform root() const { return {rotations_[0], root_position_}; }
   float heading() const { return heading_; }
@@ -110,12 +166,21 @@ class Character {
   float reference_rate() const;      // reference frames per output frame, at time_
   float rate_on_piece(int r) const;  // the same on reference piece [r, r + 1]
   void advance_root(float t0, float t1);
+  // The blended root displacement from t0 to t1 in the character's frame at
+  // t0 (x, z) and the heading change.
+  void root_delta(float t0, float t1, float& dx, float& dz, float& dh) const;
+  // Weights of control (u, v) or of a target for the current edge, written
+  // in place; false when the edge has no parameter space.
+  bool apply_control(float u, float v);
+  TargetReport resolve_target(int fat_edge, Vec3 world, Vec3 frame_position,
+                              float frame_heading) const;
   // The blend of the current edge at reference frame t; `start` (may alias
   // `out`) seeds the power iteration.
   // Buffers are structures of arrays like one frame of Asset::rotations.
   void blend_pose(float t, const float* start, float* out, float& height, int iterations);
   void transition();
   void decay_offsets(float dt);
+  void follow_control(float dt);
   int next_edge() const;
 
   const Asset* asset_ = nullptr;
@@ -157,6 +222,19 @@ class Character {
   float offset_time_left_ = 0.0f;
 
   std::vector<Transform> globals_;
+
+  // Control and targets.
+  bool control_on_ = false;
+  float control_u_ = 0.0f, control_v_ = 0.0f;  // requested
+  bool control_settled_ = true;                // the current edge's weights are the control's
+  std::vector<float> control_goal_;            // the control's weights for the current edge
+  std::vector<float> weight_speed_;            // the weights' spring velocities
+  bool target_pending_ = false;
+  Vec3 target_{};
+  TargetReport target_report_;
+  Vec3 edge_start_position_{};
+  float edge_start_heading_ = 0.0f;
+  std::vector<const ParameterSpace*> spaces_;  // per fat edge, or null
 
   double clock_ = 0.0, edge_start_clock_ = 0.0;
   std::uint64_t edges_started_ = 0;

@@ -1,0 +1,42 @@
+// The parameterization choices a project keeps (its "parameterization"
+// object; docs/project_file.md): per fat edge the joint of interest, the
+// time instance and the sampling, so that `fatgraph compile` rebuilds the
+// same parameter spaces every time. The grids themselves live only in the
+// compiled asset.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace fg {
+
+struct EdgeParameterSettings {
+  int fat_edge = 0;  // index into the project's fat edges
+  bool enabled = true;
+  std::string joint;   // a joint's name; empty = automatic
+  double time = -1.0;  // reference frame; < 0 = automatic
+  int samples = 300;
+  int grid = 32;
+  std::uint64_t seed = 1;
+};
+
+struct ParameterSettings {
+  // Every fat edge of two members or more that `edges` does not list gets a
+  // parameter space with the automatic choices.
+  bool automatic = true;
+  std::vector<EdgeParameterSettings> edges;  // at most one per fat edge
+};
+
+// Reads the object; an error message naming the field
+// ("parameterization.edges[1].grid: expected ...") or empty when valid.
+// `fat_edges`: how many the project has.
+std::string parse_parameter_settings(const nlohmann::json& json, int fat_edges,
+                                     ParameterSettings& out);
+nlohmann::json parameter_settings_json(const ParameterSettings& settings);
+
+// The entry for project fat edge k, or null.
+const EdgeParameterSettings* find_edge_settings(const ParameterSettings& settings, int k);
+
+}  // namespace fg

@@ -1,0 +1,22 @@
+// A small seeded generator for the offline tools: SplitMix64 (Steele, Lea
+// & Flood 2014), the same sequence on every platform and compiler, which
+// standard distributions do not promise.
+#pragma once
+
+#include <cstdint>
+
+namespace fg {
+
+inline std::uint64_t next_random(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+// Uniform in [0, 1).
+inline double uniform(std::uint64_t& state) {
+  return static_cast<double>(next_random(state) >> 11) * 0x1.0p-53;
+}
+
+}  // namespace fg
