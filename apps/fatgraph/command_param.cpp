@@ -219,13 +219,14 @@ Command add_evaluate_param_command(CLI::App& root) {
             std::cout << args->asset << ": fat edge " << edge << ", joint "
                       << j["joint"].get<std::string>() << " at reference frame " << space->time
                       << "; errors as a fraction of height " << asset->height << " m\n"
-                      << "  inside the hull (" << r->inside.count << " targets): mean "
+                      << "  inside the reachable region (" << r->inside.count << " targets): mean "
                       << pct(r->inside.mean) << ", p95 " << pct(r->inside.p95) << ", max "
                       << pct(r->inside.max) << "\n"
                       << "  outside (" << r->outside_to_target.count << " targets, "
                       << pct(r->outside_distance_mean)
-                      << " beyond the hull on average), clamped to the hull: to the target mean "
-                      << pct(r->outside_to_target.mean) << ", to the clamped point mean "
+                      << " from the nearest reachable landing point on average), aimed there: to "
+                         "the target mean "
+                      << pct(r->outside_to_target.mean) << ", to the aimed point mean "
                       << pct(r->outside_to_clamped.mean) << ", p95 "
                       << pct(r->outside_to_clamped.p95) << ", max "
                       << pct(r->outside_to_clamped.max) << "\n";
