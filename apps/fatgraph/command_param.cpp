@@ -208,6 +208,8 @@ Command add_evaluate_param_command(CLI::App& root) {
             nlohmann::json j = parameter_space_json(*asset, *space);
             j["height"] = asset->height;
             j["inside"] = stats_json(r->inside);
+            j["blended"] = stats_json(r->blended);
+            j["reachable_grid_points"] = r->reachable_grid_points;
             j["outside_to_target"] = stats_json(r->outside_to_target);
             j["outside_to_clamped"] = stats_json(r->outside_to_clamped);
             j["outside_distance_mean"] = r->outside_distance_mean;
@@ -222,6 +224,9 @@ Command add_evaluate_param_command(CLI::App& root) {
                       << "  inside the reachable region (" << r->inside.count << " targets): mean "
                       << pct(r->inside.mean) << ", p95 " << pct(r->inside.p95) << ", max "
                       << pct(r->inside.max) << "\n"
+                      << "  targets reached by random blends (" << r->blended.count
+                      << ", in the region): mean " << pct(r->blended.mean) << ", p95 "
+                      << pct(r->blended.p95) << ", max " << pct(r->blended.max) << "\n"
                       << "  outside (" << r->outside_to_target.count << " targets, "
                       << pct(r->outside_distance_mean)
                       << " from the nearest reachable landing point on average), aimed there: to "

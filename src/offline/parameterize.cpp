@@ -585,6 +585,39 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
       out.grid_points.push_back(point);
     }
   }
+  // Cells: the run time mixes four corners bilinearly, and corners that
+  // each land right can still mix into a blend that lands elsewhere (they
+  // may reach their points by different members). A cell whose centre
+  // misses by more than twice the tolerance has its corners marked not
+  // reachable, so targets there are aimed at reachable points instead.
+  if (options.refine_rounds > 0) {
+    std::vector<float> mix(members);
+    std::vector<char> bad(static_cast<std::size_t>(g * g), 0);
+    for (int j = 0; j + 1 < g; ++j)
+      for (int i = 0; i + 1 < g; ++i) {
+        const int corner[4] = {j * g + i, j * g + i + 1, (j + 1) * g + i, (j + 1) * g + i + 1};
+        bool all = true;
+        for (int c : corner) all = all && out.grid_points[static_cast<std::size_t>(c)].kind == 0;
+        if (!all) continue;
+        std::fill(mix.begin(), mix.end(), 0.0f);
+        for (int c : corner) {
+          const rt::GridPoint& gp = out.grid_points[static_cast<std::size_t>(c)];
+          for (int k = 0; k < gp.count; ++k) {
+            const rt::GridEntry& en = out.grid_entries[static_cast<std::size_t>(gp.first + k)];
+            mix[static_cast<std::size_t>(en.member)] += 0.25f * en.weight;
+          }
+        }
+        const rt::PlanePoint a = grid_point_position(i, j), b = grid_point_position(i + 1, j + 1);
+        const rt::PlanePoint centre{0.5f * (a.a + b.a), 0.5f * (a.b + b.b)};
+        rt::PlanePoint at;
+        Result<double> d = miss(mix, centre, at);
+        if (!d) return d.error();
+        if (*d > 2.0 * tolerance)
+          for (int c : corner) bad[static_cast<std::size_t>(c)] = 1;
+      }
+    for (std::size_t k = 0; k < bad.size(); ++k)
+      if (bad[k]) out.grid_points[k].kind = 1;
+  }
   return out;
 }
 
@@ -680,7 +713,25 @@ Result<ParameterEvaluation> evaluate_parameterization(const rt::Asset& asset, in
       outside_distance.push_back(distance / h);
     }
   }
+  // Targets reached by blends.
+  std::vector<double> blended;
+  for (int guard = 0; static_cast<int>(blended.size()) < targets && guard < 100 * targets;
+       ++guard) {
+    const std::vector<float> mix =
+        sample_weights(e.member_count, e.member_count + 1, next_random(state)).back();
+    Result<Vec3> target = reached_position(asset, fat_edge, mix, space->joint, space->time);
+    if (!target) return target.error();
+    const rt::PlanePoint p = rt::position_to_plane(*space, *target);
+    if (!rt::is_reachable(asset, *space, p)) continue;
+    float u, v;
+    rt::plane_to_control(*space, p, u, v);
+    rt::control_weights(asset, *space, u, v, weights);
+    Result<Vec3> reached = reached_position(asset, fat_edge, weights, space->joint, space->time);
+    if (!reached) return reached.error();
+    blended.push_back(length(*reached - *target) / h);
+  }
   ParameterEvaluation r;
+  r.blended = stats(blended);
   r.inside = stats(inside);
   r.outside_to_target = stats(to_target);
   r.outside_to_clamped = stats(to_clamped);

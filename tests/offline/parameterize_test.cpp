@@ -33,11 +33,13 @@ test::CompiledCorpus real_walk() {
 
 void print_stats(const char* what, const ParameterEvaluation& r) {
   std::printf(
-      "%s: inside %d targets mean %.3f%% p95 %.3f%% max %.3f%% of height; outside %d targets "
+      "%s: blended targets %d mean %.3f%% p95 %.3f%%; inside %d targets mean %.3f%% p95 %.3f%% "
+      "max %.3f%% of height; outside %d targets "
       "(%.1f%% beyond) aimed point reached within mean %.3f%% p95 %.3f%%; %d reachable grid "
       "points\n",
-      what, r.inside.count, 100 * r.inside.mean, 100 * r.inside.p95, 100 * r.inside.max,
-      r.outside_to_target.count, 100 * r.outside_distance_mean, 100 * r.outside_to_clamped.mean,
+      what, r.blended.count, 100 * r.blended.mean, 100 * r.blended.p95, r.inside.count,
+      100 * r.inside.mean, 100 * r.inside.p95, 100 * r.inside.max, r.outside_to_target.count,
+      100 * r.outside_distance_mean, 100 * r.outside_to_clamped.mean,
       100 * r.outside_to_clamped.p95, r.reachable_grid_points);
 }
 
@@ -109,6 +111,8 @@ TEST(Parameterize, RealWalkReachesTargetsWithinOnePercentOfHeight) {
   EXPECT_GE(r->inside.count, 300);
   EXPECT_LT(r->inside.mean, 0.01);
   EXPECT_LT(r->inside.p95, 0.03);
+  EXPECT_LT(r->blended.mean, 0.01);
+  EXPECT_LT(r->blended.p95, 0.03);
 }
 
 // The root's world position at time t of a motion, by forward kinematics of

@@ -104,6 +104,13 @@ struct ParameterEvaluation {
   ErrorStats outside_to_target;
   ErrorStats outside_to_clamped;
   double outside_distance_mean = 0.0;  // target to the aimed point, fraction of height
+  // Targets that are reachable in 3D: where random sparse blends (2 to 4
+  // members) put the joint, those whose plane point lies in the reachable
+  // region. Aimed as the run time aims (projected on the plane): distance
+  // from the target to where the looked-up blend puts the joint. Unlike
+  // `inside`, this leaves out the plane's own misfit for targets off the
+  // surface the blends reach.
+  ErrorStats blended;
   int reachable_grid_points = 0;
 };
 
