@@ -58,6 +58,9 @@ Command add_compile_command(CLI::App& root) {
         j["fat_edges_dropped"] = report.fat_edges_dropped;
         j["segments_dropped"] = report.segments_dropped;
         j["heading_axis"] = {report.heading_axis.x, report.heading_axis.y, report.heading_axis.z};
+        j["parameter_spaces"] = nlohmann::json::array();
+        for (const rt::ParameterSpace& s : asset->parameter_spaces)
+          j["parameter_spaces"].push_back(parameter_space_json(*asset, s));
         if (args->json) {
           print_json(j);
           return 0;
@@ -73,7 +76,17 @@ Command add_compile_command(CLI::App& root) {
         for (std::size_t k = 0; k < asset->fat_edges.size(); ++k) {
           const rt::FatEdge& e = asset->fat_edges[k];
           std::cout << "  fat edge " << k << " '" << e.name << "': hub " << e.from_hub << " -> hub "
-                    << e.to_hub << ", " << e.member_count << " segments\n";
+                    << e.to_hub << ", " << e.member_count << " segments";
+          if (const rt::ParameterSpace* s = rt::find_parameter_space(*asset, static_cast<int>(k))) {
+            int reachable = 0;
+            for (int g = 0; g < s->grid * s->grid; ++g)
+              reachable +=
+                  asset->grid_points[static_cast<std::size_t>(s->first_point + g)].kind == 0;
+            std::cout << "; 2D space: " << asset->skeleton.names[static_cast<std::size_t>(s->joint)]
+                      << " at reference frame " << s->time << ", " << reachable << " of "
+                      << s->grid * s->grid << " grid points reachable";
+          }
+          std::cout << "\n";
         }
         return 0;
       }};

@@ -32,7 +32,11 @@ int resolve_edge(const rt::Asset& asset, const std::string& edge) {
 }  // namespace
 
 nlohmann::json parameter_space_json(const rt::Asset& a, const rt::ParameterSpace& s) {
+  int reachable = 0;
+  for (int g = 0; g < s.grid * s.grid; ++g)
+    reachable += a.grid_points[static_cast<std::size_t>(s.first_point + g)].kind == 0;
   return {
+      {"reachable_grid_points", reachable},
       {"fat_edge", s.fat_edge},
       {"joint", a.skeleton.names[static_cast<std::size_t>(s.joint)]},
       {"time", s.time},
@@ -205,11 +209,16 @@ Command add_evaluate_param_command(CLI::App& root) {
                           "off)");
             auto r = evaluate_parameterization(*asset, edge, args->targets, args->seed);
             if (!r) return fail(Error{args->asset, 0, r.error().message});
+            if (r->reachable_grid_points == 0 && !args->json) {
+              std::cout << args->asset << ": fat edge " << edge
+                        << " has no reachable region (no grid point's blend reaches its point): "
+                           "choose another joint or time with 'fatgraph param'\n";
+              return 0;
+            }
             nlohmann::json j = parameter_space_json(*asset, *space);
             j["height"] = asset->height;
             j["inside"] = stats_json(r->inside);
             j["blended"] = stats_json(r->blended);
-            j["reachable_grid_points"] = r->reachable_grid_points;
             j["outside_to_target"] = stats_json(r->outside_to_target);
             j["outside_to_clamped"] = stats_json(r->outside_to_clamped);
             j["outside_distance_mean"] = r->outside_distance_mean;

@@ -42,7 +42,9 @@ void play_to(rt::Character& c, float t) {
   const std::uint64_t edge = c.edges_started();
   for (int guard = 0; guard < 1 << 16 && c.reference_frame() < t - 1e-4f; ++guard) {
     const float now = c.reference_frame();
-    const float aim = std::min(t, std::floor(now) + 1.0f);
+    // A time a rounding error short of a piece's end aims at the next one
+    // (else the step would shrink to nothing there).
+    const float aim = std::min(t, std::floor(now + 1e-3f) + 1.0f);
     const float dt = std::min(frame, (aim - now) / c.reference_speed());
     if (!(dt > 1e-9f)) break;
     c.update(dt);
@@ -446,12 +448,16 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
   std::vector<char> inside(static_cast<std::size_t>(g * g), 0);
   std::vector<char> reachable(static_cast<std::size_t>(g * g), 0);
   const double tolerance = options.refine_tolerance * asset.height;
-  auto miss = [&](const std::vector<float>& w, rt::PlanePoint q,
-                  rt::PlanePoint& at) -> Result<double> {
+  // Distance in 3D from where weights w put the joint (`at`, start frame)
+  // to the grid point's position on the plane: off the plane counts too, so
+  // the grid reaches the points a target names, not only their shadows.
+  const double reach_tolerance =
+      std::max(options.refine_tolerance, options.reach_tolerance) * asset.height;
+  auto miss = [&](const std::vector<float>& w, rt::PlanePoint q, Vec3& at) -> Result<double> {
     Result<Vec3> r = reached_position(asset, fat_edge, w, space.joint, space.time);
     if (!r) return r.error();
-    at = rt::position_to_plane(space, *r);
-    return std::hypot(static_cast<double>(at.a - q.a), static_cast<double>(at.b - q.b));
+    at = *r;
+    return static_cast<double>(length(at - rt::plane_to_position(space, q)));
   };
   int corrected = 0, unresolved = 0;
   for (int j = 0; j < g; ++j) {
@@ -484,9 +490,9 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
       if (options.refine_rounds > 0 && j > 0 && reachable[index - static_cast<std::size_t>(g)])
         candidates.push_back(solved[index - static_cast<std::size_t>(g)]);
       double best = INFINITY;
-      rt::PlanePoint at{};
+      Vec3 at{};
       for (const std::vector<float>& c : candidates) {
-        rt::PlanePoint c_at;
+        Vec3 c_at;
         Result<double> d = miss(c, q, c_at);
         if (!d) return d.error();
         if (*d < best) {
@@ -512,21 +518,23 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
         // Directions towards each member's own motion: w + h (e_k - w).
         const double h = 0.05;
         const std::size_t n_s = support.size();
-        Eigen::MatrixXd jac(2, static_cast<Eigen::Index>(n_s));
+        Eigen::MatrixXd jac(3, static_cast<Eigen::Index>(n_s));
         for (std::size_t k = 0; k < n_s; ++k) {
           std::vector<float> wk = w;
           for (std::size_t m = 0; m < members; ++m)
             wk[m] = static_cast<float>((1.0 - h) * w[m] +
                                        (m == static_cast<std::size_t>(support[k]) ? h : 0.0));
-          rt::PlanePoint k_at;
+          Vec3 k_at;
           Result<double> d = miss(wk, q, k_at);
           if (!d) return d.error();
-          jac(0, static_cast<Eigen::Index>(k)) = (k_at.a - at.a) / h;
-          jac(1, static_cast<Eigen::Index>(k)) = (k_at.b - at.b) / h;
+          jac(0, static_cast<Eigen::Index>(k)) = (k_at.x - at.x) / h;
+          jac(1, static_cast<Eigen::Index>(k)) = (k_at.y - at.y) / h;
+          jac(2, static_cast<Eigen::Index>(k)) = (k_at.z - at.z) / h;
         }
-        const Eigen::Vector2d err(q.a - at.a, q.b - at.b);
+        const Vec3 goal = rt::plane_to_position(space, q);
+        const Eigen::Vector3d err(goal.x - at.x, goal.y - at.y, goal.z - at.z);
         // Damped least squares (Levenberg): the smallest step that fixes the miss.
-        const Eigen::MatrixXd jjt = jac * jac.transpose() + 1e-4 * Eigen::Matrix2d::Identity();
+        const Eigen::MatrixXd jjt = jac * jac.transpose() + 1e-4 * Eigen::Matrix3d::Identity();
         const Eigen::VectorXd step = jac.transpose() * jjt.ldlt().solve(err);
         bool improved = false;
         for (double scale = 1.0; scale >= 0.125 && !improved; scale *= 0.5) {
@@ -542,7 +550,7 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
           if (!(total > 0.0)) continue;
           std::vector<float> tw(members);
           for (std::size_t m = 0; m < members; ++m) tw[m] = static_cast<float>(trial[m] / total);
-          rt::PlanePoint t_at;
+          Vec3 t_at;
           Result<double> d = miss(tw, q, t_at);
           if (!d) return d.error();
           if (*d < best) {
@@ -555,7 +563,7 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
         if (!improved) break;
       }
       if (best > tolerance) ++unresolved;
-      reachable[index] = best <= tolerance ? 1 : 0;
+      reachable[index] = best <= reach_tolerance ? 1 : 0;
       solved[index] = std::move(w);
     }
   }
@@ -573,10 +581,9 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
       Result<Vec3> r = reached_position(asset, fat_edge, w, space.joint, space.time);
       if (!r) return r.error();
       point.reached = rt::position_to_plane(space, *r);
-      if (point.kind == 0) {
-        const rt::PlanePoint q = grid_point_position(i, j);
-        if (std::hypot(point.reached.a - q.a, point.reached.b - q.b) > tolerance) point.kind = 1;
-      }
+      if (point.kind == 0 &&
+          length(*r - rt::plane_to_position(space, grid_point_position(i, j))) > reach_tolerance)
+        point.kind = 1;
       point.first = static_cast<std::int32_t>(out.grid_entries.size());
       for (std::size_t m = 0; m < w.size(); ++m)
         if (w[m] > 0.0f) out.grid_entries.push_back({static_cast<std::int32_t>(m), w[m]});
@@ -588,7 +595,7 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
   // Cells: the run time mixes four corners bilinearly, and corners that
   // each land right can still mix into a blend that lands elsewhere (they
   // may reach their points by different members). A cell whose centre
-  // misses by more than twice the tolerance has its corners marked not
+  // misses by more than 1.5 times the tolerance has its corners marked not
   // reachable, so targets there are aimed at reachable points instead.
   if (options.refine_rounds > 0) {
     std::vector<float> mix(members);
@@ -609,10 +616,10 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
         }
         const rt::PlanePoint a = grid_point_position(i, j), b = grid_point_position(i + 1, j + 1);
         const rt::PlanePoint centre{0.5f * (a.a + b.a), 0.5f * (a.b + b.b)};
-        rt::PlanePoint at;
+        Vec3 at;
         Result<double> d = miss(mix, centre, at);
         if (!d) return d.error();
-        if (*d > 2.0 * tolerance)
+        if (*d > 1.5 * reach_tolerance)
           for (int c : corner) bad[static_cast<std::size_t>(c)] = 1;
       }
     for (std::size_t k = 0; k < bad.size(); ++k)

@@ -132,5 +132,63 @@ TEST_F(CliRuntime, HelpOnEveryRuntimeCommand) {
   }
 }
 
+TEST_F(CliRuntime, ParamDrawsSavesAndEvaluatesAndSynthAimsTargets) {
+  // param: picture, JSON, and the choice kept in the project.
+  ASSERT_TRUE(fs::copy_file(path("walk.fgproj"), path("param.fgproj"),
+                            fs::copy_options::overwrite_existing));
+  const CliRun p =
+      run_cli("param " + shq(path("param.fgproj")) + " --edge 0 --grid 24 --png " +
+              shq(path("param.png")) + " --svg " + shq(path("param.svg")) + " --json --quiet");
+  ASSERT_EQ(p.status, 0) << p.err;
+  const auto pj = nlohmann::json::parse(p.out);
+  EXPECT_EQ(pj["grid"], 24);
+  EXPECT_TRUE(pj["locomotion"].get<bool>());
+  EXPECT_GT(pj["reachable_grid_points"].get<int>(), 50);
+  for (const char* key : {"joint", "time", "residual", "axis_u", "axis_v", "extent"})
+    EXPECT_TRUE(pj.contains(key)) << key;
+  EXPECT_GT(fs::file_size(path("param.png")), 10000u);
+  EXPECT_GT(fs::file_size(path("param.svg")), 10000u);
+  std::ifstream saved(path("param.fgproj"));
+  const auto project = nlohmann::json::parse(saved);
+  EXPECT_EQ(project["parameterization"]["edges"][0]["grid"], 24);
+
+  // compile builds it; evaluate-param measures it.
+  const CliRun c = run_cli("compile " + shq(path("param.fgproj")) + " -o " + shq(path("param.fg")) +
+                           " --json --quiet");
+  ASSERT_EQ(c.status, 0) << c.err;
+  EXPECT_EQ(nlohmann::json::parse(c.out)["parameter_spaces"][0]["grid"], 24);
+  const CliRun e =
+      run_cli("evaluate-param " + shq(path("param.fg")) + " --edge 0 --targets 60 --json");
+  ASSERT_EQ(e.status, 0) << e.err;
+  const auto ej = nlohmann::json::parse(e.out);
+  EXPECT_LT(ej["inside"]["mean"].get<double>(), 0.01);
+  EXPECT_LT(ej["inside"]["p95"].get<double>(), 0.03);
+
+  // synth: a control and a target; the aimed segment reports both points.
+  std::ofstream(path("aim.txt")) << "at 0 control 0.2 0.3\nat 0 target 0.1 0.9 1.2\n";
+  const CliRun s = run_cli("synth " + shq(path("param.fg")) + " --seconds 6 --script " +
+                           shq(path("aim.txt")) + " -o " + shq(path("aim.bvh")) + " --json");
+  ASSERT_EQ(s.status, 0) << s.err;
+  const auto sj = nlohmann::json::parse(s.out);
+  EXPECT_EQ(sj["nan_frames"], 0);
+  bool aimed = false;
+  for (const auto& seg : sj["segments"]) {
+    EXPECT_TRUE(seg.contains("parameter_joint"));
+    aimed = aimed || (seg.contains("target") && seg.contains("expected"));
+  }
+  EXPECT_TRUE(aimed);
+
+  // Errors: an edge that does not exist, a bad control line.
+  const CliRun bad = run_cli("evaluate-param " + shq(path("param.fg")) + " --edge nosuch");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.err.find("no fat edge 'nosuch'"), std::string::npos) << bad.err;
+  std::ofstream(path("bad.txt")) << "at 0 control 3 0\n";
+  const CliRun badc = run_cli("synth " + shq(path("param.fg")) + " --script " +
+                              shq(path("bad.txt")) + " -o " + shq(path("bad.bvh")));
+  EXPECT_NE(badc.status, 0);
+  EXPECT_NE(badc.err.find("bad.txt:1"), std::string::npos) << badc.err;
+  EXPECT_FALSE(fs::exists(path("bad.bvh")));
+}
+
 }  // namespace
 }  // namespace fg::test

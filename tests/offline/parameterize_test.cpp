@@ -115,6 +115,60 @@ TEST(Parameterize, RealWalkReachesTargetsWithinOnePercentOfHeight) {
   EXPECT_LT(r->blended.p95, 0.03);
 }
 
+// The kick and swing figures: the automatically chosen joint (a
+// foot, a hand) at the time the members spread most, on the largest edges
+// of CMU's kicking clips and of SNU's tennis.
+TEST(Parameterize, RealKickAndSwingEdgesReachTargetsWithinOnePercentOfHeight) {
+  FG_REQUIRE_MOCAP();
+  struct Corpus {
+    const char* name;
+    std::string folder;
+    int edges;  // the largest ones
+  };
+  for (const Corpus& corpus : {Corpus{"CMU kicks", "/kicks/cmu_cgspeed", 1},
+                               Corpus{"SNU tennis", "/batting/snu_tennis", 3}}) {
+    SCOPED_TRACE(corpus.name);
+    std::vector<Motion> clips;
+    std::vector<std::string> names;
+    for (const std::string& f :
+         test::files_with_extension(test::mocap_dir() + corpus.folder, ".bvh")) {
+      auto m = import_motion(f, test::import_at_fps(30.0));
+      ASSERT_TRUE(m) << m.error().to_string();
+      clips.push_back(m->motion);
+      names.push_back(f);
+    }
+    const test::CompiledCorpus c = test::compile_clips(std::move(clips), names);
+    for (int k = 0; k < corpus.edges; ++k) {
+      const rt::ParameterSpace* s = rt::find_parameter_space(c.asset, k);
+      ASSERT_NE(s, nullptr) << k;
+      auto r = evaluate_parameterization(c.asset, k, 200);
+      ASSERT_TRUE(r) << r.error().to_string();
+      const std::string what = std::string(corpus.name) + " edge " + std::to_string(k) + " (" +
+                               c.asset.skeleton.names[static_cast<std::size_t>(s->joint)] + ")";
+      print_stats(what.c_str(), *r);
+      EXPECT_GE(r->inside.count, 200) << k;
+      EXPECT_LT(r->inside.mean, 0.01) << k;
+      EXPECT_LT(r->inside.p95, 0.03) << k;
+    }
+    if (corpus.edges < 3) continue;
+    // The swing (edge 1, what the demo queues as one) by the hand, at the
+    // time the hand spreads most (the automatic choice takes the toes).
+    ParameterizeOptions o;
+    o.joint = *c.asset.skeleton.find("RightHand");
+    auto p = parameterize_edge(c.asset, 1, o);
+    ASSERT_TRUE(p) << p.error().to_string();
+    rt::Asset hand = c.asset;
+    install_parameterization(hand, *p);
+    auto r = evaluate_parameterization(hand, 1, 200);
+    ASSERT_TRUE(r) << r.error().to_string();
+    const std::string what = "SNU tennis swing edge 1 (RightHand, frame " +
+                             std::to_string(static_cast<int>(p->space.time)) + ")";
+    print_stats(what.c_str(), *r);
+    EXPECT_LT(r->inside.mean, 0.01);
+    EXPECT_LT(r->inside.p95, 0.03);
+  }
+}
+
 // The root's world position at time t of a motion, by forward kinematics of
 // its frames (linear between the two around t).
 Vec3 root_at(const Motion& m, double t) {

@@ -48,6 +48,11 @@ struct ParameterizeOptions {
   // barycentric grid.
   int refine_rounds = 8;
   double refine_tolerance = 0.002;
+  // A grid point is reachable when its weights put the joint within this
+  // fraction of the height of its point on the plane, in 3D (the joint's
+  // spread off the plane included: a walk's root height varies by a few
+  // millimetres whatever the weights).
+  double reach_tolerance = 0.005;
 };
 
 struct ParameterSample {
