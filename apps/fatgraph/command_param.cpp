@@ -58,7 +58,8 @@ Command add_param_command(CLI::App& root) {
     double time = -1.0;
     int samples = 300, grid = 32;
     std::uint64_t seed = 1;
-    bool json = false, quiet = false;
+    bool json = false, quiet = false, extrapolate = false;
+    double bound = 0.3;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand(
@@ -74,6 +75,10 @@ Command add_param_command(CLI::App& root) {
   app->add_option("--grid", args->grid, "Grid points per side (default 32)")
       ->check(CLI::Range(rt::kMinGrid, rt::kMaxGrid));
   app->add_option("--seed", args->seed, "Sampling seed (default 1)");
+  app->add_flag("--extrapolate", args->extrapolate,
+                "Reach past the members with negative weights where no convex blend reaches");
+  app->add_option("--bound", args->bound, "Most negative weight when extrapolating (default 0.3)")
+      ->check(CLI::Range(0.01, 1.0));
   app->add_option("--png", args->png, "Draw the parameter space (Figure 4 of the paper) as PNG");
   app->add_option("--svg", args->svg, "The same picture as SVG");
   app->add_flag("--json", args->json, "Print the joint, time, residual, axes and extent as JSON");
@@ -115,6 +120,8 @@ Command add_param_command(CLI::App& root) {
         o.samples = args->samples;
         o.grid = args->grid;
         o.seed = args->seed;
+        o.extrapolate = args->extrapolate;
+        o.extrapolation_bound = args->bound;
         auto p = parameterize_edge(*asset, edge, o);
         if (!p) {
           Error e = p.error();
@@ -138,6 +145,8 @@ Command add_param_command(CLI::App& root) {
         s.samples = args->samples;
         s.grid = args->grid;
         s.seed = args->seed;
+        s.extrapolate = args->extrapolate;
+        s.extrapolation_bound = args->bound;
         std::erase_if(settings.edges,
                       [&](const EdgeParameterSettings& x) { return x.fat_edge == project_edge; });
         settings.edges.push_back(s);
@@ -195,57 +204,64 @@ Command add_evaluate_param_command(CLI::App& root) {
       ->check(CLI::Range(1, 1000000));
   app->add_option("--seed", args->seed, "Seed of the targets (default 7)");
   app->add_flag("--json", args->json, "Print JSON");
-  return {app, [args]() -> int {
-            auto asset = rt::load_asset(args->asset);
-            if (!asset) return fail(asset.error());
-            const int edge = resolve_edge(*asset, args->edge);
-            if (edge < 0)
-              return fail(args->asset + ": no fat edge '" + args->edge + "' (give an index 0.." +
-                          std::to_string(asset->fat_edges.size() - 1) + " or a name)");
-            const rt::ParameterSpace* space = rt::find_parameter_space(*asset, edge);
-            if (!space)
-              return fail(args->asset + ": fat edge " + std::to_string(edge) +
-                          " has no parameter space (it has one member, or the project turned it "
-                          "off)");
-            auto r = evaluate_parameterization(*asset, edge, args->targets, args->seed);
-            if (!r) return fail(Error{args->asset, 0, r.error().message});
-            if (r->reachable_grid_points == 0 && !args->json) {
-              std::cout << args->asset << ": fat edge " << edge
-                        << " has no reachable region (no grid point's blend reaches its point): "
-                           "choose another joint or time with 'fatgraph param'\n";
-              return 0;
-            }
-            nlohmann::json j = parameter_space_json(*asset, *space);
-            j["height"] = asset->height;
-            j["inside"] = stats_json(r->inside);
-            j["blended"] = stats_json(r->blended);
-            j["outside_to_target"] = stats_json(r->outside_to_target);
-            j["outside_to_clamped"] = stats_json(r->outside_to_clamped);
-            j["outside_distance_mean"] = r->outside_distance_mean;
-            if (args->json) {
-              print_json(j);
-              return 0;
-            }
-            auto pct = [](double x) { return std::to_string(100.0 * x).substr(0, 5) + "%"; };
-            std::cout << args->asset << ": fat edge " << edge << ", joint "
-                      << j["joint"].get<std::string>() << " at reference frame " << space->time
-                      << "; errors as a fraction of height " << asset->height << " m\n"
-                      << "  inside the reachable region (" << r->inside.count << " targets): mean "
-                      << pct(r->inside.mean) << ", p95 " << pct(r->inside.p95) << ", max "
-                      << pct(r->inside.max) << "\n"
-                      << "  targets reached by random blends (" << r->blended.count
-                      << ", in the region): mean " << pct(r->blended.mean) << ", p95 "
-                      << pct(r->blended.p95) << ", max " << pct(r->blended.max) << "\n"
-                      << "  outside (" << r->outside_to_target.count << " targets, "
-                      << pct(r->outside_distance_mean)
-                      << " from the nearest reachable landing point on average), aimed there: to "
-                         "the target mean "
-                      << pct(r->outside_to_target.mean) << ", to the aimed point mean "
-                      << pct(r->outside_to_clamped.mean) << ", p95 "
-                      << pct(r->outside_to_clamped.p95) << ", max "
-                      << pct(r->outside_to_clamped.max) << "\n";
-            return 0;
-          }};
+  return {
+      app, [args]() -> int {
+        auto asset = rt::load_asset(args->asset);
+        if (!asset) return fail(asset.error());
+        const int edge = resolve_edge(*asset, args->edge);
+        if (edge < 0)
+          return fail(args->asset + ": no fat edge '" + args->edge + "' (give an index 0.." +
+                      std::to_string(asset->fat_edges.size() - 1) + " or a name)");
+        const rt::ParameterSpace* space = rt::find_parameter_space(*asset, edge);
+        if (!space)
+          return fail(args->asset + ": fat edge " + std::to_string(edge) +
+                      " has no parameter space (it has one member, or the project turned it "
+                      "off)");
+        auto r = evaluate_parameterization(*asset, edge, args->targets, args->seed);
+        if (!r) return fail(Error{args->asset, 0, r.error().message});
+        if (r->reachable_grid_points == 0 && !args->json) {
+          std::cout << args->asset << ": fat edge " << edge
+                    << " has no reachable region (no grid point's blend reaches its point): "
+                       "choose another joint or time with 'fatgraph param'\n";
+          return 0;
+        }
+        nlohmann::json j = parameter_space_json(*asset, *space);
+        j["height"] = asset->height;
+        j["inside"] = stats_json(r->inside);
+        j["blended"] = stats_json(r->blended);
+        j["extrapolated"] = stats_json(r->extrapolated);
+        j["outside_to_target"] = stats_json(r->outside_to_target);
+        j["outside_to_clamped"] = stats_json(r->outside_to_clamped);
+        j["outside_distance_mean"] = r->outside_distance_mean;
+        if (args->json) {
+          print_json(j);
+          return 0;
+        }
+        auto pct = [](double x) { return std::to_string(100.0 * x).substr(0, 5) + "%"; };
+        std::cout << args->asset << ": fat edge " << edge << ", joint "
+                  << j["joint"].get<std::string>() << " at reference frame " << space->time
+                  << "; errors as a fraction of height " << asset->height << " m\n"
+                  << "  inside the reachable region (" << r->inside.count << " targets): mean "
+                  << pct(r->inside.mean) << ", p95 " << pct(r->inside.p95) << ", max "
+                  << pct(r->inside.max) << "\n"
+                  << "  targets reached by random blends (" << r->blended.count
+                  << ", in the region): mean " << pct(r->blended.mean) << ", p95 "
+                  << pct(r->blended.p95) << ", max " << pct(r->blended.max) << "\n"
+                  << (r->extrapolated.count > 0
+                          ? "  in cells reached by extrapolation (" +
+                                std::to_string(r->extrapolated.count) + " targets): mean " +
+                                pct(r->extrapolated.mean) + ", p95 " + pct(r->extrapolated.p95) +
+                                ", max " + pct(r->extrapolated.max) + "\n"
+                          : std::string())
+                  << "  outside (" << r->outside_to_target.count << " targets, "
+                  << pct(r->outside_distance_mean)
+                  << " from the nearest reachable landing point on average), aimed there: to "
+                     "the target mean "
+                  << pct(r->outside_to_target.mean) << ", to the aimed point mean "
+                  << pct(r->outside_to_clamped.mean) << ", p95 " << pct(r->outside_to_clamped.p95)
+                  << ", max " << pct(r->outside_to_clamped.max) << "\n";
+        return 0;
+      }};
 }
 
 }  // namespace fg::cli

@@ -190,6 +190,8 @@ Status build_parameter_spaces(const Project& project, double ratio, CompileRepor
     o.samples = s.samples;
     o.grid = s.grid;
     o.seed = s.seed;
+    o.extrapolate = s.extrapolate;
+    o.extrapolation_bound = s.extrapolation_bound;
     if (!s.joint.empty()) {
       const std::optional<int> j = asset.skeleton.find(s.joint);
       if (!j) return Error{"", 0, where + ": the skeleton has no joint \"" + s.joint + "\""};

@@ -53,7 +53,9 @@ std::string parse_parameter_settings(const nlohmann::json& json, int fat_edges,
         const std::string where = root + ".edges[" + std::to_string(i) + "]";
         const nlohmann::json& e = edges[i];
         if (!e.is_object()) throw Bad{where + ": expected an object"};
-        only_keys(e, where, {"fat_edge", "enabled", "joint", "time", "samples", "grid", "seed"});
+        only_keys(e, where,
+                  {"fat_edge", "enabled", "joint", "time", "samples", "grid", "seed", "extrapolate",
+                   "extrapolation_bound"});
         if (!e.contains("fat_edge")) throw Bad{where + ".fat_edge: missing"};
         if (fat_edges == 0) throw Bad{where + ".fat_edge: the project has no fat edge"};
         EdgeParameterSettings s;
@@ -74,6 +76,17 @@ std::string parse_parameter_settings(const nlohmann::json& json, int fat_edges,
               e["time"].get<double>() < 0.0 || e["time"].get<double>() > 1e7)
             throw Bad{where + ".time: expected a reference frame (a number >= 0)"};
           s.time = e["time"].get<double>();
+        }
+        if (e.contains("extrapolate")) {
+          if (!e["extrapolate"].is_boolean())
+            throw Bad{where + ".extrapolate: expected true or false"};
+          s.extrapolate = e["extrapolate"].get<bool>();
+        }
+        if (e.contains("extrapolation_bound")) {
+          const nlohmann::json& b = e["extrapolation_bound"];
+          if (!b.is_number() || !(b.get<double>() > 0.0 && b.get<double>() <= 1.0))
+            throw Bad{where + ".extrapolation_bound: expected a number in (0, 1]"};
+          s.extrapolation_bound = b.get<double>();
         }
         if (e.contains("samples"))
           s.samples = static_cast<int>(whole(e["samples"], where + ".samples", 3, 100000));
@@ -104,6 +117,8 @@ nlohmann::json parameter_settings_json(const ParameterSettings& settings) {
     e["samples"] = s.samples;
     e["grid"] = s.grid;
     e["seed"] = s.seed;
+    e["extrapolate"] = s.extrapolate;
+    e["extrapolation_bound"] = s.extrapolation_bound;
     edges.push_back(std::move(e));
   }
   j["edges"] = std::move(edges);

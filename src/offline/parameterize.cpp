@@ -29,6 +29,7 @@ Result<rt::Character> edge_player(const rt::Asset& asset, int fat_edge) {
   o.start_edge = fat_edge;
   o.inertialization_halflife = 0.0f;
   o.blend_iterations = 2;
+  o.max_negative_weight = 1.0f;  // extrapolated blends are played too
   return rt::Character::create(asset, o);
 }
 
@@ -193,16 +194,23 @@ std::vector<float> prune_weights(const std::vector<float>& acc,
   const std::size_t members = acc.size();
   std::vector<int> order(members);
   std::iota(order.begin(), order.end(), 0);
+  // By magnitude: an extrapolated blend's negative weights count as much.
   std::sort(order.begin(), order.end(), [&](int x, int y) {
-    return acc[static_cast<std::size_t>(x)] > acc[static_cast<std::size_t>(y)];
+    return std::fabs(acc[static_cast<std::size_t>(x)]) >
+           std::fabs(acc[static_cast<std::size_t>(y)]);
   });
   double kept = 0.0;
   int count = 0;
   for (int m : order) {
     const double w = acc[static_cast<std::size_t>(m)];
-    if (count == options.kept_weights || (count > 0 && w < options.min_weight)) break;
+    if (count == options.kept_weights || (count > 0 && std::fabs(w) < options.min_weight)) break;
     kept += w;
     ++count;
+  }
+  if (!(kept > 0.0)) {  // cannot happen for weights summing to 1; stay safe
+    std::vector<float> one(members, 0.0f);
+    one[static_cast<std::size_t>(order[0])] = 1.0f;
+    return one;
   }
   std::vector<float> weights(members, 0.0f);
   for (int k = 0; k < count; ++k) {
@@ -332,6 +340,9 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
   if (!(options.min_weight >= 0.0 && options.min_weight < 0.5) || options.kept_weights < 1 ||
       options.kept_weights > rt::kMaxGridEntries)
     return fail("bad weight pruning settings");
+  if (options.extrapolate &&
+      !(options.extrapolation_bound > 0.0 && options.extrapolation_bound <= 1.0))
+    return fail("the extrapolation bound must be in (0, 1]");
 
   Result<Choice> choice = choose_joint_and_time(asset, fat_edge, options.joint, options.time);
   if (!choice) return choice.error();
@@ -459,6 +470,64 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
     at = *r;
     return static_cast<double>(length(at - rt::plane_to_position(space, q)));
   };
+  // Damped Gauss-Newton on the weights of `support` (sum kept at 1, none
+  // below -floor), from w landing at `at` `best` away from q's point.
+  auto gauss_newton = [&](std::vector<float>& w, double& best, Vec3& at, rt::PlanePoint q,
+                          const std::vector<int>& support, double floor) -> Status {
+    for (int it = 0; it < options.refine_rounds && best > tolerance; ++it) {
+      // Directions towards each member's own motion: w + h (e_k - w).
+      const double h = 0.05;
+      const std::size_t n_s = support.size();
+      Eigen::MatrixXd jac(3, static_cast<Eigen::Index>(n_s));
+      for (std::size_t k = 0; k < n_s; ++k) {
+        std::vector<float> wk = w;
+        for (std::size_t m = 0; m < members; ++m)
+          wk[m] = static_cast<float>((1.0 - h) * w[m] +
+                                     (m == static_cast<std::size_t>(support[k]) ? h : 0.0));
+        Vec3 k_at;
+        Result<double> d = miss(wk, q, k_at);
+        if (!d) return d.error();
+        jac(0, static_cast<Eigen::Index>(k)) = (k_at.x - at.x) / h;
+        jac(1, static_cast<Eigen::Index>(k)) = (k_at.y - at.y) / h;
+        jac(2, static_cast<Eigen::Index>(k)) = (k_at.z - at.z) / h;
+      }
+      const Vec3 goal = rt::plane_to_position(space, q);
+      const Eigen::Vector3d err(goal.x - at.x, goal.y - at.y, goal.z - at.z);
+      // Damped least squares (Levenberg): the smallest step that fixes the miss.
+      const Eigen::MatrixXd jjt = jac * jac.transpose() + 1e-4 * Eigen::Matrix3d::Identity();
+      const Eigen::VectorXd step = jac.transpose() * jjt.ldlt().solve(err);
+      bool improved = false;
+      for (double scale = 1.0; scale >= 0.125 && !improved; scale *= 0.5) {
+        std::vector<double> trial(w.begin(), w.end());
+        double sum_c = 0.0;
+        for (std::size_t k = 0; k < n_s; ++k) sum_c += scale * step(static_cast<Eigen::Index>(k));
+        for (std::size_t m = 0; m < members; ++m) trial[m] *= 1.0 - sum_c;
+        for (std::size_t k = 0; k < n_s; ++k)
+          trial[static_cast<std::size_t>(support[k])] += scale * step(static_cast<Eigen::Index>(k));
+        double total = 0.0;
+        for (double& x : trial) total += (x = std::max(-floor, x));
+        if (!(total > 0.0)) continue;
+        std::vector<float> tw(members);
+        bool within = true;  // the bound holds after normalising too
+        for (std::size_t m = 0; m < members; ++m) {
+          tw[m] = static_cast<float>(trial[m] / total);
+          within = within && tw[m] >= -floor - 1e-6 && tw[m] <= 1.0 + floor + 1e-6;
+        }
+        if (!within) continue;
+        Vec3 t_at;
+        Result<double> d = miss(tw, q, t_at);
+        if (!d) return d.error();
+        if (*d < best) {
+          best = *d;
+          w = std::move(tw);
+          at = t_at;
+          improved = true;
+        }
+      }
+      if (!improved) break;
+    }
+    return Ok{};
+  };
   int corrected = 0, unresolved = 0;
   for (int j = 0; j < g; ++j) {
     for (int i = 0; i < g; ++i) {
@@ -514,54 +583,7 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
         return involvement[static_cast<std::size_t>(x)] > involvement[static_cast<std::size_t>(y)];
       });
       if (support.size() > 10) support.resize(10);
-      for (int it = 0; it < options.refine_rounds && best > tolerance; ++it) {
-        // Directions towards each member's own motion: w + h (e_k - w).
-        const double h = 0.05;
-        const std::size_t n_s = support.size();
-        Eigen::MatrixXd jac(3, static_cast<Eigen::Index>(n_s));
-        for (std::size_t k = 0; k < n_s; ++k) {
-          std::vector<float> wk = w;
-          for (std::size_t m = 0; m < members; ++m)
-            wk[m] = static_cast<float>((1.0 - h) * w[m] +
-                                       (m == static_cast<std::size_t>(support[k]) ? h : 0.0));
-          Vec3 k_at;
-          Result<double> d = miss(wk, q, k_at);
-          if (!d) return d.error();
-          jac(0, static_cast<Eigen::Index>(k)) = (k_at.x - at.x) / h;
-          jac(1, static_cast<Eigen::Index>(k)) = (k_at.y - at.y) / h;
-          jac(2, static_cast<Eigen::Index>(k)) = (k_at.z - at.z) / h;
-        }
-        const Vec3 goal = rt::plane_to_position(space, q);
-        const Eigen::Vector3d err(goal.x - at.x, goal.y - at.y, goal.z - at.z);
-        // Damped least squares (Levenberg): the smallest step that fixes the miss.
-        const Eigen::MatrixXd jjt = jac * jac.transpose() + 1e-4 * Eigen::Matrix3d::Identity();
-        const Eigen::VectorXd step = jac.transpose() * jjt.ldlt().solve(err);
-        bool improved = false;
-        for (double scale = 1.0; scale >= 0.125 && !improved; scale *= 0.5) {
-          std::vector<double> trial(w.begin(), w.end());
-          double sum_c = 0.0;
-          for (std::size_t k = 0; k < n_s; ++k) sum_c += scale * step(static_cast<Eigen::Index>(k));
-          for (std::size_t m = 0; m < members; ++m) trial[m] *= 1.0 - sum_c;
-          for (std::size_t k = 0; k < n_s; ++k)
-            trial[static_cast<std::size_t>(support[k])] +=
-                scale * step(static_cast<Eigen::Index>(k));
-          double total = 0.0;
-          for (double& x : trial) total += (x = std::max(0.0, x));
-          if (!(total > 0.0)) continue;
-          std::vector<float> tw(members);
-          for (std::size_t m = 0; m < members; ++m) tw[m] = static_cast<float>(trial[m] / total);
-          Vec3 t_at;
-          Result<double> d = miss(tw, q, t_at);
-          if (!d) return d.error();
-          if (*d < best) {
-            best = *d;
-            w = std::move(tw);
-            at = t_at;
-            improved = true;
-          }
-        }
-        if (!improved) break;
-      }
+      if (Status st = gauss_newton(w, best, at, q, support, 0.0); !st) return st.error();
       if (best > tolerance) ++unresolved;
       reachable[index] = best <= reach_tolerance ? 1 : 0;
       solved[index] = std::move(w);
@@ -570,23 +592,71 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
   out.corrected_points = corrected;
   out.unresolved_points = unresolved;
 
+  // Extrapolation (beyond the paper, whose blends stay inside the members'
+  // reach): grid points no convex blend reaches try again with weights down
+  // to -extrapolation_bound (still summing to 1), over the members of their
+  // best blend and of the nearest samples. Those that then land within the
+  // tolerance become extrapolated points (GridPoint kind 2).
+  std::vector<char> extrapolated(static_cast<std::size_t>(g * g), 0);
+  if (options.extrapolate)
+    for (int j = 0; j < g; ++j)
+      for (int i = 0; i < g; ++i) {
+        const std::size_t index = static_cast<std::size_t>(j * g + i);
+        if (reachable[index]) continue;
+        const rt::PlanePoint q = grid_point_position(i, j);
+        std::vector<float> w = solved[index];
+        std::vector<double> involvement(members, 0.0);
+        for (std::size_t m = 0; m < members; ++m) involvement[m] += 2.0 * std::fabs(w[m]);
+        std::vector<std::pair<double, std::size_t>> near;
+        for (std::size_t k = 0; k < out.samples.size(); ++k)
+          near.emplace_back(std::hypot(static_cast<double>(out.samples[k].plane.a - q.a),
+                                       static_cast<double>(out.samples[k].plane.b - q.b)),
+                            k);
+        std::partial_sort(near.begin(), near.begin() + std::min<std::size_t>(6, near.size()),
+                          near.end());
+        for (std::size_t k = 0; k < std::min<std::size_t>(6, near.size()); ++k)
+          for (std::size_t m = 0; m < members; ++m)
+            involvement[m] += out.samples[near[k].second].weights[m];
+        std::vector<int> support;
+        for (std::size_t m = 0; m < members; ++m)
+          if (involvement[m] > 0.0) support.push_back(static_cast<int>(m));
+        std::sort(support.begin(), support.end(), [&](int x, int y) {
+          return involvement[static_cast<std::size_t>(x)] >
+                 involvement[static_cast<std::size_t>(y)];
+        });
+        if (support.size() > 10) support.resize(10);
+        Vec3 at;
+        Result<double> d = miss(w, q, at);
+        if (!d) return d.error();
+        double best = *d;
+        if (Status st = gauss_newton(w, best, at, q, support, options.extrapolation_bound); !st)
+          return st.error();
+        if (best <= reach_tolerance) {
+          extrapolated[index] = 1;
+          solved[index] = std::move(w);
+        }
+      }
+
   space.first_point = 0;
   for (int j = 0; j < g; ++j) {
     for (int i = 0; i < g; ++i) {
       const std::size_t index = static_cast<std::size_t>(j * g + i);
       std::vector<float> w = prune_weights(solved[index], options);
       rt::GridPoint point;
-      point.kind = reachable[index] ? 0 : 1;
+      point.kind = reachable[index] ? 0 : extrapolated[index] ? 2 : 1;
       // Where the joint lands with the weights kept (what the run time plays).
       Result<Vec3> r = reached_position(asset, fat_edge, w, space.joint, space.time);
       if (!r) return r.error();
       point.reached = rt::position_to_plane(space, *r);
-      if (point.kind == 0 &&
+      if (point.kind != 1 &&
           length(*r - rt::plane_to_position(space, grid_point_position(i, j))) > reach_tolerance)
         point.kind = 1;
+      // Kind 2 only where a weight is negative (pruning may have removed it).
+      if (point.kind == 2 && std::none_of(w.begin(), w.end(), [](float x) { return x < 0.0f; }))
+        point.kind = 0;
       point.first = static_cast<std::int32_t>(out.grid_entries.size());
       for (std::size_t m = 0; m < w.size(); ++m)
-        if (w[m] > 0.0f) out.grid_entries.push_back({static_cast<std::int32_t>(m), w[m]});
+        if (w[m] != 0.0f) out.grid_entries.push_back({static_cast<std::int32_t>(m), w[m]});
       point.count = static_cast<std::int16_t>(out.grid_entries.size() -
                                               static_cast<std::size_t>(point.first));
       out.grid_points.push_back(point);
@@ -604,7 +674,7 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
       for (int i = 0; i + 1 < g; ++i) {
         const int corner[4] = {j * g + i, j * g + i + 1, (j + 1) * g + i, (j + 1) * g + i + 1};
         bool all = true;
-        for (int c : corner) all = all && out.grid_points[static_cast<std::size_t>(c)].kind == 0;
+        for (int c : corner) all = all && out.grid_points[static_cast<std::size_t>(c)].kind != 1;
         if (!all) continue;
         std::fill(mix.begin(), mix.end(), 0.0f);
         for (int c : corner) {
@@ -670,6 +740,19 @@ void install_parameterization(rt::Asset& asset, const Parameterization& p) {
 
 namespace {
 
+// Whether p's grid cell has an extrapolated corner.
+bool touches_extrapolation(const rt::Asset& asset, const rt::ParameterSpace& space,
+                           rt::PlanePoint p) {
+  float u, v;
+  rt::plane_to_control(space, p, u, v);
+  const int g = space.grid;
+  const int i = std::min(static_cast<int>(0.5f * (u + 1.0f) * static_cast<float>(g - 1)), g - 2);
+  const int j = std::min(static_cast<int>(0.5f * (v + 1.0f) * static_cast<float>(g - 1)), g - 2);
+  const rt::GridPoint* grid = asset.grid_points.data() + space.first_point;
+  return grid[j * g + i].kind == 2 || grid[j * g + i + 1].kind == 2 ||
+         grid[(j + 1) * g + i].kind == 2 || grid[(j + 1) * g + i + 1].kind == 2;
+}
+
 ErrorStats stats(std::vector<double> errors) {
   ErrorStats s;
   s.count = static_cast<int>(errors.size());
@@ -694,17 +777,26 @@ Result<ParameterEvaluation> evaluate_parameterization(const rt::Asset& asset, in
   std::uint64_t state = seed;
   // Random plane points over the box grown by half its size each way.
   const float du = space->u_max - space->u_min, dv = space->v_max - space->v_min;
-  std::vector<double> inside, to_target, to_clamped, outside_distance;
-  for (int guard = 0; (static_cast<int>(inside.size()) < targets ||
-                       static_cast<int>(to_target.size()) < targets) &&
-                      guard < 1000 * targets;
+  std::vector<double> inside, extrapolated, to_target, to_clamped, outside_distance;
+  const bool any_extrapolated =
+      std::any_of(asset.grid_points.begin() + space->first_point,
+                  asset.grid_points.begin() + space->first_point + space->grid * space->grid,
+                  [](const rt::GridPoint& gp) { return gp.kind == 2; });
+  for (int guard = 0;
+       (static_cast<int>(inside.size()) < targets || static_cast<int>(to_target.size()) < targets ||
+        (any_extrapolated && static_cast<int>(extrapolated.size()) < targets)) &&
+       guard < 1000 * targets;
        ++guard) {
     const rt::PlanePoint p{space->u_min + static_cast<float>((uniform(state) * 2.0 - 0.5) * du),
                            space->v_min + static_cast<float>((uniform(state) * 2.0 - 0.5) * dv)};
     const bool is_inside = rt::is_reachable(asset, *space, p);
-    if (is_inside ? static_cast<int>(inside.size()) >= targets
-                  : static_cast<int>(to_target.size()) >= targets)
+    const bool by_extrapolation = is_inside && touches_extrapolation(asset, *space, p);
+    if (by_extrapolation) {
+      if (static_cast<int>(extrapolated.size()) >= targets) continue;
+    } else if (is_inside ? static_cast<int>(inside.size()) >= targets
+                         : static_cast<int>(to_target.size()) >= targets) {
       continue;
+    }
     float u, v, distance;
     rt::PlanePoint q;
     rt::aim(asset, *space, p, u, v, q, distance);
@@ -712,7 +804,9 @@ Result<ParameterEvaluation> evaluate_parameterization(const rt::Asset& asset, in
     Result<Vec3> reached = reached_position(asset, fat_edge, weights, space->joint, space->time);
     if (!reached) return reached.error();
     const double err_target = length(*reached - rt::plane_to_position(*space, p)) / h;
-    if (is_inside) {
+    if (by_extrapolation) {
+      extrapolated.push_back(err_target);
+    } else if (is_inside) {
       inside.push_back(err_target);
     } else {
       to_target.push_back(err_target);
@@ -740,6 +834,7 @@ Result<ParameterEvaluation> evaluate_parameterization(const rt::Asset& asset, in
   ParameterEvaluation r;
   r.blended = stats(blended);
   r.inside = stats(inside);
+  r.extrapolated = stats(extrapolated);
   r.outside_to_target = stats(to_target);
   r.outside_to_clamped = stats(to_clamped);
   r.outside_distance_mean = stats(outside_distance).mean;

@@ -78,13 +78,13 @@ Status validate_parameter_spaces(const Asset& a, const std::string& file) {
       if (gp.count < 1 || gp.count > kMaxGridEntries || gp.first < 0 ||
           static_cast<std::int64_t>(gp.first) + gp.count >
               static_cast<std::int64_t>(a.grid_entries.size()) ||
-          gp.kind < 0 || gp.kind > 1 || !finite(gp.reached.a) || !finite(gp.reached.b))
+          gp.kind < 0 || gp.kind > 2 || !finite(gp.reached.a) || !finite(gp.reached.b))
         return fail(s, "grid point " + std::to_string(g) + " is out of range");
       double sum = 0.0;
       for (int k = 0; k < gp.count; ++k) {
         const GridEntry& entry = a.grid_entries[static_cast<std::size_t>(gp.first + k)];
         if (entry.member < 0 || entry.member >= e.member_count || !finite(entry.weight) ||
-            !(entry.weight > 0.0f) || entry.weight > 1.0001f)
+            entry.weight == 0.0f || entry.weight < -2.0f || entry.weight > 3.0f)
           return fail(s, "grid point " + std::to_string(g) + " has a bad weight");
         sum += entry.weight;
       }

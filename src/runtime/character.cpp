@@ -123,6 +123,8 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   if (!(std::isfinite(options.inertialization_halflife) &&
         options.inertialization_halflife >= 0.0f))
     return Error{"", 0, "the inertialization half-life must be finite and >= 0"};
+  if (!(options.max_negative_weight >= 0.0f && options.max_negative_weight <= 1.0f))
+    return Error{"", 0, "the most negative weight must be between 0 and 1"};
   if (options.blend_iterations < 1 || options.blend_iterations > 8)
     return Error{"", 0, "blend iterations must be between 1 and 8"};
   if (!is_finite(options.start_position) || !std::isfinite(options.start_heading))
@@ -188,10 +190,16 @@ Status Character::store_weights(int fat_edge, std::span<const float> weights,
                      " members, " + std::to_string(weights.size()) + " weights given"};
   double sum = 0.0;
   for (float w : weights) {
-    if (!(std::isfinite(w) && w >= 0.0f)) return Error{"", 0, "weights must be finite and >= 0"};
+    if (!(std::isfinite(w) && w >= -options_.max_negative_weight))
+      return Error{
+          "", 0,
+          options_.max_negative_weight > 0.0f
+              ? "weights must be finite and >= -" + std::to_string(options_.max_negative_weight)
+              : std::string("weights must be finite and >= 0")};
     sum += w;
   }
-  if (!(sum > 0.0) || !std::isfinite(sum)) return Error{"", 0, "the weights are all 0"};
+  if (!(sum > 0.0) || !std::isfinite(sum))
+    return Error{"", 0, "the weights are all 0 (or their sum is not positive)"};
   for (std::size_t i = 0; i < weights.size(); ++i)
     into[static_cast<std::size_t>(e.first_member) + i] = static_cast<float>(weights[i] / sum);
   return Ok{};
@@ -331,12 +339,14 @@ void Character::rebuild_active() {
   const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(edge_)];
   active_.clear();
   active_weight_.clear();
+  extrapolating_ = false;
   for (int i = 0; i < e.member_count; ++i) {
     const int m = e.first_member + i;
     const float w = weights_[static_cast<std::size_t>(m)];
-    if (w > 0.0f) {
+    if (w != 0.0f) {  // negative ones extrapolate
       active_.push_back(m);
       active_weight_.push_back(w);
+      extrapolating_ = extrapolating_ || w < 0.0f;
     }
   }
 }
@@ -389,6 +399,17 @@ float Character::rate_on_piece(int r) const {
     const float* map = asset_->time_maps.data() +
                        asset_->members[static_cast<std::size_t>(active_[k])].time_map_first;
     rate += active_weight_[k] / (map[r + 1] - map[r]);
+  }
+  if (extrapolating_) {
+    // Negative weights could stop or reverse time: keep a tenth of the
+    // slowest member's rate.
+    float slowest = INFINITY;
+    for (std::size_t k = 0; k < active_.size(); ++k) {
+      const float* map = asset_->time_maps.data() +
+                         asset_->members[static_cast<std::size_t>(active_[k])].time_map_first;
+      slowest = std::min(slowest, 1.0f / (map[r + 1] - map[r]));
+    }
+    rate = std::max(rate, 0.1f * slowest);
   }
   return rate;
 }
@@ -533,7 +554,7 @@ void Character::follow_control(float dt) {
     } else {
       settled = false;
     }
-    w[i] = std::max(0.0f, x);
+    w[i] = x;  // the goal's own sign: an extrapolated goal has negative weights
     sum += w[i];
   }
   if (sum > 0.0f)

@@ -81,8 +81,8 @@ bool is_reachable(const Asset& asset, const ParameterSpace& space, PlanePoint p)
   const int i = std::min(static_cast<int>(gu), g - 2);
   const int j = std::min(static_cast<int>(gv), g - 2);
   const GridPoint* grid = asset.grid_points.data() + space.first_point;
-  return grid[j * g + i].kind == 0 && grid[j * g + i + 1].kind == 0 &&
-         grid[(j + 1) * g + i].kind == 0 && grid[(j + 1) * g + i + 1].kind == 0;
+  return grid[j * g + i].kind != 1 && grid[j * g + i + 1].kind != 1 &&
+         grid[(j + 1) * g + i].kind != 1 && grid[(j + 1) * g + i + 1].kind != 1;
 }
 
 void aim(const Asset& asset, const ParameterSpace& space, PlanePoint p, float& u, float& v,
@@ -99,7 +99,7 @@ void aim(const Asset& asset, const ParameterSpace& space, PlanePoint p, float& u
   float best_d = INFINITY;
   for (int pass = 0; pass < 2 && best < 0; ++pass)  // reachable points first
     for (int k = 0; k < g * g; ++k) {
-      if (pass == 0 && grid[k].kind != 0) continue;
+      if (pass == 0 && grid[k].kind == 1) continue;
       const float d = std::hypot(grid[k].reached.a - p.a, grid[k].reached.b - p.b);
       if (d < best_d) {
         best_d = d;

@@ -63,6 +63,57 @@ TEST(Parameterize, SyntheticWalkIsLocomotionOnAFlatPlaneAndReachesTargets) {
   EXPECT_LT(r->outside_to_clamped.mean, 0.01);
 }
 
+// Beyond the paper: extrapolation (off by default) adds grid points that
+// only weights below zero reach, and the run time plays them cleanly.
+TEST(Parameterize, ExtrapolationReachesFurtherAndPlaysCleanly) {
+  const test::CompiledCorpus c = test::synthetic_walk_asset();
+  ParameterizeOptions o;
+  o.extrapolate = true;
+  auto p = parameterize_edge(c.asset, 0, o);
+  ASSERT_TRUE(p) << p.error().to_string();
+  int extrapolated = 0, negative = 0;
+  for (const rt::GridPoint& gp : p->grid_points) extrapolated += gp.kind == 2;
+  for (const rt::GridEntry& e : p->grid_entries) {
+    negative += e.weight < 0.0f;
+    EXPECT_GE(e.weight, -o.extrapolation_bound - 0.02);
+  }
+  EXPECT_GT(extrapolated, 0);
+  EXPECT_GT(negative, 0);
+  rt::Asset a = c.asset;
+  const auto plain = evaluate_parameterization(a, 0, 150);
+  install_parameterization(a, *p);
+  ASSERT_TRUE(rt::validate_asset(a, "extrapolated"));
+  auto r = evaluate_parameterization(a, 0, 150);
+  ASSERT_TRUE(r && plain);
+  print_stats("synthetic walk, extrapolated", *r);
+  std::printf(
+      "extrapolated cells: %d targets, mean %.3f%% p95 %.3f%%; outside targets %.1f%% "
+      "from the region (%.1f%% without extrapolation)\n",
+      r->extrapolated.count, 100 * r->extrapolated.mean, 100 * r->extrapolated.p95,
+      100 * r->outside_distance_mean, 100 * plain->outside_distance_mean);
+  EXPECT_GT(r->extrapolated.count, 0);
+  EXPECT_LT(r->extrapolated.mean, 0.01);
+  EXPECT_LT(r->extrapolated.p95, 0.03);
+  EXPECT_LT(r->outside_distance_mean, plain->outside_distance_mean);
+  // The control over every grid point, extrapolated ones included.
+  std::vector<ScriptEvent> script;
+  for (int k = 0; k <= 40; ++k) {
+    ScriptEvent e;
+    e.time = 0.5 * k;
+    e.kind = ScriptEvent::Kind::kControl;
+    e.weights = {-1.0f + 0.05f * static_cast<float>(k), k % 2 ? 1.0f : -1.0f};
+    script.push_back(e);
+  }
+  SynthesisOptions so;
+  so.seconds = 21.0;
+  auto s = synthesize(a, script, so);
+  ASSERT_TRUE(s) << s.error().to_string();
+  EXPECT_EQ(s->nan_frames, 0);
+  const MotionQuality q = measure_quality(s->motion);
+  EXPECT_EQ(q.nan_values, 0);
+  EXPECT_GT(q.root_speed_mean, 0.1);  // it walks on
+}
+
 TEST(Parameterize, RefusesWhatCannotBeParameterized) {
   const test::CompiledCorpus c = test::synthetic_walk_asset();
   ParameterizeOptions o;

@@ -253,6 +253,32 @@ TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {
             0.01f * a.height);
 }
 
+TEST(Character, NegativeWeightsOnlyWhenAllowedAndTimeStillMoves) {
+  const Asset& a = walk().asset;
+  const int members = a.fat_edges[0].member_count;
+  std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
+  w[0] = 1.3f;
+  w[1] = -0.3f;
+  auto plain = Character::create(a);
+  ASSERT_TRUE(plain);
+  EXPECT_FALSE(plain->set_weights(0, w));
+  CharacterOptions o;
+  o.max_negative_weight = 0.5f;
+  auto ch = Character::create(a, o);
+  ASSERT_TRUE(ch);
+  ASSERT_TRUE(ch->set_weights(0, w));
+  w[1] = -0.6f;
+  EXPECT_FALSE(ch->set_weights(0, w));
+  o.max_negative_weight = 2.0f;
+  EXPECT_FALSE(Character::create(a, o));
+  for (int f = 0; f < 300; ++f) {
+    ch->update(1.0f / 30.0f);
+    EXPECT_GT(ch->reference_speed(), 0.0f);
+  }
+  EXPECT_GT(ch->edges_started(), 3u);
+  EXPECT_TRUE(is_finite(ch->root().translation));
+}
+
 TEST(Character, CrossesHubsWithoutAPop) {
   // With inertialization the largest frame-to-frame change of any joint
   // stays within the source's own; without it the hub mismatch shows.

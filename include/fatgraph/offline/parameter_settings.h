@@ -20,6 +20,9 @@ struct EdgeParameterSettings {
   int samples = 300;
   int grid = 32;
   std::uint64_t seed = 1;
+  // Extrapolation beyond convex blends, weights down to -extrapolation_bound.
+  bool extrapolate = false;
+  double extrapolation_bound = 0.3;
 };
 
 struct ParameterSettings {

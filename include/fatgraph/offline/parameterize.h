@@ -53,6 +53,10 @@ struct ParameterizeOptions {
   // spread off the plane included: a walk's root height varies by a few
   // millimetres whatever the weights).
   double reach_tolerance = 0.005;
+  // Extrapolation beyond the convex blends (off by default): grid points no
+  // convex blend reaches may take weights down to -extrapolation_bound.
+  bool extrapolate = false;
+  double extrapolation_bound = 0.3;
 };
 
 struct ParameterSample {
@@ -102,6 +106,9 @@ struct ParameterEvaluation {
   // grid cells whose four corners reach their points): distance from the
   // target to where the looked-up blend puts the joint.
   ErrorStats inside;
+  // The same in cells that extrapolation added (a corner of kind 2); empty
+  // for a space built without it.
+  ErrorStats extrapolated;
   // Random targets in the plane outside it (up to half the box's size beyond
   // the box): distance to the target (at least the distance to the region),
   // and distance from the point the run time aims at instead (rt::aim) to

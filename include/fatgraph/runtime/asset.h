@@ -147,8 +147,9 @@ struct Asset {
 // positive height, and every parameter space sound (one per fat edge at
 // most, its joint and time inside the edge, orthonormal axes, a box of
 // finite extent, grid and hull ranges inside their tables, every grid
-// point's entries naming members of its edge, positive and summing to 1
-// within 1e-3, its landing point finite). `file` names the errors.
+// point's entries naming members of its edge, non-zero, in [-2, 3]
+// (negative ones from extrapolation) and summing to 1 within 1e-3, its
+// landing point finite). `file` names the errors.
 // Characters rely on it: the loader and the compiler both run it.
 [[nodiscard]] Status validate_asset(const Asset& asset, const std::string& file);
 

@@ -42,6 +42,12 @@ struct CharacterOptions {
   // one (a pop). At an edge's start the control applies at once. 0 = at
   // once always.
   float control_halflife = 0.08f;
+  // Most negative weight set_weights() accepts (0 = none: convex blends
+  // only). Negative weights extrapolate beyond the members (a parameter
+  // space built with extrapolation stores some; its grid applies them
+  // whatever this says). The time-warp rate of Eq. (2) is kept at or above
+  // a tenth of the slowest member's so that such a blend always moves on.
+  float max_negative_weight = 0.0f;
   // World placement of the start: floor position (y ignored) and heading
   // (radians about +Y; 0 faces +Z).
   Vec3 start_position{};
@@ -68,15 +74,17 @@ inline constexpr float kMaxUpdateSeconds = 1.0f;
 class Character {
  public:
   // Errors: a start hub out of range, halflife negative or not finite,
-  // iterations outside 1..8. The asset must satisfy validate_asset().
+  // iterations outside 1..8, max_negative_weight outside [0, 1]. The asset must satisfy
+  // validate_asset().
   [[nodiscard]] static Result<Character> create(const Asset& asset,
                                                 const CharacterOptions& options = {});
 
   // Weights over fat edge `fat_edge`'s members (in the asset's member order),
   // kept for that edge until changed; they take effect at once when the edge
   // is playing. They are normalised to sum 1; only non-zero ones cost time.
-  // Errors: an edge out of range, a wrong count, a negative or non-finite
-  // weight, all zero. Default: all weight on the edge's reference member.
+  // Errors: an edge out of range, a wrong count, a non-finite weight or one
+  // below -max_negative_weight, a sum that is not positive. Default: all weight on the edge's
+  // reference member.
   [[nodiscard]] Status set_weights(int fat_edge, std::span<const float> weights);
 
   // The same, but kept aside until `fat_edge` next starts at a hub (also
@@ -199,6 +207,7 @@ class Character {
   // Non-zero weights of the current edge: member index (asset-wide) and weight.
   std::vector<std::int32_t> active_;
   std::vector<float> active_weight_;
+  bool extrapolating_ = false;  // a negative weight is active
 
   Vec3 root_position_{};
   float heading_ = 0.0f;

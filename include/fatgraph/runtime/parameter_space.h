@@ -58,7 +58,9 @@ struct GridPoint {
   std::int16_t count = 0;
   // 0: reachable (the joint lands within the build's tolerance of the grid
   // point); 1: not reachable (outside the samples' hull, or no blend found
-  // that gets there: the weights are the best found, landing at `reached`).
+  // that gets there: the weights are the best found, landing at `reached`);
+  // 2: reachable by extrapolation (some weights negative; only in spaces
+  // built with extrapolation).
   std::int16_t kind = 0;
   PlanePoint reached{};
 };
@@ -87,7 +89,7 @@ PlanePoint nearest_hull_point(const Asset& asset, const ParameterSpace& space, P
                               float& distance);
 
 // Whether plane point p lies in the reachable region: inside the grid's box
-// in a cell whose four corners are reachable (GridPoint::kind 0).
+// in a cell whose four corners are reachable (GridPoint::kind 0 or 2).
 bool is_reachable(const Asset& asset, const ParameterSpace& space, PlanePoint p);
 
 // Where to aim for plane point p: p's own control when it is reachable,
