@@ -6,7 +6,7 @@ project(fatgraph VERSION 0.1.0 LANGUAGES CXX)
 # gets the libraries only (and can still turn these on).
 option(FATGRAPH_BUILD_TESTS "Build the unit and data tests" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
-option(FATGRAPH_BUILD_VIEWER "Build the interactive viewer (GLFW + ImGui)" OFF)
+option(FATGRAPH_BUILD_VIEWER "Build the interactive viewer (GLFW + ImGui)" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(FATGRAPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FATGRAPH_WERROR "Treat warnings in first-party code as errors" ${PROJECT_IS_TOP_LEVEL})
@@ -39,17 +39,15 @@ if(FATGRAPH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-if(FATGRAPH_BUILD_VIEWER)
-  # Planned (GLFW + OpenGL 3.3 + Dear ImGui); say so rather than build nothing.
-  message(FATAL_ERROR "FATGRAPH_BUILD_VIEWER: the viewer is not part of this version yet")
-endif()
-
 find_package(Threads REQUIRED)
 
 add_subdirectory(src/core)
 add_subdirectory(src/runtime)
 add_subdirectory(src/offline)
 add_subdirectory(apps/fatgraph)
+if(FATGRAPH_BUILD_VIEWER)
+  add_subdirectory(apps/viewer)
+endif()
 
 # The libraries that are installed and exported, as fatgraph::<name without
 # the fatgraph_ prefix>, together with their headers include/fatgraph/<name>/.

@@ -103,3 +103,24 @@ add_test(NAME fatgraph_subproject COMMAND ${CMAKE_COMMAND} --fresh
   -S ${CMAKE_CURRENT_SOURCE_DIR}/package/subproject -B ${CMAKE_CURRENT_BINARY_DIR}/subproject
   -G ${CMAKE_GENERATOR} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
   -DFATGRAPH_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+
+# The viewer's logic, and (outside sanitized builds, where Mesa's own
+# allocations would be reported) its window under xvfb-run.
+if(FATGRAPH_BUILD_VIEWER)
+  add_executable(fatgraph_viewer_tests viewer/viewer_test.cpp test_paths.cpp)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(STB REQUIRED stb)  # stb_image reads the screenshots back
+  target_include_directories(fatgraph_viewer_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+    ${CMAKE_CURRENT_SOURCE_DIR}/runtime)
+  target_include_directories(fatgraph_viewer_tests SYSTEM PRIVATE ${STB_INCLUDE_DIRS})
+  target_link_libraries(fatgraph_viewer_tests PRIVATE fatgraph_viewer_model fatgraph::offline
+    ${STB_LIBRARIES}
+    nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main fatgraph_warnings)
+  target_compile_definitions(fatgraph_viewer_tests PRIVATE
+    FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
+    FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    FATGRAPH_VIEWER="$<TARGET_FILE:fatgraph-viewer>"
+    $<$<BOOL:${FATGRAPH_SANITIZE}>:FATGRAPH_SANITIZED>)
+  add_dependencies(fatgraph_viewer_tests fatgraph-viewer)
+  gtest_discover_tests(fatgraph_viewer_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,418 @@
+// fatgraph-viewer: play a compiled fat graph live (play mode), steering a
+// character with a gamepad's left stick, the keyboard or the mouse on the
+// parameter pad, choosing actions at hubs by key, and clicking targets; a
+// crowd mode; a scripted headless mode for tests (--script, --frames,
+// --screenshot, --report). The logic is in play_model / camera /
+// viewer_script, the GL in renderer.
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "camera.h"
+#include "fatgraph/core/atomic_file.h"
+#include "fatgraph/offline/compile.h"
+#include "fatgraph/offline/png_writer.h"
+#include "fatgraph/offline/project.h"
+#include "fatgraph/runtime/asset_file.h"
+#include "fatgraph/runtime/parameter_space.h"
+#include "play_model.h"
+#include "renderer.h"
+#include "viewer_script.h"
+
+namespace {
+
+using namespace fg;
+using namespace fg::viewer;
+
+int fail(const std::string& m) {
+  std::cerr << "fatgraph-viewer: error: " << m << "\n";
+  return 1;
+}
+
+Result<rt::Asset> open_asset(const std::string& path) {
+  if (path.size() > 7 && path.substr(path.size() - 7) == ".fgproj") {
+    auto project = load_project(path);
+    if (!project) return project.error();
+    auto clips = import_project_clips(*project);
+    if (!clips) return clips.error();
+    auto features = build_project_features(*project, *clips);
+    if (!features) return features.error();
+    auto asset = compile_project(*project, *clips, *features);
+    if (!asset) {
+      Error e = asset.error();
+      if (e.file.empty()) e.file = path;
+      return e;
+    }
+    return asset;
+  }
+  return rt::load_asset(path);
+}
+
+Status screenshot(const std::string& path, int width, int height) {
+  RgbImage image(width, height);
+  std::vector<unsigned char> rows(static_cast<std::size_t>(width) * height * 3);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, width, height, GL_RGB, GL_UNSIGNED_BYTE, rows.data());
+  for (int y = 0; y < height; ++y)  // GL rows run from the bottom
+    std::copy_n(rows.begin() + static_cast<std::ptrdiff_t>((height - 1 - y) * width * 3), width * 3,
+                image.rgb.begin() + static_cast<std::ptrdiff_t>(y * width * 3));
+  return write_png(path, image);
+}
+
+struct KeyHold {
+  float left = 0.0f;  // seconds the scripted key stays down
+  std::string key;
+};
+
+// The parameter pad: the current edge's grid (reachable points dark), the
+// control point, drag to steer.
+void parameter_pad(PlayModel& play) {
+  const rt::Asset& a = play.asset();
+  const rt::ParameterSpace* s = rt::find_parameter_space(a, play.character().fat_edge());
+  ImGui::Text("Control (u, v) = (%.2f, %.2f)", play.control_u(), play.control_v());
+  const float side = 180.0f;
+  const ImVec2 p0 = ImGui::GetCursorScreenPos();
+  ImGui::InvisibleButton("pad", ImVec2(side, side));
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->AddRectFilled(p0, ImVec2(p0.x + side, p0.y + side), IM_COL32(245, 245, 245, 255));
+  if (s) {
+    for (int j = 0; j < s->grid; ++j)
+      for (int i = 0; i < s->grid; ++i) {
+        const bool ok =
+            a.grid_points[static_cast<std::size_t>(s->first_point + j * s->grid + i)].kind != 1;
+        const float x = p0.x + side * static_cast<float>(i) / static_cast<float>(s->grid - 1);
+        const float y =
+            p0.y + side * (1.0f - static_cast<float>(j) / static_cast<float>(s->grid - 1));
+        dl->AddCircleFilled(ImVec2(x, y), ok ? 1.8f : 1.0f,
+                            ok ? IM_COL32(70, 70, 70, 255) : IM_COL32(200, 200, 200, 255));
+      }
+  }
+  const float cx = p0.x + side * 0.5f * (play.control_u() + 1.0f);
+  const float cy = p0.y + side * (1.0f - 0.5f * (play.control_v() + 1.0f));
+  dl->AddCircleFilled(ImVec2(cx, cy), 6.0f, IM_COL32(220, 60, 30, 255));
+  dl->AddRect(p0, ImVec2(p0.x + side, p0.y + side), IM_COL32(120, 120, 120, 255));
+  if (ImGui::IsItemActive()) {
+    const ImVec2 m = ImGui::GetIO().MousePos;
+    play.set_pad(2.0f * (m.x - p0.x) / side - 1.0f, 1.0f - 2.0f * (m.y - p0.y) / side);
+  }
+  ImGui::TextDisabled(s ? "drag: u turns / reaches sideways, v lengthens"
+                        : "this edge has no 2D space");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fatgraph-viewer: play a fat graph live"};
+  std::string file, script_file, shot, report_file;
+  int frames = 0, width = 1280, height = 720, crowd = 0;
+  app.add_option("file", file, "Compiled asset (.fg) or project (.fgproj)")->required();
+  app.add_option("--script", script_file, "Timed input events (see viewer_script.h)");
+  app.add_option("--frames", frames, "Draw this many frames, then exit (fixed 1/60 s steps)")
+      ->check(CLI::Range(1, 10000000));
+  app.add_option("--screenshot", shot, "PNG of the last frame");
+  app.add_option("--report", report_file, "JSON at exit: frames, frame times, the character");
+  app.add_option("--width", width, "Window width (default 1280)")->check(CLI::Range(320, 8192));
+  app.add_option("--height", height, "Window height (default 720)")->check(CLI::Range(240, 8192));
+  app.add_option("--crowd", crowd, "Crowd characters at the start")->check(CLI::Range(0, 20000));
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<ViewerEvent> script;
+  if (!script_file.empty()) {
+    std::ifstream in(script_file);
+    if (!in) return fail(script_file + ": cannot open the file");
+    std::stringstream text;
+    text << in.rdbuf();
+    auto parsed = parse_viewer_script(text.str(), script_file);
+    if (!parsed) return fail(parsed.error().to_string());
+    script = std::move(*parsed);
+  }
+  auto asset = open_asset(file);
+  if (!asset) return fail(asset.error().to_string());
+
+  if (!glfwInit())
+    return fail(
+        "no display: cannot open a window (run under a desktop, or xvfb-run for "
+        "headless runs; 'fatgraph synth' writes the motion without one)");
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  GLFWwindow* window = glfwCreateWindow(width, height, "fatgraph viewer", nullptr, nullptr);
+  if (!window) {
+    glfwTerminate();
+    return fail("cannot create an OpenGL 3.3 core window");
+  }
+  glfwMakeContextCurrent(window);
+  glfwSwapInterval(script.empty() && frames == 0 ? 1 : 0);
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  ImGui::StyleColorsLight();
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  int status = 0;
+  {
+    Renderer renderer;
+    std::string error;
+    if (!renderer.init(error)) {
+      status = fail(error);
+    } else {
+      PlayModel play(*asset);
+      if (crowd > 0) play.set_crowd(crowd);
+      OrbitCamera camera;
+      camera.distance = 3.5f * asset->height;
+      const bool fixed_step = !script.empty() || frames > 0;
+      std::size_t next_event = 0;
+      double clock = 0.0;
+      float stick_x = 0.0f, stick_y = 0.0f;
+      bool scripted_stick = false;
+      std::vector<KeyHold> holds;
+      std::vector<double> frame_ms, update_ms;
+      int crowd_slider = crowd;
+      auto last = std::chrono::steady_clock::now();
+      bool pressed[10] = {};
+      double prev_x = 0.0, prev_y = 0.0;
+      for (int frame = 0; !glfwWindowShouldClose(window) && (frames == 0 || frame < frames);
+           ++frame) {
+        const auto t0 = std::chrono::steady_clock::now();
+        float dt = fixed_step ? 1.0f / 60.0f
+                              : std::min(0.1f, std::chrono::duration<float>(t0 - last).count());
+        last = t0;
+        glfwPollEvents();
+        int fw = 0, fh = 0;
+        glfwGetFramebufferSize(window, &fw, &fh);
+        const Mat4 view = camera.view();
+        const Mat4 projection =
+            camera.projection(static_cast<float>(fw) / static_cast<float>(std::max(1, fh)));
+
+        // Scripted events due now.
+        std::vector<std::string> shots;
+        while (next_event < script.size() && script[next_event].time <= clock + 1e-9) {
+          const ViewerEvent& e = script[next_event++];
+          switch (e.kind) {
+            case ViewerEvent::Kind::kKey:
+              if (e.text.size() == 1 && e.text[0] >= '1' && e.text[0] <= '9')
+                play.press_action(e.text[0] - '1');
+              else if (e.text == "C")
+                play.center_control();
+              else
+                holds.push_back({0.5f, e.text});
+              break;
+            case ViewerEvent::Kind::kStick:
+              stick_x = e.a;
+              stick_y = e.b;
+              scripted_stick = true;
+              play.set_stick(stick_x, stick_y);
+              break;
+            case ViewerEvent::Kind::kControl:
+              play.set_pad(e.a, e.b);
+              break;
+            case ViewerEvent::Kind::kClick:
+              play.click(pixel_ray(view, projection, e.a, e.b, static_cast<float>(fw),
+                                   static_cast<float>(fh)));
+              break;
+            case ViewerEvent::Kind::kTarget:
+              (void)play.character().set_target({e.a, e.b, e.c});
+              break;
+            case ViewerEvent::Kind::kAction: {
+              const int k = play.asset().find_fat_edge(e.text);
+              if (k >= 0) (void)play.character().queue_action(k);
+              break;
+            }
+            case ViewerEvent::Kind::kCrowd:
+              crowd_slider = static_cast<int>(e.a);
+              play.set_crowd(crowd_slider);
+              break;
+            case ViewerEvent::Kind::kScreenshot:
+              shots.push_back(e.text);
+              break;
+          }
+        }
+
+        // Devices: gamepad stick (dead zone), keys, mouse.
+        ImGuiIO& io = ImGui::GetIO();
+        GLFWgamepadstate pad;
+        if (!scripted_stick && glfwGetGamepadState(GLFW_JOYSTICK_1, &pad)) {
+          const float gx = apply_dead_zone(pad.axes[GLFW_GAMEPAD_AXIS_LEFT_X]);
+          const float gy = apply_dead_zone(-pad.axes[GLFW_GAMEPAD_AXIS_LEFT_Y]);
+          if (gx != 0.0f || gy != 0.0f) play.set_stick(gx, gy);
+          const int buttons[4] = {GLFW_GAMEPAD_BUTTON_A, GLFW_GAMEPAD_BUTTON_B,
+                                  GLFW_GAMEPAD_BUTTON_X, GLFW_GAMEPAD_BUTTON_Y};
+          for (int b = 0; b < 4; ++b)
+            if (pad.buttons[buttons[b]]) play.press_action(b);
+        }
+        float kx = 0.0f, ky = 0.0f;
+        if (!io.WantCaptureKeyboard) {
+          auto down = [&](int k) { return glfwGetKey(window, k) == GLFW_PRESS; };
+          kx += (down(GLFW_KEY_D) || down(GLFW_KEY_RIGHT)) ? 1.0f : 0.0f;
+          kx -= (down(GLFW_KEY_A) || down(GLFW_KEY_LEFT)) ? 1.0f : 0.0f;
+          ky += (down(GLFW_KEY_W) || down(GLFW_KEY_UP)) ? 1.0f : 0.0f;
+          ky -= (down(GLFW_KEY_S) || down(GLFW_KEY_DOWN)) ? 1.0f : 0.0f;
+          if (down(GLFW_KEY_C)) play.center_control();
+          for (int k = 0; k < 9; ++k) {
+            const bool d = down(GLFW_KEY_1 + k);
+            if (d && !pressed[k]) play.press_action(k);
+            pressed[k] = d;
+          }
+        }
+        for (KeyHold& h : holds) {
+          kx += h.key == "D" || h.key == "RIGHT"  ? 1.0f
+                : h.key == "A" || h.key == "LEFT" ? -1.0f
+                                                  : 0.0f;
+          ky += h.key == "W" || h.key == "UP"     ? 1.0f
+                : h.key == "S" || h.key == "DOWN" ? -1.0f
+                                                  : 0.0f;
+          h.left -= dt;
+        }
+        std::erase_if(holds, [](const KeyHold& h) { return h.left <= 0.0f; });
+        play.hold_keys(std::clamp(kx, -1.0f, 1.0f), std::clamp(ky, -1.0f, 1.0f), dt);
+        double mx = 0.0, my = 0.0;
+        glfwGetCursorPos(window, &mx, &my);
+        if (!io.WantCaptureMouse) {
+          if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS)
+            camera.orbit(static_cast<float>(mx - prev_x) * 0.01f,
+                         static_cast<float>(my - prev_y) * 0.01f);
+          if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+            int ww = 0, wh = 0;
+            glfwGetWindowSize(window, &ww, &wh);
+            const float sx = static_cast<float>(fw) / static_cast<float>(std::max(1, ww));
+            play.click(pixel_ray(view, projection, static_cast<float>(mx) * sx,
+                                 static_cast<float>(my) * sx, static_cast<float>(fw),
+                                 static_cast<float>(fh)));
+          }
+          if (io.MouseWheel != 0.0f) camera.zoom(io.MouseWheel);
+        }
+        prev_x = mx;
+        prev_y = my;
+
+        const auto u0 = std::chrono::steady_clock::now();
+        play.update(dt);
+        update_ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - u0)
+                .count());
+        clock += dt;
+        const Vec3 root = play.character().root().translation;
+        camera.follow({root.x, 0.55f * asset->height, root.z}, dt);
+
+        // Draw.
+        renderer.begin(
+            fw, fh, camera.view(),
+            camera.projection(static_cast<float>(fw) / static_cast<float>(std::max(1, fh))));
+        renderer.add_skeleton(*asset, play.character().forward_kinematics(), {0.25f, 0.45f, 0.85f},
+                              asset->height);
+        if (const rt::Crowd* c = play.crowd()) {
+          std::vector<Transform> world(static_cast<std::size_t>(asset->joint_count()));
+          for (const rt::Character& ch : c->characters()) {
+            ch.forward_kinematics(world);
+            renderer.add_skeleton(*asset, world, {0.55f, 0.6f, 0.65f}, asset->height);
+          }
+        }
+        if (play.has_target()) {
+          renderer.add_sphere(play.target(), 0.04f * asset->height, {0.9f, 0.2f, 0.1f});
+          renderer.add_sphere(play.target_report().expected, 0.025f * asset->height,
+                              {0.1f, 0.7f, 0.2f});
+        }
+        renderer.finish(camera.target);
+
+        ImGui_ImplOpenGL3_NewFrame();
+        ImGui_ImplGlfw_NewFrame();
+        ImGui::NewFrame();
+        ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+        ImGui::Begin("Play", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+        const rt::FatEdge& e =
+            asset->fat_edges[static_cast<std::size_t>(play.character().fat_edge())];
+        ImGui::Text("Fat edge %d '%s' (%d members)", play.character().fat_edge(), e.name.c_str(),
+                    e.member_count);
+        ImGui::Text("Hub %d -> hub %d, %d blended", e.from_hub, e.to_hub,
+                    play.character().active_members());
+        const int q = play.character().queued_action();
+        ImGui::Text("Queued: %s", q < 0
+                                      ? "(default)"
+                                      : asset->fat_edges[static_cast<std::size_t>(q)].name.c_str());
+        ImGui::Separator();
+        ImGui::TextUnformatted("Actions at the next hub (keys / A B X Y):");
+        const std::vector<ActionSlot> slots = play.action_slots();
+        for (std::size_t k = 0; k < slots.size() && k < 9; ++k)
+          if (ImGui::Button(slots[k].label.c_str())) play.press_action(static_cast<int>(k));
+        ImGui::Separator();
+        parameter_pad(play);
+        ImGui::TextDisabled("WASD / arrows / left stick steer; C centres");
+        ImGui::TextDisabled("click the ground: step there; right drag: orbit");
+        if (play.has_target())
+          ImGui::Text("Target %.2f m outside the reachable region", play.target_report().outside);
+        ImGui::Separator();
+        if (ImGui::SliderInt("crowd", &crowd_slider, 0, 5000)) play.set_crowd(crowd_slider);
+        // Means over the last 60 frames: the whole frame, and the run-time
+        // update (every character's blend, time warp, root and FK).
+        auto recent = [](const std::vector<double>& v) {
+          const std::size_t n = std::min<std::size_t>(v.size(), 60);
+          double sum = 0.0;
+          for (std::size_t k = v.size() - n; k < v.size(); ++k) sum += v[k];
+          return n ? sum / static_cast<double>(n) : 0.0;
+        };
+        ImGui::Text("%d characters: frame %.2f ms, update %.3f ms", 1 + play.crowd_size(),
+                    recent(frame_ms), recent(update_ms));
+        ImGui::End();
+        ImGui::Render();
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        for (const std::string& s : shots)
+          if (Status st = screenshot(s, fw, fh); !st) std::cerr << st.error().to_string() << "\n";
+        if (!shot.empty() && frames > 0 && frame == frames - 1)
+          if (Status st = screenshot(shot, fw, fh); !st) status = fail(st.error().to_string());
+        glfwSwapBuffers(window);
+        frame_ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
+      }
+      if (!report_file.empty()) {
+        nlohmann::json j;
+        j["frames"] = frame_ms.size();
+        std::vector<double> sorted = frame_ms;
+        std::sort(sorted.begin(), sorted.end());
+        double sum = 0.0;
+        for (double x : sorted) sum += x;
+        j["frame_ms_mean"] = sorted.empty() ? 0.0 : sum / static_cast<double>(sorted.size());
+        double usum = 0.0;
+        for (double x : update_ms) usum += x;
+        j["update_ms_mean"] =
+            update_ms.empty() ? 0.0 : usum / static_cast<double>(update_ms.size());
+        j["frame_ms_p95"] =
+            sorted.empty()
+                ? 0.0
+                : sorted[static_cast<std::size_t>(0.95 * static_cast<double>(sorted.size() - 1))];
+        const Vec3 r = play.character().root().translation;
+        j["root"] = {r.x, r.y, r.z};
+        j["heading"] = play.character().heading();
+        j["total_turn"] = play.total_turn();
+        j["seconds"] = clock;
+        j["fat_edge"] = play.character().fat_edge();
+        j["played"] = play.played();
+        j["characters"] = 1 + play.crowd_size();
+        j["control"] = {play.control_u(), play.control_v()};
+        const Status st = write_file_atomically(report_file, [&](std::ostream& out) -> std::string {
+          out << j.dump(2) << "\n";
+          return out ? std::string() : std::string("cannot write");
+        });
+        if (!st) status = fail(st.error().to_string());
+      }
+    }
+  }
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(window);
+  glfwTerminate();
+  return status;
+}

@@ -1,0 +1,36 @@
+// Timed input for the viewer (`--script FILE`): the lines of a `fatgraph
+// synth` script plus the viewer's own devices, so that tests and demos
+// drive the viewer without a person. One event per line, `#` comments,
+// times in seconds of viewer time (which runs at a fixed 1/60 s per frame
+// under a script, so runs repeat exactly):
+//   at T key K            a key press: 1-9 (the action keys), W A S D or
+//                         UP LEFT DOWN RIGHT (held for 0.5 s), C (centre)
+//   at T stick X Y        the gamepad's left stick, each in [-1, 1], until changed
+//   at T click X Y        a left click at window pixel (X, Y) from the top left
+//   at T screenshot FILE  a PNG of the window
+//   at T crowd N          N crowd characters (0 removes them)
+//   at T action NAME|INDEX, at T control U V, at T target X Y Z   as in synth
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fatgraph/core/error.h"
+
+namespace fg::viewer {
+
+struct ViewerEvent {
+  enum class Kind { kKey, kStick, kClick, kScreenshot, kCrowd, kAction, kControl, kTarget };
+  double time = 0.0;
+  Kind kind = Kind::kKey;
+  std::string text;  // key name, screenshot file, action
+  float a = 0.0f, b = 0.0f, c = 0.0f;
+  int line = 0;
+};
+
+// Errors name `file` and the line. Events come back sorted by time (stable).
+[[nodiscard]] Result<std::vector<ViewerEvent>> parse_viewer_script(std::string_view text,
+                                                                   const std::string& file);
+
+}  // namespace fg::viewer
