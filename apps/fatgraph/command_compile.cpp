@@ -33,20 +33,13 @@ Command add_compile_command(CLI::App& root) {
           return fail(args->output + ": the output would replace the project file");
         auto project = load_project(args->project);
         if (!project) return fail(project.error());
-        auto clips = import_project_clips(*project, terminal_progress("import", args->quiet));
-        if (!clips) return fail(clips.error());
-        auto features = build_project_features(*project, *clips);
-        if (!features) return fail(features.error());
         CompileOptions options;
         options.fps = args->fps;
         options.progress = terminal_progress("compile", args->quiet);
         CompileReport report;
-        auto asset = compile_project(*project, *clips, *features, options, &report);
-        if (!asset) {
-          Error e = asset.error();
-          if (e.file.empty()) e.file = args->project;
-          return fail(e);
-        }
+        auto asset = compile_loaded_project(*project, args->project, options, &report,
+                                            terminal_progress("import", args->quiet));
+        if (!asset) return fail(asset.error());
         if (Status s = rt::save_asset(args->output, *asset); !s) return fail(s.error());
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -88,21 +88,14 @@ Command add_param_command(CLI::App& root) {
         FileStamp stamp;
         auto project = load_project(args->project, &stamp);
         if (!project) return fail(project.error());
-        auto clips = import_project_clips(*project, terminal_progress("import", args->quiet));
-        if (!clips) return fail(clips.error());
-        auto features = build_project_features(*project, *clips);
-        if (!features) return fail(features.error());
         // Compile without parameter spaces: the blender is what is sampled.
         CompileOptions options;
         options.parameterize = false;
         options.progress = terminal_progress("compile", args->quiet);
         CompileReport report;
-        auto asset = compile_project(*project, *clips, *features, options, &report);
-        if (!asset) {
-          Error e = asset.error();
-          if (e.file.empty()) e.file = args->project;
-          return fail(e);
-        }
+        auto asset = compile_loaded_project(*project, args->project, options, &report,
+                                            terminal_progress("import", args->quiet));
+        if (!asset) return fail(asset.error());
         const int edge = resolve_edge(*asset, args->edge);
         if (edge < 0)
           return fail(args->project + ": no fat edge '" + args->edge + "' (give an index 0.." +

@@ -11,7 +11,7 @@ find_package(nlohmann_json 3 REQUIRED)
 # state), so that tests link it without a display.
 add_library(fatgraph_viewer_model STATIC view_math.cpp play_model.cpp viewer_script.cpp)
 target_include_directories(fatgraph_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fatgraph_viewer_model PUBLIC fatgraph::runtime PRIVATE fatgraph_warnings)
+target_link_libraries(fatgraph_viewer_model PUBLIC fatgraph::runtime PRIVATE fatgraph::offline fatgraph_warnings)
 
 add_executable(fatgraph-viewer main.cpp renderer.cpp)
 target_link_libraries(fatgraph-viewer PRIVATE fatgraph_viewer_model fatgraph::offline glfw

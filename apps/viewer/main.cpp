@@ -45,17 +45,7 @@ Result<rt::Asset> open_asset(const std::string& path) {
   if (path.size() > 7 && path.substr(path.size() - 7) == ".fgproj") {
     auto project = load_project(path);
     if (!project) return project.error();
-    auto clips = import_project_clips(*project);
-    if (!clips) return clips.error();
-    auto features = build_project_features(*project, *clips);
-    if (!features) return features.error();
-    auto asset = compile_project(*project, *clips, *features);
-    if (!asset) {
-      Error e = asset.error();
-      if (e.file.empty()) e.file = path;
-      return e;
-    }
-    return asset;
+    return compile_loaded_project(*project, path);
   }
   return rt::load_asset(path);
 }

@@ -3,20 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fatgraph/offline/random.h"
 #include "fatgraph/runtime/parameter_space.h"
 
 namespace fg::viewer {
 
 namespace {
 
-std::uint64_t next(std::uint64_t& s) {
-  std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
 float uniform(std::uint64_t& s, float lo, float hi) {
-  return lo + (hi - lo) * static_cast<float>(next(s) >> 40) * (1.0f / 16777216.0f);
+  return lo + (hi - lo) * static_cast<float>(fg::uniform(s));
 }
 
 }  // namespace

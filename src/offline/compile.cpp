@@ -16,6 +16,22 @@
 
 namespace fg {
 
+Result<rt::Asset> compile_loaded_project(const Project& project, const std::string& file,
+                                         const CompileOptions& options, CompileReport* report,
+                                         const std::function<void(double)>& import_progress) {
+  auto clips = import_project_clips(project, import_progress);
+  if (!clips) return clips.error();
+  auto features = build_project_features(project, *clips);
+  if (!features) return features.error();
+  auto asset = compile_project(project, *clips, *features, options, report);
+  if (!asset) {
+    Error e = asset.error();
+    if (e.file.empty()) e.file = file;
+    return e;
+  }
+  return asset;
+}
+
 std::vector<int> strongly_connected_components(int nodes,
                                                const std::vector<std::pair<int, int>>& arcs) {
   std::vector<std::vector<int>> out(static_cast<std::size_t>(nodes));

@@ -76,6 +76,13 @@ struct CompileReport {
                                                 const CompileOptions& options = {},
                                                 CompileReport* report = nullptr);
 
+// The whole way from a loaded project to its asset: imports its clips
+// (progress as import_project_clips), builds their pose features and
+// compiles. Errors without a file of their own name `file` (the project's).
+[[nodiscard]] Result<rt::Asset> compile_loaded_project(
+    const Project& project, const std::string& file, const CompileOptions& options = {},
+    CompileReport* report = nullptr, const std::function<void(double)>& import_progress = {});
+
 // Strongly connected components of a directed graph of `nodes` nodes given by
 // its arcs (from, to): component index per node (Tarjan's algorithm).
 std::vector<int> strongly_connected_components(int nodes,
