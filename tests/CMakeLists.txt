@@ -36,6 +36,7 @@ add_executable(fatgraph_offline_tests
   offline/project_test.cpp
   offline/compile_test.cpp
   offline/parameterize_test.cpp
+  offline/pictures_test.cpp
   test_paths.cpp
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <utility>
@@ -133,7 +134,11 @@ Command add_distance_command(CLI::App& root) {
             const double seconds =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             if (image) {
-              auto st = image->write_png(args->png);
+              std::vector<ClipLabel> labels;
+              for (std::size_t c = 0; c < clips.size(); ++c)
+                labels.push_back({std::filesystem::path(args->files[c]).stem().string(),
+                                  clips[c].motion.frame_count});
+              auto st = image->write_picture(args->png, labels, 1.0 / pf->frame_time());
               if (!st) return fail(st.error());
             }
             const double pairs = static_cast<double>(n) * n;

@@ -39,7 +39,8 @@ Command add_report_command(CLI::App& root) {
   app->add_option("-o,--output", args->dir,
                   "Folder to write timeline.png, distance.png, summary.json/txt")
       ->required();
-  app->add_option("--width", args->width, "Timeline width in pixels")->check(CLI::Range(64, 16384));
+  app->add_option("--width", args->width, "Timeline width in pixels")
+      ->check(CLI::Range(320, 16384));
   app->add_flag("--json", args->json, "Also print the summary as JSON");
   app->add_flag("--quiet", args->quiet, "No progress line");
   return {app, [args]() -> int {
@@ -55,11 +56,13 @@ Command add_report_command(CLI::App& root) {
             const std::string dir = args->dir + "/";
             const FatGraph& g = project->graph;
 
-            std::vector<int> frames;
-            for (const ProjectClip& c : project->clips) frames.push_back(c.frames);
+            std::vector<ClipLabel> labels;
+            for (const ProjectClip& c : project->clips)
+              labels.push_back({std::filesystem::path(c.path).stem().string(), c.frames});
             TimelineOptions to;
             to.width = args->width;
-            if (auto s = write_png(dir + "timeline.png", draw_timeline(frames, g, to)); !s)
+            to.fps = project->fps;
+            if (auto s = write_timeline(dir + "timeline.png", labels, g, to); !s)
               return fail(s.error());
 
             DistanceImage heat(features->frame_count(), 1024);
@@ -68,7 +71,8 @@ Command add_report_command(CLI::App& root) {
             auto streamed = for_each_distance_block(
                 *features, [&](const DistanceBlock& b) { heat.add(b); }, run);
             if (!streamed) return fail(streamed.error());
-            if (auto s = heat.write_png(dir + "distance.png"); !s) return fail(s.error());
+            if (auto s = heat.write_picture(dir + "distance.png", labels, project->fps); !s)
+              return fail(s.error());
 
             nlohmann::json summary = graph_summary(*features, g);
             summary["project"] = args->project;

@@ -16,6 +16,7 @@ add_library(fatgraph_offline
   png_writer.cpp
   project.cpp
   timeline_image.cpp
+  cairo_picture.cpp
   compile.cpp
   synthesize.cpp
   motion_quality.cpp

@@ -1,14 +1,10 @@
 #include "fatgraph/offline/parameter_picture.h"
 
-#include <cairo-svg.h>
-#include <cairo.h>
-
 #include <algorithm>
 #include <cmath>
-#include <ostream>
 #include <sstream>
 
-#include "fatgraph/core/atomic_file.h"
+#include "cairo_picture.h"
 
 namespace fg {
 
@@ -39,22 +35,11 @@ std::string metres(double m) {
   return o.str();
 }
 
-// A round length near a fifth of `span` for the scale bar.
-double round_length(double span) {
-  const double target = span / 5.0;
-  const double p = std::pow(10.0, std::floor(std::log10(target)));
-  for (double f : {1.0, 2.0, 5.0, 10.0})
-    if (f * p >= target) return f * p;
-  return 10.0 * p;
-}
-
 void draw(cairo_t* cr, const rt::Asset& asset, const Parameterization& p,
           const ParameterPictureOptions& o) {
   const rt::ParameterSpace& s = p.space;
   const double side = o.size;
   const double width = side + 2 * kMargin, height = side + 2 * kMargin + kCaption;
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
   cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
 
   Frame f;
@@ -142,7 +127,7 @@ void draw(cairo_t* cr, const rt::Asset& asset, const Parameterization& p,
   text(cr, ax + 4, ay - arrow - 6, upright ? "v (up)" : "v (forward)");
 
   // Scale bar and extent.
-  const double bar = round_length(std::max(du, dv));
+  const double bar = picture::round_step(std::max(du, dv) / 5.0);
   const double by = kMargin + side + 22;
   cairo_set_source_rgb(cr, 0, 0, 0);
   cairo_set_line_width(cr, 2.0);
@@ -168,12 +153,6 @@ void draw(cairo_t* cr, const rt::Asset& asset, const Parameterization& p,
   (void)height;
 }
 
-cairo_status_t to_stream(void* closure, const unsigned char* data, unsigned int length) {
-  auto* out = static_cast<std::ostream*>(closure);
-  out->write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(length));
-  return *out ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
-}
-
 double picture_width(const ParameterPictureOptions& o) { return o.size + 2 * kMargin; }
 double picture_height(const ParameterPictureOptions& o) { return o.size + 2 * kMargin + kCaption; }
 
@@ -187,34 +166,16 @@ Status check(const ParameterPictureOptions& o, const std::string& path) {
 Status write_parameter_png(const std::string& path, const rt::Asset& asset,
                            const Parameterization& p, const ParameterPictureOptions& o) {
   if (Status s = check(o, path); !s) return s;
-  cairo_surface_t* surface = cairo_image_surface_create(
-      CAIRO_FORMAT_RGB24, static_cast<int>(picture_width(o)), static_cast<int>(picture_height(o)));
-  cairo_t* cr = cairo_create(surface);
-  draw(cr, asset, p, o);
-  cairo_destroy(cr);
-  const Status written = write_file_atomically(path, [&](std::ostream& out) -> std::string {
-    return cairo_surface_write_to_png_stream(surface, to_stream, &out) == CAIRO_STATUS_SUCCESS
-               ? std::string()
-               : std::string("cannot write the PNG");
-  });
-  cairo_surface_destroy(surface);
-  return written;
+  return picture::write_png(path, static_cast<int>(picture_width(o)),
+                            static_cast<int>(picture_height(o)),
+                            [&](cairo_t* cr) { draw(cr, asset, p, o); });
 }
 
 Status write_parameter_svg(const std::string& path, const rt::Asset& asset,
                            const Parameterization& p, const ParameterPictureOptions& o) {
   if (Status s = check(o, path); !s) return s;
-  return write_file_atomically(path, [&](std::ostream& out) -> std::string {
-    cairo_surface_t* surface =
-        cairo_svg_surface_create_for_stream(to_stream, &out, picture_width(o), picture_height(o));
-    cairo_t* cr = cairo_create(surface);
-    draw(cr, asset, p, o);
-    cairo_destroy(cr);
-    cairo_surface_finish(surface);
-    const cairo_status_t st = cairo_surface_status(surface);
-    cairo_surface_destroy(surface);
-    return st == CAIRO_STATUS_SUCCESS && out ? std::string() : std::string("cannot write the SVG");
-  });
+  return picture::write_svg(path, picture_width(o), picture_height(o),
+                            [&](cairo_t* cr) { draw(cr, asset, p, o); });
 }
 
 }  // namespace fg
