@@ -37,6 +37,7 @@ add_executable(fatgraph_offline_tests
   offline/compile_test.cpp
   offline/parameterize_test.cpp
   offline/pictures_test.cpp
+  offline/kicks_test.cpp
   test_paths.cpp
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).

@@ -8,6 +8,8 @@
 #include <iostream>
 
 #include "cli_common.h"
+#include "fatgraph/core/body_root.h"
+#include "fatgraph/offline/build_profile.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/pose_features.h"
 #include "fatgraph/offline/project.h"
@@ -74,13 +76,15 @@ nlohmann::json graph_summary(const PoseFeatures& f, const FatGraph& g) {
 
 Status save_built_project(const std::string& path, const std::vector<std::string>& files,
                           const ImportArgs& import, const PoseFeatures& features,
-                          const GraphBuildOptions& options, const FatGraph& graph) {
+                          const GraphBuildOptions& options, const FatGraph& graph,
+                          const std::vector<double>& joint_weights) {
   auto import_options = to_import_options(import);
   if (!import_options) return import_options.error();
   Project p = project_of_clips(files, *import_options, features);
   p.fps = import_options->fps.value_or(30.0);
   p.window = features.window();
   p.height = features.height();
+  p.joint_weights = joint_weights;
   p.pose_threshold = graph.pose_threshold;
   p.edge_threshold = graph.edge_threshold;
   p.hubs = options.hubs;
@@ -98,6 +102,7 @@ Command add_build_command(CLI::App& root) {
     GraphBuildOptions graph;
     std::vector<std::string> bases;
     int window = 0;
+    std::string profile = "general";
     bool json = false, quiet = false;
   };
   auto args = std::make_shared<Args>();
@@ -124,6 +129,10 @@ Command add_build_command(CLI::App& root) {
   app->add_option("--min-gap", args->graph.min_gap_s,
                   "Seconds between matches of one hub (default 0.3)")
       ->check(positive_number(kMaxMinGapSeconds, "a duration in seconds"));
+  app->add_option("--profile", args->profile,
+                  "Settings for a kind of corpus: general, or kicks (sparring: stances by the "
+                  "legs, wider thresholds; docs/graph.md)")
+      ->check(CLI::IsMember({"general", "kicks"}));
   app->add_option("--base", args->bases, "A base frame CLIP:FRAME you choose (repeatable)")
       ->check(frame_ref_check());
   app->add_flag("--json", args->json, "Print a JSON summary");
@@ -145,9 +154,21 @@ Command add_build_command(CLI::App& root) {
             for (const Motion& m : clips) pointers.push_back(&m);
             PoseFeatureOptions fo;
             fo.window = args->window;
+            GraphBuildOptions o = args->graph;
+            const BuildProfileSettings profile =
+                build_profile_settings(*parse_build_profile(args->profile));
+            if (profile.legs_only) {
+              fo.joint_weights = leg_chain_weights(clips[0].skeleton, find_body_root(clips[0]));
+              if (fo.joint_weights.empty())
+                return fail(args->files[0] + ": --profile " + args->profile +
+                            " needs a left and a right foot (joints named foot, toe or ankle "
+                            "with a left/right prefix); found none on one side");
+            }
+            // The profile's thresholds unless given on the command line.
+            if (o.pose_threshold == 0.0) o.pose_threshold = profile.pose_threshold;
+            if (o.edge_threshold == 0.0) o.edge_threshold = profile.edge_threshold;
             auto features = PoseFeatures::build(pointers, fo);
             if (!features) return fail(features.error());
-            GraphBuildOptions o = args->graph;
             auto import_options = to_import_options(args->import);
             if (!import_options) return fail(import_options.error());
             const Project refs = project_of_clips(args->files, *import_options, *features);
@@ -167,8 +188,8 @@ Command add_build_command(CLI::App& root) {
             nlohmann::json summary = graph_summary(*features, *graph);
             summary["seconds"] = seconds;
             if (!args->output.empty()) {
-              auto saved =
-                  save_built_project(args->output, args->files, args->import, *features, o, *graph);
+              auto saved = save_built_project(args->output, args->files, args->import, *features, o,
+                                              *graph, fo.joint_weights);
               if (!saved) return fail(saved.error());
             }
             if (args->json) {

@@ -21,7 +21,8 @@ nlohmann::json graph_summary(const PoseFeatures& features, const FatGraph& graph
 // the metric and thresholds used, and the graph.
 Status save_built_project(const std::string& path, const std::vector<std::string>& files,
                           const ImportArgs& import, const PoseFeatures& features,
-                          const GraphBuildOptions& options, const FatGraph& graph);
+                          const GraphBuildOptions& options, const FatGraph& graph,
+                          const std::vector<double>& joint_weights = {});
 
 Command add_report_command(CLI::App& root);
 

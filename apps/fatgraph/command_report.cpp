@@ -10,6 +10,7 @@
 #include "command_build.h"
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/offline/distance_matrix.h"
+#include "fatgraph/offline/fat_edge_stats.h"
 #include "fatgraph/offline/heatmap.h"
 #include "fatgraph/offline/project.h"
 #include "fatgraph/offline/timeline_image.h"
@@ -21,6 +22,12 @@ namespace {
 std::string hex(const std::array<unsigned char, 3>& c) {
   char buf[8];
   std::snprintf(buf, sizeof buf, "#%02x%02x%02x", c[0], c[1], c[2]);
+  return buf;
+}
+
+std::string seconds_text(double a, double b) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f-%.2f s", a, b);
   return buf;
 }
 
@@ -80,8 +87,23 @@ Command add_report_command(CLI::App& root) {
               summary["hubs"][h]["colour"] = hex(hub_colour(static_cast<int>(h)));
               summary["hubs"][h]["base_ref"] = format_frame_ref(*project, g.hubs[h].base);
             }
-            for (std::size_t k = 0; k < g.fat_edges.size(); ++k)
-              summary["fat_edges"][k]["colour"] = hex(fat_edge_colour(g, static_cast<int>(k)));
+            std::vector<const Motion*> motions;
+            for (const Motion& m : *clips) motions.push_back(&m);
+            auto stats = fat_edge_stats(motions, g, features->height());
+            if (!stats) return fail(Error{args->project, 0, stats.error().message});
+            for (std::size_t k = 0; k < g.fat_edges.size(); ++k) {
+              const FatEdgeStats& st = (*stats)[k];
+              nlohmann::json& j = summary["fat_edges"][k];
+              j["colour"] = hex(fat_edge_colour(g, static_cast<int>(k)));
+              j["segments"] = st.segments;
+              j["seconds_min"] = st.seconds_min;
+              j["seconds_max"] = st.seconds_max;
+              j["fastest_effector"] = st.fastest_effector;
+              j["peak_speed_m_s"] = st.peak_speed;
+              j["peak_height"] = st.peak_height;  // fraction of the body height over the floor
+              j["kicks_left"] = st.kicks_left;
+              j["kicks_right"] = st.kicks_right;
+            }
             std::ostringstream text;
             text << "fatgraph report of " << args->project << "\n"
                  << features->frame_count() << " frames in " << project->clips.size()
@@ -102,7 +124,19 @@ Command add_report_command(CLI::App& root) {
                    << ")" << (fe.name.empty() ? "" : " '" + fe.name + "'") << ": hub " << fe.from
                    << " -> hub " << fe.to << ", " << fe.members.size() << " segments of "
                    << summary["fat_edges"][k]["frames_min"] << "-"
-                   << summary["fat_edges"][k]["frames_max"] << " frames\n";
+                   << summary["fat_edges"][k]["frames_max"] << " frames ("
+                   << seconds_text((*stats)[k].seconds_min, (*stats)[k].seconds_max) << ")";
+              const FatEdgeStats& st = (*stats)[k];
+              if (!st.fastest_effector.empty()) {
+                char buf[160];
+                std::snprintf(buf, sizeof buf,
+                              "; fastest %s at %.2f m/s, up to %.0f%% of the height over the floor",
+                              st.fastest_effector.c_str(), st.peak_speed, 100.0 * st.peak_height);
+                text << buf;
+              }
+              if (st.kicks_left + st.kicks_right > 0)
+                text << "; kicks: " << st.kicks_left << " left, " << st.kicks_right << " right";
+              text << "\n";
             }
             auto json_saved = write_file_atomically(dir + "summary.json", [&](std::ostream& out) {
               out << utf8_json(summary).dump(2) << "\n";

@@ -23,6 +23,9 @@ add_library(fatgraph_offline
   parameterize.cpp
   parameter_settings.cpp
   parameter_picture.cpp
+  fat_edge_stats.cpp
+  feet.cpp
+  build_profile.cpp
 )
 add_library(fatgraph::offline ALIAS fatgraph_offline)
 target_include_directories(fatgraph_offline PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
