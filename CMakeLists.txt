@@ -39,6 +39,14 @@ if(FATGRAPH_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The fuzz targets need the libraries instrumented too: without it libFuzzer
+# sees only the harness's own branches (coverage-blind over the readers and
+# the loader) and AddressSanitizer checks none of the library code.
+if(FATGRAPH_BUILD_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Threads REQUIRED)
 
 add_subdirectory(src/core)
