@@ -38,6 +38,7 @@ add_executable(fatgraph_offline_tests
   offline/parameterize_test.cpp
   offline/pictures_test.cpp
   offline/kicks_test.cpp
+  offline/graph_parts_test.cpp
   test_paths.cpp
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -11,6 +12,7 @@
 #include "fatgraph/core/body_root.h"
 #include "fatgraph/offline/build_profile.h"
 #include "fatgraph/offline/graph_builder.h"
+#include "fatgraph/offline/graph_parts.h"
 #include "fatgraph/offline/pose_features.h"
 #include "fatgraph/offline/project.h"
 
@@ -71,7 +73,30 @@ nlohmann::json graph_summary(const PoseFeatures& f, const FatGraph& g) {
     e["frames_max"] = longest;
     j["fat_edges"].push_back(e);
   }
+  j["connected_parts"] = nlohmann::json::array();
+  for (const GraphPart& part : strongly_connected_parts(g, f.frame_count()))
+    j["connected_parts"].push_back({{"hubs", part.hubs},
+                                    {"fat_edges", part.fat_edges},
+                                    {"segments", part.segments},
+                                    {"share", part.share}});
   return j;
+}
+
+std::string connected_parts_text(const nlohmann::json& summary) {
+  const auto& parts = summary["connected_parts"];
+  std::string out = std::to_string(parts.size()) + " strongly connected part" +
+                    (parts.size() == 1 ? "" : "s") +
+                    (parts.size() > 1 ? " (a character stays in the one it starts in)" : "") + "\n";
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    std::string hubs;
+    for (const auto& h : parts[i]["hubs"]) hubs += (hubs.empty() ? "" : ", ") + h.dump();
+    char share[32];
+    std::snprintf(share, sizeof share, "%.0f%%", 100.0 * parts[i]["share"].get<double>());
+    out += "  part " + std::to_string(i) + ": hubs " + hubs + "; " +
+           std::to_string(parts[i]["fat_edges"].size()) + " fat edges, " +
+           parts[i]["segments"].dump() + " segments, " + share + " of the motion\n";
+  }
+  return out;
 }
 
 Status save_built_project(const std::string& path, const std::vector<std::string>& files,
@@ -206,6 +231,7 @@ Command add_build_command(CLI::App& root) {
                 std::cout << "  fat edge " << e << ": hub " << graph->fat_edges[e].from
                           << " -> hub " << graph->fat_edges[e].to << ", "
                           << graph->fat_edges[e].members.size() << " segments\n";
+              std::cout << connected_parts_text(summary);
             }
             return 0;
           }};

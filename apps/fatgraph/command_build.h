@@ -16,6 +16,8 @@ Command add_build_command(CLI::App& root);
 // The JSON summary of a graph (frames, hubs with base and match_count,
 // edges, fat edges with from, to, members).
 nlohmann::json graph_summary(const PoseFeatures& features, const FatGraph& graph);
+// The summary's strongly connected parts as lines of text.
+std::string connected_parts_text(const nlohmann::json& summary);
 
 // Saves the project of a fresh build: the clips with their import settings,
 // the metric and thresholds used, and the graph.

@@ -138,6 +138,7 @@ Command add_report_command(CLI::App& root) {
                 text << "; kicks: " << st.kicks_left << " left, " << st.kicks_right << " right";
               text << "\n";
             }
+            text << connected_parts_text(summary);
             auto json_saved = write_file_atomically(dir + "summary.json", [&](std::ostream& out) {
               out << utf8_json(summary).dump(2) << "\n";
               return std::string();

@@ -26,6 +26,7 @@ add_library(fatgraph_offline
   fat_edge_stats.cpp
   feet.cpp
   build_profile.cpp
+  graph_parts.cpp
 )
 add_library(fatgraph::offline ALIAS fatgraph_offline)
 target_include_directories(fatgraph_offline PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)

@@ -32,47 +32,6 @@ Result<rt::Asset> compile_loaded_project(const Project& project, const std::stri
   return asset;
 }
 
-std::vector<int> strongly_connected_components(int nodes,
-                                               const std::vector<std::pair<int, int>>& arcs) {
-  std::vector<std::vector<int>> out(static_cast<std::size_t>(nodes));
-  for (auto [a, b] : arcs) out[static_cast<std::size_t>(a)].push_back(b);
-  std::vector<int> index(static_cast<std::size_t>(nodes), -1), low(index.size()),
-      comp(index.size(), -1);
-  std::vector<int> stack;
-  std::vector<bool> on_stack(index.size(), false);
-  int next_index = 0, components = 0;
-  // Tarjan (1972). Hub graphs are small (at most a few dozen hubs), so the
-  // recursion is shallow.
-  std::function<void(int)> visit = [&](int v) {
-    const auto u = static_cast<std::size_t>(v);
-    index[u] = low[u] = next_index++;
-    stack.push_back(v);
-    on_stack[u] = true;
-    for (int w : out[u]) {
-      const auto x = static_cast<std::size_t>(w);
-      if (index[x] < 0) {
-        visit(w);
-        low[u] = std::min(low[u], low[x]);
-      } else if (on_stack[x]) {
-        low[u] = std::min(low[u], index[x]);
-      }
-    }
-    if (low[u] == index[u]) {
-      for (;;) {
-        const int w = stack.back();
-        stack.pop_back();
-        on_stack[static_cast<std::size_t>(w)] = false;
-        comp[static_cast<std::size_t>(w)] = components;
-        if (w == v) break;
-      }
-      ++components;
-    }
-  };
-  for (int v = 0; v < nodes; ++v)
-    if (index[static_cast<std::size_t>(v)] < 0) visit(v);
-  return comp;
-}
-
 namespace {
 
 constexpr float kPi = 3.14159265358979f;

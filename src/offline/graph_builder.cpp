@@ -9,6 +9,7 @@
 
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/dtw.h"
+#include "fatgraph/offline/graph_parts.h"
 
 namespace fg {
 
@@ -106,6 +107,7 @@ class TakenFrames {
     for (int t = lo; t < hi; ++t) taken_[static_cast<std::size_t>(t)] = 1;
   }
   bool operator()(int t) const { return taken_[static_cast<std::size_t>(t)] != 0; }
+  void clear() { std::fill(taken_.begin(), taken_.end(), 0); }
 
  private:
   const PoseFeatures& f_;
@@ -317,12 +319,16 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
   FatGraph g;
   g.pose_threshold = pose_threshold;
   TakenFrames taken(f, gap);
+  // Frames inside a blendable fat edge's segment (filled by the automatic
+  // search below): an automatic hub after the first does not match there.
+  std::vector<char> covered(static_cast<std::size_t>(f.frame_count()), 0);
   auto add_hub = [&](int base, bool user) {
     Hub h;
     h.base = base;
     h.user_base = user;
     for (int m : scan.matches[static_cast<std::size_t>(base)])
-      if (m == base || !taken(m)) h.matches.push_back(m);
+      if (m == base || (!taken(m) && (user || !covered[static_cast<std::size_t>(m)])))
+        h.matches.push_back(m);
     if (previous)
       for (const Hub& p : previous->hubs)
         if (p.base == base) {
@@ -338,12 +344,14 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
   // Automatic hubs. With --hubs N the search follows the paper: the next hub
   // is the frame with the most matches among frames no hub matches yet. Left
   // to itself (no --hubs) it also skips frames that already lie inside a
-  // blendable fat edge (one with two or more segments): on walking data any
-  // phase would otherwise make a second hub that only cuts every cycle in
-  // two, while on kicks the stance the kicks return to is still found.
+  // blendable fat edge (one with two or more segments), and takes none of
+  // its matches there: on walking data any phase would otherwise make a
+  // second hub that only cuts every cycle in two (in a corpus of short takes
+  // the takes' ends are enough to qualify such a hub), while on kicks the
+  // stance the kicks return to is still found.
   const bool automatic = o.hubs == 0;
   const int automatic_limit = automatic ? 16 : o.hubs;
-  std::vector<char> covered(static_cast<std::size_t>(f.frame_count()), 0);
+  TakenFrames rejected(f, gap);  // near hubs the search tried and dropped
   int min_count = min_matches;
   for (int k = 0; k < automatic_limit; ++k) {
     if (automatic && !g.hubs.empty()) {
@@ -363,7 +371,7 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
     std::size_t best_count = 0;
     double best_mean = 0.0;
     for (int b = 0; b < f.frame_count(); ++b) {
-      if (!usable(b)) continue;
+      if (!usable(b) || rejected(b)) continue;
       std::size_t count = 0;
       for (int m : scan.matches[static_cast<std::size_t>(b)]) count += usable(m) ? 1 : 0;
       const double mean = scan.mean_distance[static_cast<std::size_t>(b)];
@@ -375,6 +383,24 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
     }
     if (best < 0 || static_cast<int>(best_count) < min_count) break;
     add_hub(best, false);
+    // Left to itself, the search keeps a later hub only if it joins the
+    // largest strongly connected part: a hub the character can reach but
+    // never leave (or never reach) splits the motion instead of adding to
+    // it. Its frames are not tried again.
+    if (automatic && g.hubs.size() > 1) {
+      FatGraph trial = g;
+      if (auto s = rebuild_edges(f, trial, edge_threshold); !s) return s.error();
+      const std::vector<GraphPart> parts = strongly_connected_parts(trial, f.frame_count());
+      const int added = static_cast<int>(g.hubs.size()) - 1;
+      if (parts.empty() || !std::binary_search(parts[0].hubs.begin(), parts[0].hubs.end(), added)) {
+        for (int m : g.hubs.back().matches) rejected.take(m);
+        g.hubs.pop_back();
+        taken.clear();
+        for (const Hub& h : g.hubs)
+          for (int m : h.matches) taken.take(m);
+        continue;
+      }
+    }
     // Without an explicit --min-matches, a later hub must be worth a fifth
     // of the first: a handful of clip starts is not a hub.
     if (automatic && o.min_matches == 0 && g.hubs.size() == 1)

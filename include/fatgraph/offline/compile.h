@@ -25,6 +25,7 @@
 
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/motion.h"
+#include "fatgraph/offline/graph_parts.h"
 #include "fatgraph/offline/pose_features.h"
 #include "fatgraph/offline/project.h"
 #include "fatgraph/runtime/asset.h"
@@ -82,10 +83,5 @@ struct CompileReport {
 [[nodiscard]] Result<rt::Asset> compile_loaded_project(
     const Project& project, const std::string& file, const CompileOptions& options = {},
     CompileReport* report = nullptr, const std::function<void(double)>& import_progress = {});
-
-// Strongly connected components of a directed graph of `nodes` nodes given by
-// its arcs (from, to): component index per node (Tarjan's algorithm).
-std::vector<int> strongly_connected_components(int nodes,
-                                               const std::vector<std::pair<int, int>>& arcs);
 
 }  // namespace fg
