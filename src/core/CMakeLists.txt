@@ -14,6 +14,8 @@ add_library(fatgraph_core
   bvh_reader.cpp
   bvh_writer.cpp
   asf_amc_reader.cpp
+  asf_parser.cpp
+  amc_parser.cpp
   import.cpp
 )
 add_library(fatgraph::core ALIAS fatgraph_core)
