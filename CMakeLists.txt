@@ -11,6 +11,7 @@ option(FATGRAPH_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(FATGRAPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FATGRAPH_WERROR "Treat warnings in first-party code as errors" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_INSTALL "Generate the install rules and the CMake package" ${PROJECT_IS_TOP_LEVEL})
+option(FATGRAPH_ASSERTS "Check documented preconditions (FG_ASSERT); always on in Debug, sanitized and fuzz builds" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -32,6 +33,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 if(FATGRAPH_WERROR)
   target_compile_options(fatgraph_warnings INTERFACE -Werror)
+endif()
+
+if(FATGRAPH_ASSERTS OR FATGRAPH_SANITIZE OR FATGRAPH_BUILD_FUZZ)
+  add_compile_definitions(FATGRAPH_ASSERTS)
+else()
+  add_compile_definitions($<$<CONFIG:Debug>:FATGRAPH_ASSERTS>)
 endif()
 
 if(FATGRAPH_SANITIZE)

@@ -13,6 +13,7 @@ add_library(fatgraph_core
   text_scanner.cpp
   bvh_reader.cpp
   bvh_writer.cpp
+  assert.cpp
   asf_amc_reader.cpp
   asf_parser.cpp
   amc_parser.cpp

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "fatgraph/core/assert.h"
+
 namespace fg {
 
 void Motion::resize(int frames) {
@@ -36,6 +38,8 @@ std::string validate_motion(const Motion& m) {
 }
 
 Motion slice_frames(const Motion& m, int first, int last) {
+  FG_ASSERT(0 <= first && first <= last && last <= m.frame_count,
+            "slice_frames: 0 <= first <= last <= frame_count");
   Motion out;
   out.skeleton = m.skeleton;
   out.frame_time = m.frame_time;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fatgraph/core/assert.h"
+
 namespace fg {
 
 void sample_pose(const Motion& m, double t, std::span<Quat> rotations,
@@ -22,6 +24,7 @@ void sample_pose(const Motion& m, double t, std::span<Quat> rotations,
 }
 
 Motion resample(const Motion& m, double fps) {
+  FG_ASSERT(fps > 0.0 && std::isfinite(fps), "resample: the rate must be positive and finite");
   Motion out;
   out.skeleton = m.skeleton;
   out.source = m.source;

@@ -2,6 +2,8 @@
 
 #include <unordered_set>
 
+#include "fatgraph/core/assert.h"
+
 namespace fg {
 
 std::optional<int> Skeleton::find(std::string_view name) const {
@@ -12,6 +14,8 @@ std::optional<int> Skeleton::find(std::string_view name) const {
 
 int Skeleton::add_joint(std::string name, int parent, Vec3 offset, RotationOrder order,
                         bool position_channels) {
+  FG_ASSERT(parent < joint_count() && (parent >= 0 || names.empty()),
+            "add_joint: the parent must be an earlier joint (only the first joint has none)");
   names.push_back(std::move(name));
   parents.push_back(parent);
   offsets.push_back(offset);

@@ -3,11 +3,15 @@
 #include <algorithm>
 #include <functional>
 
+#include "fatgraph/core/assert.h"
+
 namespace fg {
 
 std::vector<int> strongly_connected_components(int nodes,
                                                const std::vector<std::pair<int, int>>& arcs) {
   std::vector<std::vector<int>> out(static_cast<std::size_t>(nodes));
+  for ([[maybe_unused]] auto [a, b] : arcs)
+    FG_ASSERT(a >= 0 && a < nodes && b >= 0 && b < nodes, "an arc's ends must be nodes");
   for (auto [a, b] : arcs) out[static_cast<std::size_t>(a)].push_back(b);
   std::vector<int> index(static_cast<std::size_t>(nodes), -1), low(index.size()),
       comp(index.size(), -1);

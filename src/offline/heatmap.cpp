@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "cairo_picture.h"
+#include "fatgraph/core/assert.h"
 #include "fatgraph/offline/png_writer.h"
 
 namespace fg {
@@ -14,7 +15,9 @@ DistanceImage::DistanceImage(int n, int max_size)
     : n_(n),
       size_(std::min(n, max_size)),
       sum_(static_cast<std::size_t>(size_) * static_cast<std::size_t>(size_), 0.0),
-      count_(static_cast<std::size_t>(size_) * static_cast<std::size_t>(size_), 0) {}
+      count_(static_cast<std::size_t>(size_) * static_cast<std::size_t>(size_), 0) {
+  FG_ASSERT(n >= 1 && max_size >= 1, "DistanceImage: at least one frame and one pixel");
+}
 
 void DistanceImage::add(const DistanceBlock& block) {
   const auto px = [&](int frame) {

@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <ostream>
 
+#include "fatgraph/core/assert.h"
 #include "fatgraph/core/atomic_file.h"
 
 namespace fg {
 
 RgbImage::RgbImage(int w, int h, unsigned char r, unsigned char g, unsigned char b)
     : width(w), height(h), rgb(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 3) {
+  FG_ASSERT(w >= 1 && h >= 1, "RgbImage: at least one pixel");
   fill(0, 0, w, h, r, g, b);
 }
 
