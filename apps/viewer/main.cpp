@@ -1,9 +1,11 @@
 // fatgraph-viewer: play a compiled fat graph live (play mode), steering a
 // character with a gamepad's left stick, the keyboard or the mouse on the
 // parameter pad, choosing actions at hubs by key, and clicking targets; a
-// crowd mode; a scripted headless mode for tests (--script, --frames,
-// --screenshot, --report). The logic is in play_model / camera /
-// viewer_script, the GL in renderer.
+// crowd mode; parameterize mode (a fat edge's 2D space drawn, points picked
+// and weights edited, played live); a scripted headless mode for tests
+// (--script, --frames, --screenshot, --report, --mode). The logic is in
+// play_model / param_model / camera / viewer_script, the GL in renderer,
+// parameterize mode's panel in param_view.
 #include <GLFW/glfw3.h>
 #include <backends/imgui_impl_glfw.h>
 #include <backends/imgui_impl_opengl3.h>
@@ -27,6 +29,8 @@
 #include "fatgraph/offline/project.h"
 #include "fatgraph/runtime/asset_file.h"
 #include "fatgraph/runtime/parameter_space.h"
+#include "param_model.h"
+#include "param_view.h"
 #include "play_model.h"
 #include "renderer.h"
 #include "viewer_script.h"
@@ -106,7 +110,7 @@ void parameter_pad(PlayModel& play) {
 
 int main(int argc, char** argv) {
   CLI::App app{"fatgraph-viewer: play a fat graph live"};
-  std::string file, script_file, shot, report_file;
+  std::string file, script_file, shot, report_file, mode_name = "play";
   int frames = 0, width = 1280, height = 720, crowd = 0;
   app.add_option("file", file, "Compiled asset (.fg) or project (.fgproj)")->required();
   app.add_option("--script", script_file, "Timed input events (see viewer_script.h)");
@@ -117,6 +121,8 @@ int main(int argc, char** argv) {
   app.add_option("--width", width, "Window width (default 1280)")->check(CLI::Range(320, 8192));
   app.add_option("--height", height, "Window height (default 720)")->check(CLI::Range(240, 8192));
   app.add_option("--crowd", crowd, "Crowd characters at the start")->check(CLI::Range(0, 20000));
+  app.add_option("--mode", mode_name, "Mode at the start: play, author or parameterize")
+      ->check(CLI::IsMember({"play", "author", "parameterize"}));
   CLI11_PARSE(app, argc, argv);
 
   std::vector<ViewerEvent> script;
@@ -161,6 +167,10 @@ int main(int argc, char** argv) {
     } else {
       PlayModel play(*asset);
       if (crowd > 0) play.set_crowd(crowd);
+      ViewerMode mode = parse_viewer_mode(mode_name).value_or(ViewerMode::kPlay);
+      int select_tab = 2;  // frames the tab bar follows `mode` (ImGui selects a frame late)
+      ParamModel param(*asset);
+      ParamView param_view;
       OrbitCamera camera;
       camera.distance = 3.5f * asset->height;
       const bool fixed_step = !script.empty() || frames > 0;
@@ -228,6 +238,17 @@ int main(int argc, char** argv) {
             case ViewerEvent::Kind::kScreenshot:
               shots.push_back(e.text);
               break;
+            case ViewerEvent::Kind::kMode:
+              mode = e.mode;
+              select_tab = 2;
+              break;
+            case ViewerEvent::Kind::kParamEdge:
+            case ViewerEvent::Kind::kParamJoint:
+            case ViewerEvent::Kind::kParamTime:
+            case ViewerEvent::Kind::kParamPick:
+            case ViewerEvent::Kind::kParamWeights:
+              apply_param_event(param, e);
+              break;
           }
         }
 
@@ -274,7 +295,7 @@ int main(int argc, char** argv) {
           if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS)
             camera.orbit(static_cast<float>(mx - prev_x) * 0.01f,
                          static_cast<float>(my - prev_y) * 0.01f);
-          if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+          if (mode == ViewerMode::kPlay && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
             int ww = 0, wh = 0;
             glfwGetWindowSize(window, &ww, &wh);
             const float sx = static_cast<float>(fw) / static_cast<float>(std::max(1, ww));
@@ -288,31 +309,43 @@ int main(int argc, char** argv) {
         prev_y = my;
 
         const auto u0 = std::chrono::steady_clock::now();
-        play.update(dt);
+        if (mode == ViewerMode::kParameterize)
+          param_view.update(param, dt, fixed_step);
+        else
+          play.update(dt);
         update_ms.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - u0)
                 .count());
         clock += dt;
         const Vec3 root = play.character().root().translation;
-        camera.follow({root.x, 0.55f * asset->height, root.z}, dt);
+        camera.follow(mode == ViewerMode::kParameterize
+                          ? param_view.focus(param)
+                          : Vec3{root.x, 0.55f * asset->height, root.z},
+                      dt);
 
         // Draw.
-        renderer.begin(
-            fw, fh, camera.view(),
-            camera.projection(static_cast<float>(fw) / static_cast<float>(std::max(1, fh))));
-        renderer.add_skeleton(*asset, play.character().forward_kinematics(), {0.25f, 0.45f, 0.85f},
-                              asset->height);
-        if (const rt::Crowd* c = play.crowd()) {
-          std::vector<Transform> world(static_cast<std::size_t>(asset->joint_count()));
-          for (const rt::Character& ch : c->characters()) {
-            ch.forward_kinematics(world);
-            renderer.add_skeleton(*asset, world, {0.55f, 0.6f, 0.65f}, asset->height);
+        const Mat4 scene_projection =
+            camera.projection(static_cast<float>(fw) / static_cast<float>(std::max(1, fh)));
+        renderer.begin(fw, fh, camera.view(),
+                       mode == ViewerMode::kParameterize ? shift_image(scene_projection, 0.45f)
+                                                         : scene_projection);
+        if (mode == ViewerMode::kParameterize) {
+          param_view.add_scene(param, renderer);
+        } else {
+          renderer.add_skeleton(*asset, play.character().forward_kinematics(),
+                                {0.25f, 0.45f, 0.85f}, asset->height);
+          if (const rt::Crowd* c = play.crowd()) {
+            std::vector<Transform> world(static_cast<std::size_t>(asset->joint_count()));
+            for (const rt::Character& ch : c->characters()) {
+              ch.forward_kinematics(world);
+              renderer.add_skeleton(*asset, world, {0.55f, 0.6f, 0.65f}, asset->height);
+            }
           }
-        }
-        if (play.has_target()) {
-          renderer.add_sphere(play.target(), 0.04f * asset->height, {0.9f, 0.2f, 0.1f});
-          renderer.add_sphere(play.target_report().expected, 0.025f * asset->height,
-                              {0.1f, 0.7f, 0.2f});
+          if (play.has_target()) {
+            renderer.add_sphere(play.target(), 0.04f * asset->height, {0.9f, 0.2f, 0.1f});
+            renderer.add_sphere(play.target_report().expected, 0.025f * asset->height,
+                                {0.1f, 0.7f, 0.2f});
+          }
         }
         renderer.finish(camera.target);
 
@@ -320,40 +353,60 @@ int main(int argc, char** argv) {
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
         ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-        ImGui::Begin("Play", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-        const rt::FatEdge& e =
-            asset->fat_edges[static_cast<std::size_t>(play.character().fat_edge())];
-        ImGui::Text("Fat edge %d '%s' (%d members)", play.character().fat_edge(), e.name.c_str(),
-                    e.member_count);
-        ImGui::Text("Hub %d -> hub %d, %d blended", e.from_hub, e.to_hub,
-                    play.character().active_members());
-        const int q = play.character().queued_action();
-        ImGui::Text("Queued: %s", q < 0
-                                      ? "(default)"
-                                      : asset->fat_edges[static_cast<std::size_t>(q)].name.c_str());
-        ImGui::Separator();
-        ImGui::TextUnformatted("Actions at the next hub (keys / A B X Y):");
-        const std::vector<ActionSlot> slots = play.action_slots();
-        for (std::size_t k = 0; k < slots.size() && k < 9; ++k)
-          if (ImGui::Button(slots[k].label.c_str())) play.press_action(static_cast<int>(k));
-        ImGui::Separator();
-        parameter_pad(play);
-        ImGui::TextDisabled("WASD / arrows / left stick steer; C centres");
-        ImGui::TextDisabled("click the ground: step there; right drag: orbit");
-        if (play.has_target())
-          ImGui::Text("Target %.2f m outside the reachable region", play.target_report().outside);
-        ImGui::Separator();
-        if (ImGui::SliderInt("crowd", &crowd_slider, 0, 5000)) play.set_crowd(crowd_slider);
-        // Means over the last 60 frames: the whole frame, and the run-time
-        // update (every character's blend, time warp, root and FK).
-        auto recent = [](const std::vector<double>& v) {
-          const std::size_t n = std::min<std::size_t>(v.size(), 60);
-          double sum = 0.0;
-          for (std::size_t k = v.size() - n; k < v.size(); ++k) sum += v[k];
-          return n ? sum / static_cast<double>(n) : 0.0;
+        ImGui::Begin("fatgraph", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+        // The mode tabs; a mode set by --mode or a script selects its tab.
+        auto tab = [&](const char* name, ViewerMode m) {
+          const bool open = ImGui::BeginTabItem(
+              name, nullptr, select_tab > 0 && mode == m ? ImGuiTabItemFlags_SetSelected : 0);
+          if (open && select_tab == 0) mode = m;
+          return open;
         };
-        ImGui::Text("%d characters: frame %.2f ms, update %.3f ms", 1 + play.crowd_size(),
-                    recent(frame_ms), recent(update_ms));
+        if (ImGui::BeginTabBar("modes")) {
+          if (tab("Play", ViewerMode::kPlay)) {
+            const rt::FatEdge& e =
+                asset->fat_edges[static_cast<std::size_t>(play.character().fat_edge())];
+            ImGui::Text("Fat edge %d '%s' (%d members)", play.character().fat_edge(),
+                        e.name.c_str(), e.member_count);
+            ImGui::Text("Hub %d -> hub %d, %d blended", e.from_hub, e.to_hub,
+                        play.character().active_members());
+            const int q = play.character().queued_action();
+            ImGui::Text(
+                "Queued: %s",
+                q < 0 ? "(default)" : asset->fat_edges[static_cast<std::size_t>(q)].name.c_str());
+            ImGui::Separator();
+            ImGui::TextUnformatted("Actions at the next hub (keys / A B X Y):");
+            const std::vector<ActionSlot> slots = play.action_slots();
+            for (std::size_t k = 0; k < slots.size() && k < 9; ++k)
+              if (ImGui::Button(slots[k].label.c_str())) play.press_action(static_cast<int>(k));
+            ImGui::Separator();
+            parameter_pad(play);
+            ImGui::TextDisabled("WASD / arrows / left stick steer; C centres");
+            ImGui::TextDisabled("click the ground: step there; right drag: orbit");
+            if (play.has_target())
+              ImGui::Text("Target %.2f m outside the reachable region",
+                          play.target_report().outside);
+            ImGui::Separator();
+            if (ImGui::SliderInt("crowd", &crowd_slider, 0, 5000)) play.set_crowd(crowd_slider);
+            // Means over the last 60 frames: the whole frame, and the run-time
+            // update (every character's blend, time warp, root and FK).
+            auto recent = [](const std::vector<double>& v) {
+              const std::size_t n = std::min<std::size_t>(v.size(), 60);
+              double sum = 0.0;
+              for (std::size_t k = v.size() - n; k < v.size(); ++k) sum += v[k];
+              return n ? sum / static_cast<double>(n) : 0.0;
+            };
+            ImGui::Text("%d characters: frame %.2f ms, update %.3f ms", 1 + play.crowd_size(),
+                        recent(frame_ms), recent(update_ms));
+            ImGui::EndTabItem();
+          }
+          // Author mode (apps/viewer/author_*): its tab goes here.
+          if (tab("Parameterize", ViewerMode::kParameterize)) {
+            param_view.draw(param);
+            ImGui::EndTabItem();
+          }
+          ImGui::EndTabBar();
+        }
+        if (select_tab > 0) --select_tab;
         ImGui::End();
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
@@ -391,6 +444,7 @@ int main(int argc, char** argv) {
         j["played"] = play.played();
         j["characters"] = 1 + play.crowd_size();
         j["control"] = {play.control_u(), play.control_v()};
+        if (mode == ViewerMode::kParameterize) j["param"] = param_report(param);
         const Status st = write_file_atomically(report_file, [&](std::ostream& out) -> std::string {
           out << j.dump(2) << "\n";
           return out ? std::string() : std::string("cannot write");

@@ -134,4 +134,10 @@ bool intersect_plane(const Ray& ray, Vec3 point, Vec3 n, Vec3& hit) {
   return true;
 }
 
+Mat4 shift_image(const Mat4& projection, float ndc_dx) {
+  Mat4 shift = Mat4::identity();
+  shift.at(0, 3) = ndc_dx;  // x' = x + dx w, so x'/w = x/w + dx
+  return shift * projection;
+}
+
 }  // namespace fg::viewer

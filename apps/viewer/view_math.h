@@ -41,6 +41,11 @@ Mat4 transform(Vec3 t, Quat q, Vec3 scale);
 // The rotation taking +Y onto the unit vector `d`.
 Quat rotation_from_y(Vec3 d);
 
+// `projection` followed by a shift of the image by `ndc_dx` (in normalised
+// device coordinates: 1 = half the view's width), to keep the scene clear of
+// a wide panel.
+Mat4 shift_image(const Mat4& projection, float ndc_dx);
+
 struct Ray {
   Vec3 origin{}, direction{};  // direction unit
 };

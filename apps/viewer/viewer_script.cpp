@@ -22,6 +22,13 @@ bool known_key(const std::string& k) {
 
 }  // namespace
 
+std::optional<ViewerMode> parse_viewer_mode(std::string_view name) {
+  if (name == "play") return ViewerMode::kPlay;
+  if (name == "author") return ViewerMode::kAuthor;
+  if (name == "parameterize") return ViewerMode::kParameterize;
+  return std::nullopt;
+}
+
 Result<std::vector<ViewerEvent>> parse_viewer_script(std::string_view text,
                                                      const std::string& file) {
   std::vector<ViewerEvent> events;
@@ -83,10 +90,39 @@ Result<std::vector<ViewerEvent>> parse_viewer_script(std::string_view text,
           return fail("expected 'at T " + k + " " + (k == "action" ? "NAME" : "FILE") + "'");
         e.kind = k == "action" ? ViewerEvent::Kind::kAction : ViewerEvent::Kind::kScreenshot;
         e.text = w[3];
+      } else if (k == "mode") {
+        const auto mode = w.size() == 4 ? parse_viewer_mode(w[3]) : std::nullopt;
+        if (!mode) return fail("expected 'at T mode play|author|parameterize'");
+        e.kind = ViewerEvent::Kind::kMode;
+        e.mode = *mode;
+        e.text = w[3];
+      } else if (k == "param-edge") {
+        m = numbers(1, 0.0, 1e6, v);
+        e.kind = ViewerEvent::Kind::kParamEdge;
+      } else if (k == "param-time") {
+        m = numbers(1, -1.0, 1e7, v);
+        e.kind = ViewerEvent::Kind::kParamTime;
+      } else if (k == "param-pick") {
+        m = numbers(2, -1.0, 1.0, v);
+        e.kind = ViewerEvent::Kind::kParamPick;
+      } else if (k == "param-joint") {
+        if (w.size() != 4) return fail("expected 'at T param-joint NAME' (or auto)");
+        e.kind = ViewerEvent::Kind::kParamJoint;
+        e.text = w[3];
+      } else if (k == "param-weights") {
+        if (w.size() < 4) return fail("expected 'at T param-weights W0 W1 ...'");
+        for (std::size_t i = 3; i < w.size(); ++i) {
+          double x = 0.0;
+          if (!number(w[i], x) || x < -1.0 || x > 1e6)
+            return fail("expected a weight (-1 or more), got '" + w[i].substr(0, 40) + "'");
+          e.values.push_back(static_cast<float>(x));
+        }
+        e.kind = ViewerEvent::Kind::kParamWeights;
       } else {
         return fail("unknown event '" + k.substr(0, 40) +
-                    "' (expected key, stick, click, screenshot, crowd, action, control or "
-                    "target)");
+                    "' (expected key, stick, click, screenshot, crowd, action, control, "
+                    "target, mode or param-edge, param-joint, param-time, param-pick, "
+                    "param-weights)");
       }
       if (!m.empty()) return fail(m);
       e.a = v[0];

@@ -10,8 +10,16 @@
 //   at T screenshot FILE  a PNG of the window
 //   at T crowd N          N crowd characters (0 removes them)
 //   at T action NAME|INDEX, at T control U V, at T target X Y Z   as in synth
+//   at T mode NAME        switch to mode play, author or parameterize
+// Parameterize mode (param_model.h); a run in progress is waited for:
+//   at T param-edge N     choose fat edge N and parameterize it
+//   at T param-joint NAME choose the joint (auto = automatic), parameterize again
+//   at T param-time F     choose the time (reference frame; -1 = automatic), again
+//   at T param-pick U V   pick the point of control (U, V) in [-1, 1]^2
+//   at T param-weights W0 W1 ...   edit the weights directly (one per member)
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,12 +28,34 @@
 
 namespace fg::viewer {
 
+// The viewer's modes (its tab bar) and their names on the command line
+// (--mode) and in scripts.
+enum class ViewerMode { kPlay, kAuthor, kParameterize };
+std::optional<ViewerMode> parse_viewer_mode(std::string_view name);
+
 struct ViewerEvent {
-  enum class Kind { kKey, kStick, kClick, kScreenshot, kCrowd, kAction, kControl, kTarget };
+  enum class Kind {
+    kKey,
+    kStick,
+    kClick,
+    kScreenshot,
+    kCrowd,
+    kAction,
+    kControl,
+    kTarget,
+    kMode,
+    kParamEdge,
+    kParamJoint,
+    kParamTime,
+    kParamPick,
+    kParamWeights,
+  };
   double time = 0.0;
   Kind kind = Kind::kKey;
-  std::string text;  // key name, screenshot file, action
+  std::string text;  // key name, screenshot file, action, mode, joint
   float a = 0.0f, b = 0.0f, c = 0.0f;
+  std::vector<float> values;  // param-weights
+  ViewerMode mode = ViewerMode::kPlay;
   int line = 0;
 };
 

@@ -21,6 +21,7 @@ add_library(fatgraph_offline
   motion_quality.cpp
   parameterize.cpp
   parameter_settings.cpp
+  parameter_figure.cpp
   parameter_picture.cpp
 )
 add_library(fatgraph::offline ALIAS fatgraph_offline)
