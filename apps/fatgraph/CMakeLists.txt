@@ -18,6 +18,7 @@ add_executable(fatgraph
   command_synth.cpp
   command_param.cpp
   command_bench_runtime.cpp
+  command_demo.cpp
 )
 target_link_libraries(fatgraph PRIVATE fatgraph::core fatgraph::runtime fatgraph::offline CLI11::CLI11 nlohmann_json::nlohmann_json
   fatgraph_warnings)

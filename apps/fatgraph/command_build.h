@@ -8,6 +8,7 @@
 #include "fatgraph/offline/fat_graph.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/pose_features.h"
+#include "fatgraph/offline/project.h"
 
 namespace fg::cli {
 
@@ -24,5 +25,14 @@ Status save_built_project(const std::string& path, const std::vector<std::string
                           const GraphBuildOptions& options, const FatGraph& graph);
 
 Command add_report_command(CLI::App& root);
+
+// The report's pictures (DIR ends in '/'): timeline.png, the clips with their
+// hub frames and segments coloured by fat edge (the paper's Figure 1), and
+// distance.png, the pose distance heat map.
+Status write_report_pictures(const Project& project, const PoseFeatures& features,
+                             const std::string& dir, int width = 1600, bool quiet = false);
+
+// `fatgraph demo` (command_demo.cpp).
+Command add_demo_command(CLI::App& root);
 
 }  // namespace fg::cli

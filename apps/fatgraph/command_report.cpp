@@ -26,6 +26,23 @@ std::string hex(const std::array<unsigned char, 3>& c) {
 
 }  // namespace
 
+Status write_report_pictures(const Project& project, const PoseFeatures& features,
+                             const std::string& dir, int width, bool quiet) {
+  std::vector<int> frames;
+  for (const ProjectClip& c : project.clips) frames.push_back(c.frames);
+  TimelineOptions to;
+  to.width = width;
+  if (auto s = write_png(dir + "timeline.png", draw_timeline(frames, project.graph, to)); !s)
+    return s;
+  DistanceImage heat(features.frame_count(), 1024);
+  DistanceRunOptions run;
+  run.progress = terminal_progress("distance", quiet);
+  auto streamed = for_each_distance_block(
+      features, [&](const DistanceBlock& b) { heat.add(b); }, run);
+  if (!streamed) return streamed.error();
+  return heat.write_png(dir + "distance.png");
+}
+
 Command add_report_command(CLI::App& root) {
   struct Args {
     std::string project, dir;
@@ -55,20 +72,9 @@ Command add_report_command(CLI::App& root) {
             const std::string dir = args->dir + "/";
             const FatGraph& g = project->graph;
 
-            std::vector<int> frames;
-            for (const ProjectClip& c : project->clips) frames.push_back(c.frames);
-            TimelineOptions to;
-            to.width = args->width;
-            if (auto s = write_png(dir + "timeline.png", draw_timeline(frames, g, to)); !s)
+            if (auto s = write_report_pictures(*project, *features, dir, args->width, args->quiet);
+                !s)
               return fail(s.error());
-
-            DistanceImage heat(features->frame_count(), 1024);
-            DistanceRunOptions run;
-            run.progress = terminal_progress("distance", args->quiet);
-            auto streamed = for_each_distance_block(
-                *features, [&](const DistanceBlock& b) { heat.add(b); }, run);
-            if (!streamed) return fail(streamed.error());
-            if (auto s = heat.write_png(dir + "distance.png"); !s) return fail(s.error());
 
             nlohmann::json summary = graph_summary(*features, g);
             summary["project"] = args->project;
