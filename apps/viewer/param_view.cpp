@@ -196,6 +196,14 @@ void ParamView::add_scene(ParamModel& model, Renderer& renderer) const {
   if (!p) return;
   for (const ParameterSample& s : p->samples)
     renderer.add_sphere(s.position, 0.008f * a.height, {0.45f, 0.45f, 0.5f});
+  // The plane's control axes from its origin (the samples' mean), as beads:
+  // u green, v dark green, a tenth of the height long.
+  const rt::ParameterSpace& s = p->space;
+  for (int k = 1; k <= 8; ++k) {
+    const float t = 0.1f * a.height * static_cast<float>(k) / 8.0f;
+    renderer.add_sphere(s.origin + s.axis_u * t, 0.005f * a.height, {0.0f, 0.65f, 0.25f});
+    renderer.add_sphere(s.origin + s.axis_v * t, 0.005f * a.height, {0.0f, 0.35f, 0.15f});
+  }
   if (model.has_pick()) renderer.add_sphere(model.target(), 0.03f * a.height, {0.9f, 0.2f, 0.1f});
   renderer.add_sphere(model.landing(), 0.02f * a.height, {0.1f, 0.7f, 0.2f});
 }

@@ -22,7 +22,8 @@ class ParamView {
   // Each frame while the mode is shown: starts the first run, installs a
   // finished one; `block` (scripted runs) waits for a run so runs repeat.
   void update(ParamModel& model, float dt, bool block);
-  // The 3D scene: character, samples (grey), target (red), landing (green).
+  // The 3D scene: character, samples (grey), the plane's axes (green
+  // beads), target (red), landing (green).
   void add_scene(ParamModel& model, Renderer& renderer) const;
   // The point the camera follows: between the character and the samples.
   Vec3 focus(const ParamModel& model) const;
