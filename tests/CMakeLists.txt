@@ -69,7 +69,8 @@ gtest_discover_tests(fatgraph_runtime_tests DISCOVERY_TIMEOUT 60)
 
 find_package(nlohmann_json 3 REQUIRED)
 # The command line as a user runs it: exit codes and one-line errors.
-add_executable(fatgraph_cli_tests apps/cli_test.cpp apps/cli_runtime_test.cpp test_paths.cpp)
+add_executable(fatgraph_cli_tests apps/cli_test.cpp apps/cli_runtime_test.cpp apps/cli_demo_test.cpp
+  test_paths.cpp)
 target_include_directories(fatgraph_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fatgraph_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main fatgraph_warnings)
 target_compile_definitions(fatgraph_cli_tests PRIVATE
@@ -110,7 +111,8 @@ add_test(NAME fatgraph_subproject COMMAND ${CMAKE_COMMAND} --fresh
 # The viewer's logic, and (outside sanitized builds, where Mesa's own
 # allocations would be reported) its window under xvfb-run.
 if(FATGRAPH_BUILD_VIEWER)
-  add_executable(fatgraph_viewer_tests viewer/viewer_test.cpp test_paths.cpp)
+  add_executable(fatgraph_viewer_tests viewer/viewer_test.cpp viewer/param_model_test.cpp
+    test_paths.cpp)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(STB REQUIRED stb)  # stb_image reads the screenshots back
   target_include_directories(fatgraph_viewer_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}

@@ -33,6 +33,24 @@ std::string seconds_text(double a, double b) {
 
 }  // namespace
 
+Status write_report_pictures(const Project& project, const PoseFeatures& features,
+                             const std::string& dir, int width, bool quiet) {
+  std::vector<ClipLabel> labels;
+  for (const ProjectClip& c : project.clips)
+    labels.push_back({std::filesystem::path(c.path).stem().string(), c.frames});
+  TimelineOptions to;
+  to.width = width;
+  to.fps = project.fps;
+  if (auto s = write_timeline(dir + "timeline.png", labels, project.graph, to); !s) return s;
+  DistanceImage heat(features.frame_count(), 1024);
+  DistanceRunOptions run;
+  run.progress = terminal_progress("distance", quiet);
+  auto streamed = for_each_distance_block(
+      features, [&](const DistanceBlock& b) { heat.add(b); }, run);
+  if (!streamed) return streamed.error();
+  return heat.write_picture(dir + "distance.png", labels, project.fps);
+}
+
 Command add_report_command(CLI::App& root) {
   struct Args {
     std::string project, dir;
@@ -63,22 +81,8 @@ Command add_report_command(CLI::App& root) {
             const std::string dir = args->dir + "/";
             const FatGraph& g = project->graph;
 
-            std::vector<ClipLabel> labels;
-            for (const ProjectClip& c : project->clips)
-              labels.push_back({std::filesystem::path(c.path).stem().string(), c.frames});
-            TimelineOptions to;
-            to.width = args->width;
-            to.fps = project->fps;
-            if (auto s = write_timeline(dir + "timeline.png", labels, g, to); !s)
-              return fail(s.error());
-
-            DistanceImage heat(features->frame_count(), 1024);
-            DistanceRunOptions run;
-            run.progress = terminal_progress("distance", args->quiet);
-            auto streamed = for_each_distance_block(
-                *features, [&](const DistanceBlock& b) { heat.add(b); }, run);
-            if (!streamed) return fail(streamed.error());
-            if (auto s = heat.write_picture(dir + "distance.png", labels, project->fps); !s)
+            if (auto s = write_report_pictures(*project, *features, dir, args->width, args->quiet);
+                !s)
               return fail(s.error());
 
             nlohmann::json summary = graph_summary(*features, g);

@@ -22,6 +22,7 @@ add_library(fatgraph_offline
   motion_quality.cpp
   parameterize.cpp
   parameter_settings.cpp
+  parameter_figure.cpp
   parameter_picture.cpp
   fat_edge_stats.cpp
   feet.cpp
