@@ -34,6 +34,7 @@ add_executable(fatgraph_offline_tests
   offline/graph_builder_test.cpp
   offline/static_root_test.cpp
   offline/project_test.cpp
+  offline/project_edit_test.cpp
   offline/compile_test.cpp
   offline/parameterize_test.cpp
   test_paths.cpp

@@ -1,63 +1,21 @@
 // `fatgraph edit NAME.fgproj OPERATION ...`: hand edits of a built project.
-// Every operation loads the project (which validates it), re-imports the
-// clips with their stored settings when it needs the pose distances,
-// rebuilds what the edit affects and saves the project atomically.
+// Every operation parses its options, loads the project (which validates
+// it), re-imports the clips with their stored settings when it needs the
+// pose distances, calls the edit of offline/project_edit.h and saves the
+// project atomically.
 #include "command_edit.h"
 
-#include <algorithm>
-#include <cmath>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <optional>
-#include <tuple>
 
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/project.h"
+#include "fatgraph/offline/project_edit.h"
 
 namespace fg::cli {
 
 namespace {
-
-using EdgeKey = std::tuple<int, int, int>;  // clip, first, last: how an edge survives a rebuild
-
-EdgeKey key_of(const Edge& e) { return {e.clip, e.first, e.last}; }
-
-bool contains(const std::vector<int>& v, int x) {
-  return std::binary_search(v.begin(), v.end(), x);
-}
-void insert_sorted(std::vector<int>& v, int x) {
-  const auto it = std::lower_bound(v.begin(), v.end(), x);
-  if (it == v.end() || *it != x) v.insert(it, x);
-}
-void erase_value(std::vector<int>& v, int x) {
-  v.erase(std::remove(v.begin(), v.end(), x), v.end());
-}
-
-// Fat edge names belong to the edges they hold: after a rebuild a new fat
-// edge without a name takes the name of the old fat edge that held one of
-// its members (each name used once).
-void carry_names(const FatGraph& before, FatGraph& after) {
-  std::map<EdgeKey, std::string> named;
-  for (const FatEdge& f : before.fat_edges)
-    if (!f.name.empty())
-      for (int e : f.members)
-        named.emplace(key_of(before.edges[static_cast<std::size_t>(e)]), f.name);
-  auto used = [&](const std::string& name) {
-    return std::any_of(after.fat_edges.begin(), after.fat_edges.end(),
-                       [&](const FatEdge& f) { return f.name == name; });
-  };
-  for (FatEdge& f : after.fat_edges) {
-    if (!f.name.empty()) continue;
-    for (int e : f.members) {
-      const auto it = named.find(key_of(after.edges[static_cast<std::size_t>(e)]));
-      if (it != named.end() && !used(it->second)) {
-        f.name = it->second;
-        break;
-      }
-    }
-  }
-}
 
 nlohmann::json summary_json(const Project& p) {
   const int frames = clip_first_frames(p).back();
@@ -211,230 +169,112 @@ Command add_edit_command(CLI::App& root) {
   CLI::App* show = app->add_subcommand("show", "Print the hubs and fat edges");
   show->add_flag("--json", args->json, "As JSON");
 
-  return {
-      app, [=]() -> int {
-        // What was read, so that a save never replaces another command's save.
-        FileStamp stamp;
-        auto loaded = load_project(args->project, &stamp);
-        if (!loaded) return fail(loaded.error());
-        Project project = std::move(*loaded);
-        FatGraph& graph = project.graph;
-        const int hub_count = static_cast<int>(graph.hubs.size());
+  return {app, [=]() -> int {
+            // What was read, so that a save never replaces another command's save.
+            FileStamp stamp;
+            auto loaded = load_project(args->project, &stamp);
+            if (!loaded) return fail(loaded.error());
+            Project project = std::move(*loaded);
+            FatGraph& graph = project.graph;
 
-        if (show->parsed()) {
-          if (args->json)
-            print_json(summary_json(project));
-          else
-            print_summary(project);
-          return 0;
-        }
-        auto frame_ref = [&](const char* option, const std::string& text) -> std::optional<int> {
-          auto f = parse_frame_ref(project, text);
-          if (!f) {
-            fail(std::string(option) + " " + f.error().message);
-            return std::nullopt;
-          }
-          return *f;
-        };
-        auto check_hub = [&]() {
-          if (args->hub < hub_count) return true;
-          fail("--hub " + std::to_string(args->hub) + " out of range (" +
-               std::to_string(hub_count) + " hubs)");
-          return false;
-        };
-        if ((add_match->parsed() || remove_match->parsed() || move_match->parsed() ||
-             set_base->parsed() || remove_hub->parsed()) &&
-            !check_hub())
-          return 1;
-
-        auto save = [&]() -> int {
-          if (auto st = save_project(args->project, project, &stamp); !st) return fail(st.error());
-          if (!args->quiet)
-            std::cout << "saved " << args->project << ": " << graph.hubs.size() << " hub(s), "
-                      << graph.edges.size() << " edge(s), " << graph.fat_edges.size()
-                      << " fat edge(s)\n";
-          return 0;
-        };
-
-        if (rename->parsed()) {  // needs no distances
-          const int n = static_cast<int>(graph.fat_edges.size());
-          if (args->fat_edge >= n)
-            return fail("--fat-edge " + std::to_string(args->fat_edge) + " out of range (" +
-                        std::to_string(n) + " fat edges)");
-          for (int f = 0; f < n; ++f)
-            if (f != args->fat_edge && !args->name.empty() &&
-                graph.fat_edges[static_cast<std::size_t>(f)].name == args->name)
-              return fail("--name '" + args->name + "' is already the name of fat edge " +
-                          std::to_string(f));
-          graph.fat_edges[static_cast<std::size_t>(args->fat_edge)].name = args->name;
-          return save();
-        }
-
-        // Everything else needs the pose distances of the corpus.
-        auto clips = import_project_clips(project, terminal_progress("import", args->quiet));
-        if (!clips) return fail(clips.error());
-        auto features = build_project_features(project, *clips);
-        if (!features) return fail(features.error());
-        const FatGraph before = graph;
-        auto rebuild = [&]() -> int {
-          if (auto st = rebuild_edges(*features, graph, project.edge_threshold,
-                                      terminal_progress("edges", args->quiet));
-              !st)
-            return fail(st.error());
-          carry_names(before, graph);
-          return save();
-        };
-        auto match_set = [&](int base) -> std::optional<std::vector<int>> {
-          for (int h = 0; h < hub_count; ++h)
-            if (h != args->hub && graph.hubs[static_cast<std::size_t>(h)].base == base) {
-              fail("--frame " + format_frame_ref(project, base) + " is already the base of hub " +
-                   std::to_string(h));
-              return std::nullopt;
+            if (show->parsed()) {
+              if (args->json)
+                print_json(summary_json(project));
+              else
+                print_summary(project);
+              return 0;
             }
-          auto m = find_match_set(*features, base, project.pose_threshold, min_gap_frames(project));
-          if (!m) {
-            fail(m.error());
-            return std::nullopt;
-          }
-          return std::move(*m);
-        };
-        Hub* hub = args->hub >= 0 && args->hub < hub_count
-                       ? &graph.hubs[static_cast<std::size_t>(args->hub)]
-                       : nullptr;
-        const std::string hub_name = "hub " + std::to_string(args->hub);
+            auto frame_ref = [&](const char* option,
+                                 const std::string& text) -> std::optional<int> {
+              auto f = parse_frame_ref(project, text);
+              if (!f) {
+                fail(std::string(option) + " " + f.error().message);
+                return std::nullopt;
+              }
+              return *f;
+            };
+            auto save = [&]() -> int {
+              if (auto st = save_project(args->project, project, &stamp); !st)
+                return fail(st.error());
+              if (!args->quiet)
+                std::cout << "saved " << args->project << ": " << graph.hubs.size() << " hub(s), "
+                          << graph.edges.size() << " edge(s), " << graph.fat_edges.size()
+                          << " fat edge(s)\n";
+              return 0;
+            };
 
-        // Hand edits of a match set, recorded so that a rebuild keeps them.
-        auto add = [&](int f) {
-          if (contains(hub->removed, f))
-            erase_value(hub->removed, f);  // an automatic match the user had removed
-          else
-            insert_sorted(hub->added, f);
-          insert_sorted(hub->matches, f);
-        };
-        auto remove = [&](int f) {
-          erase_value(hub->matches, f);
-          if (contains(hub->added, f))
-            erase_value(hub->added, f);
-          else
-            insert_sorted(hub->removed, f);
-        };
-        auto check_can_add = [&](int f) {
-          if (!contains(hub->matches, f)) return true;
-          fail(format_frame_ref(project, f) + " is already a match of " + hub_name);
-          return false;
-        };
-        auto check_can_remove = [&](int f) {
-          if (f == hub->base) {
-            fail(format_frame_ref(project, f) + " is the base of " + hub_name +
-                 "; use set-base to move it");
-            return false;
-          }
-          if (contains(hub->matches, f)) return true;
-          fail(format_frame_ref(project, f) + " is not a match of " + hub_name);
-          return false;
-        };
+            // The edits' errors are about this project: name it.
+            auto refused = [&](Error error) {
+              if (error.file.empty()) error.file = args->project;
+              return fail(error);
+            };
 
-        if (add_match->parsed()) {
-          const auto f = frame_ref("--frame", args->frame);
-          if (!f || !check_can_add(*f)) return 1;
-          add(*f);
-          return rebuild();
-        }
-        if (remove_match->parsed()) {
-          const auto f = frame_ref("--frame", args->frame);
-          if (!f || !check_can_remove(*f)) return 1;
-          remove(*f);
-          return rebuild();
-        }
-        if (move_match->parsed()) {
-          const auto from = frame_ref("--from", args->from);
-          const auto to = frame_ref("--to", args->to);
-          if (!from || !to || !check_can_remove(*from) || !check_can_add(*to)) return 1;
-          remove(*from);
-          add(*to);
-          return rebuild();
-        }
-        if (set_base->parsed() || add_hub->parsed()) {
-          const auto f = frame_ref("--frame", args->frame);
-          if (!f) return 1;
-          if (add_hub->parsed()) args->hub = -1;
-          auto matches = match_set(*f);
-          if (!matches) return 1;
-          Hub fresh;
-          fresh.base = *f;
-          fresh.matches = std::move(*matches);
-          fresh.user_base = true;
-          if (add_hub->parsed())
-            graph.hubs.push_back(std::move(fresh));
-          else
-            *hub = std::move(fresh);
-          return rebuild();
-        }
-        if (remove_hub->parsed()) {
-          graph.hubs.erase(graph.hubs.begin() + args->hub);
-          return rebuild();
-        }
-        if (move_edge->parsed()) {
-          const int n = static_cast<int>(graph.edges.size());
-          if (args->edge >= n)
-            return fail("--edge " + std::to_string(args->edge) + " out of range (" +
-                        std::to_string(n) + " edges)");
-          if (!args->alone && to_fat->count() == 0)
-            return fail("move-edge: give --to-fat-edge F or --alone");
-          const Edge& edge = graph.edges[static_cast<std::size_t>(args->edge)];
-          EdgeAssignment a;
-          a.clip = edge.clip, a.first = edge.first, a.last = edge.last;
-          a.alone = args->alone;
-          const int current = fat_edge_of(graph, args->edge);
-          if (args->alone) {
-            if (current >= 0 &&
-                graph.fat_edges[static_cast<std::size_t>(current)].members.size() == 1)
-              return fail("edge " + std::to_string(args->edge) + " is already alone in fat edge " +
-                          std::to_string(current));
-          } else {
-            const int nf = static_cast<int>(graph.fat_edges.size());
-            if (args->fat_edge >= nf)
-              return fail("--to-fat-edge " + std::to_string(args->fat_edge) + " out of range (" +
-                          std::to_string(nf) + " fat edges)");
-            const FatEdge& target = graph.fat_edges[static_cast<std::size_t>(args->fat_edge)];
-            if (current == args->fat_edge)
-              return fail("edge " + std::to_string(args->edge) + " is already in fat edge " +
-                          std::to_string(args->fat_edge));
-            if (target.from != edge.from || target.to != edge.to)
-              return fail("edge " + std::to_string(args->edge) + " joins hubs " +
-                          std::to_string(edge.from) + " -> " + std::to_string(edge.to) +
-                          " but fat edge " + std::to_string(args->fat_edge) + " joins " +
-                          std::to_string(target.from) + " -> " + std::to_string(target.to));
-            const Edge& with = graph.edges[static_cast<std::size_t>(target.members.front())];
-            a.with_clip = with.clip, a.with_first = with.first, a.with_last = with.last;
-          }
-          // The newest decision about an edge replaces older ones.
-          std::erase_if(graph.assignments, [&](const EdgeAssignment& o) {
-            return o.clip == a.clip && o.first == a.first && o.last == a.last;
-          });
-          graph.assignments.push_back(a);
-          return rebuild();
-        }
-        if (thresholds->parsed()) {
-          if (pose_opt->count()) project.pose_threshold = args->pose_threshold;
-          if (edge_opt->count()) project.edge_threshold = args->edge_threshold;
-          if (min_opt->count()) project.min_matches = args->min_matches;
-          if (hubs_opt->count()) project.hubs = args->hubs;
-          GraphBuildOptions options = graph_build_options(project);
-          options.progress = terminal_progress("build", args->quiet);
-          auto built = build_fat_graph(*features, options, &before);
-          if (!built) return fail(built.error());
-          graph = std::move(*built);
-          // Store the thresholds the builder actually used.
-          if (graph.pose_threshold > 0.0) project.pose_threshold = graph.pose_threshold;
-          if (graph.edge_threshold > 0.0) project.edge_threshold = graph.edge_threshold;
-          graph.pose_threshold = project.pose_threshold;
-          graph.edge_threshold = project.edge_threshold;
-          carry_names(before, graph);
-          return save();
-        }
-        return 2;
-      }};
+            if (rename->parsed()) {  // needs no distances
+              if (auto st = rename_fat_edge(project, args->fat_edge, args->name); !st)
+                return refused(st.error());
+              return save();
+            }
+
+            // Everything else needs the pose distances of the corpus.
+            auto clips = import_project_clips(project, terminal_progress("import", args->quiet));
+            if (!clips) return fail(clips.error());
+            auto features = build_project_features(project, *clips);
+            if (!features) return fail(features.error());
+            const auto progress =
+                terminal_progress(thresholds->parsed() ? "build" : "edges", args->quiet);
+            auto saved = [&](const Result<EditOutcome>& outcome) -> int {
+              if (!outcome) return refused(outcome.error());
+              if (!args->quiet)
+                for (const std::string& name : outcome->lost_names)
+                  std::cerr << "fatgraph: note: no rebuilt fat edge holds the edges of '" << name
+                            << "'; the name was dropped\n";
+              return save();
+            };
+
+            if (add_match->parsed()) {
+              const auto f = frame_ref("--frame", args->frame);
+              if (!f) return 1;
+              return saved(fg::add_match(project, *features, args->hub, *f, progress));
+            }
+            if (remove_match->parsed()) {
+              const auto f = frame_ref("--frame", args->frame);
+              if (!f) return 1;
+              return saved(fg::remove_match(project, *features, args->hub, *f, progress));
+            }
+            if (move_match->parsed()) {
+              const auto from = frame_ref("--from", args->from);
+              const auto to = frame_ref("--to", args->to);
+              if (!from || !to) return 1;
+              return saved(fg::move_match(project, *features, args->hub, *from, *to, progress));
+            }
+            if (set_base->parsed()) {
+              const auto f = frame_ref("--frame", args->frame);
+              if (!f) return 1;
+              return saved(fg::set_base(project, *features, args->hub, *f, progress));
+            }
+            if (add_hub->parsed()) {
+              const auto f = frame_ref("--frame", args->frame);
+              if (!f) return 1;
+              return saved(fg::add_hub(project, *features, *f, progress));
+            }
+            if (remove_hub->parsed())
+              return saved(fg::remove_hub(project, *features, args->hub, progress));
+            if (move_edge->parsed()) {
+              if (args->alone)
+                return saved(move_edge_alone(project, *features, args->edge, progress));
+              if (to_fat->count() == 0) return fail("move-edge: give --to-fat-edge F or --alone");
+              return saved(fg::move_edge(project, *features, args->edge, args->fat_edge, progress));
+            }
+            if (thresholds->parsed()) {
+              ThresholdChange change;
+              if (pose_opt->count()) change.pose_threshold = args->pose_threshold;
+              if (edge_opt->count()) change.edge_threshold = args->edge_threshold;
+              if (min_opt->count()) change.min_matches = args->min_matches;
+              if (hubs_opt->count()) change.hubs = args->hubs;
+              return saved(set_thresholds(project, *features, change, progress));
+            }
+            return 2;
+          }};
 }
 
 }  // namespace fg::cli

@@ -15,6 +15,7 @@ add_library(fatgraph_offline
   graph_builder.cpp
   png_writer.cpp
   project.cpp
+  project_edit.cpp
   timeline_image.cpp
   compile.cpp
   synthesize.cpp

@@ -251,15 +251,15 @@ Status rebuild_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
   std::stable_sort(g.fat_edges.begin(), g.fat_edges.end(), [](const FatEdge& a, const FatEdge& b) {
     return a.members.size() > b.members.size();
   });
-  // A rebuilt fat edge keeps the name of the previous fat edge (same hubs)
-  // that shares the most edges with it, so the user's names survive.
+  // The one rule for names (docs/graph.md): a rebuilt fat edge keeps the
+  // name of the previous fat edge that shares the most edges with it, edges
+  // told apart by clip and frames (hub numbers may shift when a hub goes).
   std::set<std::string> used_names;
   for (FatEdge& fe : g.fat_edges) {
     std::size_t best_overlap = 0;
     const FatEdge* best = nullptr;
     for (const FatEdge& old : previous_fat_edges) {
-      if (old.name.empty() || old.from != fe.from || old.to != fe.to || used_names.count(old.name))
-        continue;
+      if (old.name.empty() || used_names.count(old.name)) continue;
       std::size_t overlap = 0;
       for (int m : old.members) {
         if (m < 0 || static_cast<std::size_t>(m) >= previous_edges.size()) continue;

@@ -59,7 +59,10 @@ Result<std::vector<int>> find_match_set(const PoseFeatures& features, int base,
                                         double pose_threshold, int min_gap_frames);
 
 // Recomputes edges and fat edges for the hubs already in `graph` (after the
-// user edited match sets or assignments), with the same thresholds.
+// user edited match sets or assignments), with the same thresholds. Names
+// carry over by one rule: each rebuilt fat edge, largest first, takes the
+// name of the previous fat edge (in `graph` on entry) sharing the most edges
+// with it (same clip and frames), each name used once; unshared names go.
 Status rebuild_edges(const PoseFeatures& features, FatGraph& graph, double edge_threshold,
                      const std::function<void(double)>& progress = {});
 
