@@ -108,7 +108,8 @@ add_test(NAME fatgraph_subproject COMMAND ${CMAKE_COMMAND} --fresh
 # The viewer's logic, and (outside sanitized builds, where Mesa's own
 # allocations would be reported) its window under xvfb-run.
 if(FATGRAPH_BUILD_VIEWER)
-  add_executable(fatgraph_viewer_tests viewer/viewer_test.cpp test_paths.cpp)
+  add_executable(fatgraph_viewer_tests viewer/viewer_test.cpp viewer/author_model_test.cpp
+    test_paths.cpp)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(STB REQUIRED stb)  # stb_image reads the screenshots back
   target_include_directories(fatgraph_viewer_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}

@@ -9,11 +9,12 @@ find_package(nlohmann_json 3 REQUIRED)
 
 # The viewer's logic without GL (input mapping, camera, scripts, play
 # state), so that tests link it without a display.
-add_library(fatgraph_viewer_model STATIC view_math.cpp play_model.cpp viewer_script.cpp)
+add_library(fatgraph_viewer_model STATIC view_math.cpp play_model.cpp viewer_script.cpp
+  author_model.cpp)
 target_include_directories(fatgraph_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fatgraph_viewer_model PUBLIC fatgraph::runtime PRIVATE fatgraph::offline fatgraph_warnings)
+target_link_libraries(fatgraph_viewer_model PUBLIC fatgraph::runtime fatgraph::offline PRIVATE fatgraph_warnings)
 
-add_executable(fatgraph-viewer main.cpp renderer.cpp)
+add_executable(fatgraph-viewer main.cpp renderer.cpp author_view.cpp)
 target_link_libraries(fatgraph-viewer PRIVATE fatgraph_viewer_model fatgraph::offline glfw
   OpenGL::GL PkgConfig::IMGUI CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS}
   fatgraph_warnings)

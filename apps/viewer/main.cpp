@@ -18,8 +18,11 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
+#include "author_model.h"
+#include "author_view.h"
 #include "camera.h"
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/offline/compile.h"
@@ -117,7 +120,12 @@ int main(int argc, char** argv) {
   app.add_option("--width", width, "Window width (default 1280)")->check(CLI::Range(320, 8192));
   app.add_option("--height", height, "Window height (default 720)")->check(CLI::Range(240, 8192));
   app.add_option("--crowd", crowd, "Crowd characters at the start")->check(CLI::Range(0, 20000));
+  std::string mode_name = "play";
+  app.add_option("--mode", mode_name, "The mode tab at the start: play, author or parameterize")
+      ->check(CLI::IsMember({"play", "author", "parameterize"}));
   CLI11_PARSE(app, argc, argv);
+  ViewerMode mode = ViewerMode::kPlay;
+  (void)parse_viewer_mode(mode_name, mode);
 
   std::vector<ViewerEvent> script;
   if (!script_file.empty()) {
@@ -131,6 +139,17 @@ int main(int argc, char** argv) {
   }
   auto asset = open_asset(file);
   if (!asset) return fail(asset.error().to_string());
+  // Author mode: the project itself, with its clips and pose features.
+  std::optional<AuthorModel> author;
+  if (file.size() > 7 && file.substr(file.size() - 7) == ".fgproj") {
+    auto opened = AuthorModel::open(file);
+    if (!opened) return fail(opened.error().to_string());
+    author.emplace(std::move(*opened));
+  } else if (mode == ViewerMode::kAuthor) {
+    return fail(file + ": author mode needs a project (.fgproj), not a compiled asset");
+  }
+  AuthorView author_view;
+  bool select_mode_tab = true;  // the tab bar shows `mode` on the next frame
 
   if (!glfwInit())
     return fail(
@@ -228,6 +247,13 @@ int main(int argc, char** argv) {
             case ViewerEvent::Kind::kScreenshot:
               shots.push_back(e.text);
               break;
+            case ViewerEvent::Kind::kMode:
+              (void)parse_viewer_mode(e.text, mode);
+              select_mode_tab = true;
+              break;
+            case ViewerEvent::Kind::kScrub:
+              if (author) author->scrub(static_cast<int>(e.a), static_cast<int>(e.b));
+              break;
           }
         }
 
@@ -287,22 +313,30 @@ int main(int argc, char** argv) {
         prev_x = mx;
         prev_y = my;
 
+        const bool authoring = mode == ViewerMode::kAuthor && author;
         const auto u0 = std::chrono::steady_clock::now();
-        play.update(dt);
+        if (!authoring) play.update(dt);
         update_ms.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - u0)
                 .count());
         clock += dt;
-        const Vec3 root = play.character().root().translation;
+        const std::vector<Transform> authored_pose =
+            authoring ? author->pose() : std::vector<Transform>{};
+        const Vec3 root =
+            authoring ? authored_pose[0].translation : play.character().root().translation;
         camera.follow({root.x, 0.55f * asset->height, root.z}, dt);
 
         // Draw.
         renderer.begin(
             fw, fh, camera.view(),
             camera.projection(static_cast<float>(fw) / static_cast<float>(std::max(1, fh))));
-        renderer.add_skeleton(*asset, play.character().forward_kinematics(), {0.25f, 0.45f, 0.85f},
-                              asset->height);
-        if (const rt::Crowd* c = play.crowd()) {
+        if (authoring)
+          renderer.add_skeleton(author->skeleton(), authored_pose, {0.25f, 0.45f, 0.85f},
+                                asset->height);
+        else
+          renderer.add_skeleton(*asset, play.character().forward_kinematics(),
+                                {0.25f, 0.45f, 0.85f}, asset->height);
+        if (const rt::Crowd* c = authoring ? nullptr : play.crowd()) {
           std::vector<Transform> world(static_cast<std::size_t>(asset->joint_count()));
           for (const rt::Character& ch : c->characters()) {
             ch.forward_kinematics(world);
@@ -320,41 +354,60 @@ int main(int argc, char** argv) {
         ImGui_ImplGlfw_NewFrame();
         ImGui::NewFrame();
         ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-        ImGui::Begin("Play", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
-        const rt::FatEdge& e =
-            asset->fat_edges[static_cast<std::size_t>(play.character().fat_edge())];
-        ImGui::Text("Fat edge %d '%s' (%d members)", play.character().fat_edge(), e.name.c_str(),
-                    e.member_count);
-        ImGui::Text("Hub %d -> hub %d, %d blended", e.from_hub, e.to_hub,
-                    play.character().active_members());
-        const int q = play.character().queued_action();
-        ImGui::Text("Queued: %s", q < 0
-                                      ? "(default)"
-                                      : asset->fat_edges[static_cast<std::size_t>(q)].name.c_str());
-        ImGui::Separator();
-        ImGui::TextUnformatted("Actions at the next hub (keys / A B X Y):");
-        const std::vector<ActionSlot> slots = play.action_slots();
-        for (std::size_t k = 0; k < slots.size() && k < 9; ++k)
-          if (ImGui::Button(slots[k].label.c_str())) play.press_action(static_cast<int>(k));
-        ImGui::Separator();
-        parameter_pad(play);
-        ImGui::TextDisabled("WASD / arrows / left stick steer; C centres");
-        ImGui::TextDisabled("click the ground: step there; right drag: orbit");
-        if (play.has_target())
-          ImGui::Text("Target %.2f m outside the reachable region", play.target_report().outside);
-        ImGui::Separator();
-        if (ImGui::SliderInt("crowd", &crowd_slider, 0, 5000)) play.set_crowd(crowd_slider);
-        // Means over the last 60 frames: the whole frame, and the run-time
-        // update (every character's blend, time warp, root and FK).
-        auto recent = [](const std::vector<double>& v) {
-          const std::size_t n = std::min<std::size_t>(v.size(), 60);
-          double sum = 0.0;
-          for (std::size_t k = v.size() - n; k < v.size(); ++k) sum += v[k];
-          return n ? sum / static_cast<double>(n) : 0.0;
+        ImGui::Begin("fatgraph", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+        // One tab per mode; a script or --mode selects one once.
+        auto tab_flags = [&](ViewerMode m) {
+          return select_mode_tab && mode == m ? ImGuiTabItemFlags_SetSelected : 0;
         };
-        ImGui::Text("%d characters: frame %.2f ms, update %.3f ms", 1 + play.crowd_size(),
-                    recent(frame_ms), recent(update_ms));
+        ImGui::BeginTabBar("modes");
+        if (ImGui::BeginTabItem("Play", nullptr, tab_flags(ViewerMode::kPlay))) {
+          if (!select_mode_tab) mode = ViewerMode::kPlay;
+          const rt::FatEdge& e =
+              asset->fat_edges[static_cast<std::size_t>(play.character().fat_edge())];
+          ImGui::Text("Fat edge %d '%s' (%d members)", play.character().fat_edge(), e.name.c_str(),
+                      e.member_count);
+          ImGui::Text("Hub %d -> hub %d, %d blended", e.from_hub, e.to_hub,
+                      play.character().active_members());
+          const int q = play.character().queued_action();
+          ImGui::Text(
+              "Queued: %s",
+              q < 0 ? "(default)" : asset->fat_edges[static_cast<std::size_t>(q)].name.c_str());
+          ImGui::Separator();
+          ImGui::TextUnformatted("Actions at the next hub (keys / A B X Y):");
+          const std::vector<ActionSlot> slots = play.action_slots();
+          for (std::size_t k = 0; k < slots.size() && k < 9; ++k)
+            if (ImGui::Button(slots[k].label.c_str())) play.press_action(static_cast<int>(k));
+          ImGui::Separator();
+          parameter_pad(play);
+          ImGui::TextDisabled("WASD / arrows / left stick steer; C centres");
+          ImGui::TextDisabled("click the ground: step there; right drag: orbit");
+          if (play.has_target())
+            ImGui::Text("Target %.2f m outside the reachable region", play.target_report().outside);
+          ImGui::Separator();
+          if (ImGui::SliderInt("crowd", &crowd_slider, 0, 5000)) play.set_crowd(crowd_slider);
+          // Means over the last 60 frames: the whole frame, and the run-time
+          // update (every character's blend, time warp, root and FK).
+          auto recent = [](const std::vector<double>& v) {
+            const std::size_t n = std::min<std::size_t>(v.size(), 60);
+            double sum = 0.0;
+            for (std::size_t k = v.size() - n; k < v.size(); ++k) sum += v[k];
+            return n ? sum / static_cast<double>(n) : 0.0;
+          };
+          ImGui::Text("%d characters: frame %.2f ms, update %.3f ms", 1 + play.crowd_size(),
+                      recent(frame_ms), recent(update_ms));
+          ImGui::EndTabItem();
+        }
+        // Author mode (author_model / author_view): projects only.
+        if (author && ImGui::BeginTabItem("Author", nullptr, tab_flags(ViewerMode::kAuthor))) {
+          if (!select_mode_tab) mode = ViewerMode::kAuthor;
+          author_view.panel(*author);
+          ImGui::EndTabItem();
+        }
+        // Parameterize mode's tab goes here (apps/viewer/param_*).
+        select_mode_tab = false;
+        ImGui::EndTabBar();
         ImGui::End();
+        if (mode == ViewerMode::kAuthor && author) author_view.timelines(*author);
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         for (const std::string& s : shots)
@@ -390,6 +443,10 @@ int main(int argc, char** argv) {
         j["fat_edge"] = play.character().fat_edge();
         j["played"] = play.played();
         j["characters"] = 1 + play.crowd_size();
+        j["mode"] = mode == ViewerMode::kAuthor ? "author"
+                    : mode == ViewerMode::kPlay ? "play"
+                                                : "parameterize";
+        if (author) j["author"] = {{"clip", author->clip()}, {"frame", author->frame()}};
         j["control"] = {play.control_u(), play.control_v()};
         const Status st = write_file_atomically(report_file, [&](std::ostream& out) -> std::string {
           out << j.dump(2) << "\n";

@@ -222,8 +222,12 @@ void Renderer::begin(int width, int height, const Mat4& view, const Mat4& projec
 
 void Renderer::add_skeleton(const rt::Asset& asset, std::span<const Transform> world, Vec3 colour,
                             float scale) {
+  add_skeleton(asset.skeleton, world, colour, scale);
+}
+
+void Renderer::add_skeleton(const Skeleton& s, std::span<const Transform> world, Vec3 colour,
+                            float scale) {
   const float bone = 0.022f * scale, joint = 0.03f * scale;
-  const Skeleton& s = asset.skeleton;
   for (std::size_t j = 0; j < world.size(); ++j) {
     add_sphere(world[j].translation, joint, colour * 0.8f);
     const int p = s.parents[j];

@@ -30,6 +30,9 @@ class Renderer {
   // a blob shadow under the root. `scale` is the character's height (m).
   void add_skeleton(const rt::Asset& asset, std::span<const Transform> world, Vec3 colour,
                     float scale);
+  // The same for any skeleton (author mode draws the clips' own).
+  void add_skeleton(const Skeleton& skeleton, std::span<const Transform> world, Vec3 colour,
+                    float scale);
   void add_sphere(Vec3 centre, float radius, Vec3 colour);
   void add_shadow(Vec3 centre, float radius);
   // Draws the ground around `centre`, then everything added since begin().

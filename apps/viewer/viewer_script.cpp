@@ -22,6 +22,18 @@ bool known_key(const std::string& k) {
 
 }  // namespace
 
+bool parse_viewer_mode(std::string_view name, ViewerMode& mode) {
+  if (name == "play")
+    mode = ViewerMode::kPlay;
+  else if (name == "author")
+    mode = ViewerMode::kAuthor;
+  else if (name == "parameterize")
+    mode = ViewerMode::kParameterize;
+  else
+    return false;
+  return true;
+}
+
 Result<std::vector<ViewerEvent>> parse_viewer_script(std::string_view text,
                                                      const std::string& file) {
   std::vector<ViewerEvent> events;
@@ -83,10 +95,21 @@ Result<std::vector<ViewerEvent>> parse_viewer_script(std::string_view text,
           return fail("expected 'at T " + k + " " + (k == "action" ? "NAME" : "FILE") + "'");
         e.kind = k == "action" ? ViewerEvent::Kind::kAction : ViewerEvent::Kind::kScreenshot;
         e.text = w[3];
+      } else if (k == "mode") {
+        ViewerMode mode;
+        if (w.size() != 4 || !parse_viewer_mode(w[3], mode))
+          return fail("expected 'at T mode NAME' with NAME one of play, author, parameterize");
+        e.kind = ViewerEvent::Kind::kMode;
+        e.text = w[3];
+      } else if (k == "scrub") {
+        m = numbers(2, 0.0, 1e9, v);
+        if (m.empty() && (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])))
+          m = "expected 'at T scrub CLIP FRAME' with whole numbers";
+        e.kind = ViewerEvent::Kind::kScrub;
       } else {
         return fail("unknown event '" + k.substr(0, 40) +
-                    "' (expected key, stick, click, screenshot, crowd, action, control or "
-                    "target)");
+                    "' (expected key, stick, click, screenshot, crowd, action, control, "
+                    "target, mode or scrub)");
       }
       if (!m.empty()) return fail(m);
       e.a = v[0];

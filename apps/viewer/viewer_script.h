@@ -10,6 +10,8 @@
 //   at T screenshot FILE  a PNG of the window
 //   at T crowd N          N crowd characters (0 removes them)
 //   at T action NAME|INDEX, at T control U V, at T target X Y Z   as in synth
+//   at T mode NAME        switch the panel's mode tab: play, author or parameterize
+//   at T scrub CLIP FRAME author mode: show clip CLIP (index) at local frame FRAME
 #pragma once
 
 #include <string>
@@ -21,13 +23,29 @@
 namespace fg::viewer {
 
 struct ViewerEvent {
-  enum class Kind { kKey, kStick, kClick, kScreenshot, kCrowd, kAction, kControl, kTarget };
+  enum class Kind {
+    kKey,
+    kStick,
+    kClick,
+    kScreenshot,
+    kCrowd,
+    kAction,
+    kControl,
+    kTarget,
+    kMode,
+    kScrub
+  };
   double time = 0.0;
   Kind kind = Kind::kKey;
   std::string text;  // key name, screenshot file, action
   float a = 0.0f, b = 0.0f, c = 0.0f;
   int line = 0;
 };
+
+// The viewer's modes, one tab each, by their script and --mode names.
+enum class ViewerMode { kPlay, kAuthor, kParameterize };
+// "play", "author" or "parameterize"; false for anything else.
+bool parse_viewer_mode(std::string_view name, ViewerMode& mode);
 
 // Errors name `file` and the line. Events come back sorted by time (stable).
 [[nodiscard]] Result<std::vector<ViewerEvent>> parse_viewer_script(std::string_view text,
