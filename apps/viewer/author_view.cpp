@@ -106,7 +106,8 @@ void AuthorView::panel(AuthorModel& model) {
     ImGui::Dummy(ImVec2(16, 14));
     ImGui::SameLine();
     char label[160];
-    std::snprintf(label, sizeof label, "%zu '%s': hub %d -> %d, %zu edge(s)", f, fat.name.c_str(),
+    const std::string name = fat.name.empty() ? "" : " '" + fat.name + "'";
+    std::snprintf(label, sizeof label, "%zu%s: hub %d -> %d, %zu edge(s)", f, name.c_str(),
                   fat.from, fat.to, fat.members.size());
     if (ImGui::Selectable(label, e >= 0 && fat_edge_of(p.graph, e) == static_cast<int>(f)) &&
         e >= 0)

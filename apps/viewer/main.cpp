@@ -257,6 +257,9 @@ int main(int argc, char** argv) {
           }
         }
 
+        // Author mode shows the scrubbed pose; play waits meanwhile.
+        const bool authoring = mode == ViewerMode::kAuthor && author;
+
         // Devices: gamepad stick (dead zone), keys, mouse.
         ImGuiIO& io = ImGui::GetIO();
         GLFWgamepadstate pad;
@@ -300,7 +303,7 @@ int main(int argc, char** argv) {
           if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS)
             camera.orbit(static_cast<float>(mx - prev_x) * 0.01f,
                          static_cast<float>(my - prev_y) * 0.01f);
-          if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+          if (!authoring && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
             int ww = 0, wh = 0;
             glfwGetWindowSize(window, &ww, &wh);
             const float sx = static_cast<float>(fw) / static_cast<float>(std::max(1, ww));
@@ -313,7 +316,6 @@ int main(int argc, char** argv) {
         prev_x = mx;
         prev_y = my;
 
-        const bool authoring = mode == ViewerMode::kAuthor && author;
         const auto u0 = std::chrono::steady_clock::now();
         if (!authoring) play.update(dt);
         update_ms.push_back(
