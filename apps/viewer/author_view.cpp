@@ -62,8 +62,9 @@ void AuthorView::panel(AuthorModel& model) {
     const Hub& hub = p.graph.hubs[h];
     char label[160];
     std::snprintf(label, sizeof label, "hub %zu: base %s%s, %zu matches (%zu+ %zu-)", h,
-                  format_frame_ref(p, hub.base).c_str(), hub.user_base ? " (chosen)" : "",
-                  hub.matches.size(), hub.added.size(), hub.removed.size());
+                  format_frame_ref(p, hub.base).c_str(),
+                  hub.user_base ? " (chosen)" : " (suggested)", hub.matches.size(),
+                  hub.added.size(), hub.removed.size());
     ImGui::PushStyleColor(ImGuiCol_Text, hub_colour(static_cast<int>(h)));
     if (ImGui::Selectable(label, model.selected_hub() == static_cast<int>(h)))
       model.select_hub(static_cast<int>(h));
