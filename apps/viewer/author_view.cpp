@@ -141,6 +141,7 @@ void AuthorView::timelines(AuthorModel& model) {
                ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const int hub = model.selected_hub();
+  rows_.clear();
   for (std::size_t c = 0; c < lines.size(); ++c) {
     const ClipTimeline& line = lines[c];
     const int clip = static_cast<int>(c);
@@ -151,6 +152,7 @@ void AuthorView::timelines(AuthorModel& model) {
     const float width = std::max(100.0f, ImGui::GetContentRegionAvail().x);
     ImGui::InvisibleButton("clip", ImVec2(width, kRowHeight),
                            ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight);
+    rows_.push_back({clip, p0.x, p0.y, width, kRowHeight});
     const float per_frame = width / static_cast<float>(std::max(1, line.frames));
     auto x_of = [&](int f) { return p0.x + (static_cast<float>(f) + 0.5f) * per_frame; };
     auto frame_at = [&](float x) {

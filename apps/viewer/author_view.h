@@ -11,6 +11,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include "author_model.h"
 
@@ -21,12 +22,20 @@ namespace fg::viewer {
 unsigned fat_edge_colour(int fat_edge);
 unsigned hub_colour(int hub);
 
+// Where a clip's timeline was drawn (window pixels), for scripted clicks.
+struct TimelineRow {
+  int clip = 0;
+  float x = 0.0f, y = 0.0f, width = 0.0f, height = 0.0f;
+};
+
 class AuthorView {
  public:
   // The tab's contents, drawn into the current ImGui window.
   void panel(AuthorModel& model);
   // The timelines window along the bottom of the display.
   void timelines(AuthorModel& model);
+  // The rows of the last timelines() call.
+  const std::vector<TimelineRow>& rows() const { return rows_; }
 
  private:
   // Threshold sliders, initialised from the project on first use.
@@ -35,6 +44,7 @@ class AuthorView {
   // A match mark being dragged: clip and local frame it started at (-1: none).
   int drag_clip_ = -1, drag_from_ = -1;
   std::array<char, 64> name_{};
+  std::vector<TimelineRow> rows_;
 };
 
 }  // namespace fg::viewer

@@ -65,6 +65,24 @@ Status screenshot(const std::string& path, int width, int height) {
   return write_png(path, image);
 }
 
+// Author mode's state for --report: the scrubbed frame, each hub's base and
+// matches (global frames), the graph's size and where each clip's timeline was drawn.
+nlohmann::json author_report(const AuthorModel& m, const AuthorView& view) {
+  nlohmann::json hubs = nlohmann::json::array(), rows = nlohmann::json::array();
+  for (const Hub& h : m.project().graph.hubs)
+    hubs.push_back({{"base", h.base}, {"matches", h.matches}});
+  for (const TimelineRow& r : view.rows())
+    rows.push_back(
+        {{"clip", r.clip}, {"x", r.x}, {"y", r.y}, {"width", r.width}, {"height", r.height}});
+  return {{"clip", m.clip()},
+          {"frame", m.frame()},
+          {"hubs", hubs},
+          {"edges", m.project().graph.edges.size()},
+          {"fat_edges", m.project().graph.fat_edges.size()},
+          {"edited", m.dirty()},
+          {"timeline_rows", rows}};
+}
+
 struct KeyHold {
   float left = 0.0f;  // seconds the scripted key stays down
   std::string key;
@@ -188,6 +206,10 @@ int main(int argc, char** argv) {
       float stick_x = 0.0f, stick_y = 0.0f;
       bool scripted_stick = false;
       std::vector<KeyHold> holds;
+      // A scripted mouse for the panels (author mode's timelines), held
+      // between events; the GLFW backend's own reading is replaced by it.
+      bool scripted_mouse = false, scripted_down[2] = {false, false};
+      ImVec2 scripted_pointer(0.0f, 0.0f);
       std::vector<double> frame_ms, update_ms;
       int crowd_slider = crowd;
       auto last = std::chrono::steady_clock::now();
@@ -250,6 +272,14 @@ int main(int argc, char** argv) {
             case ViewerEvent::Kind::kMode:
               (void)parse_viewer_mode(e.text, mode);
               select_mode_tab = true;
+              break;
+            case ViewerEvent::Kind::kPointer:
+              scripted_mouse = true;
+              scripted_pointer = ImVec2(e.a, e.b);
+              break;
+            case ViewerEvent::Kind::kButton:
+              scripted_mouse = true;
+              scripted_down[e.text == "right" ? 1 : 0] = e.a > 0.0f;
               break;
             case ViewerEvent::Kind::kScrub:
               if (author) author->scrub(static_cast<int>(e.a), static_cast<int>(e.b));
@@ -354,6 +384,11 @@ int main(int argc, char** argv) {
 
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
+        if (scripted_mouse) {
+          io.MousePos = scripted_pointer;
+          io.MouseDown[0] = scripted_down[0];
+          io.MouseDown[1] = scripted_down[1];
+        }
         ImGui::NewFrame();
         ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
         ImGui::Begin("fatgraph", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
@@ -448,7 +483,7 @@ int main(int argc, char** argv) {
         j["mode"] = mode == ViewerMode::kAuthor ? "author"
                     : mode == ViewerMode::kPlay ? "play"
                                                 : "parameterize";
-        if (author) j["author"] = {{"clip", author->clip()}, {"frame", author->frame()}};
+        if (author) j["author"] = author_report(*author, author_view);
         j["control"] = {play.control_u(), play.control_v()};
         const Status st = write_file_atomically(report_file, [&](std::ostream& out) -> std::string {
           out << j.dump(2) << "\n";

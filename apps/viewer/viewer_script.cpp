@@ -101,6 +101,16 @@ Result<std::vector<ViewerEvent>> parse_viewer_script(std::string_view text,
           return fail("expected 'at T mode NAME' with NAME one of play, author, parameterize");
         e.kind = ViewerEvent::Kind::kMode;
         e.text = w[3];
+      } else if (k == "pointer") {
+        m = numbers(2, 0.0, 100000.0, v);
+        e.kind = ViewerEvent::Kind::kPointer;
+      } else if (k == "button") {
+        if (w.size() != 5 || (w[3] != "left" && w[3] != "right") ||
+            (w[4] != "down" && w[4] != "up"))
+          return fail("expected 'at T button left|right down|up'");
+        e.kind = ViewerEvent::Kind::kButton;
+        e.text = w[3];
+        v[0] = w[4] == "down" ? 1.0f : 0.0f;
       } else if (k == "scrub") {
         m = numbers(2, 0.0, 1e9, v);
         if (m.empty() && (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])))
@@ -109,7 +119,7 @@ Result<std::vector<ViewerEvent>> parse_viewer_script(std::string_view text,
       } else {
         return fail("unknown event '" + k.substr(0, 40) +
                     "' (expected key, stick, click, screenshot, crowd, action, control, "
-                    "target, mode or scrub)");
+                    "target, mode, scrub, pointer or button)");
       }
       if (!m.empty()) return fail(m);
       e.a = v[0];

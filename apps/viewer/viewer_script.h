@@ -12,6 +12,8 @@
 //   at T action NAME|INDEX, at T control U V, at T target X Y Z   as in synth
 //   at T mode NAME        switch the panel's mode tab: play, author or parameterize
 //   at T scrub CLIP FRAME author mode: show clip CLIP (index) at local frame FRAME
+//   at T pointer X Y      the panel's mouse at window pixel (X, Y), held until changed
+//   at T button B S       the panel's mouse button B (left, right) going S (down, up)
 #pragma once
 
 #include <string>
@@ -33,11 +35,13 @@ struct ViewerEvent {
     kControl,
     kTarget,
     kMode,
-    kScrub
+    kScrub,
+    kPointer,
+    kButton
   };
   double time = 0.0;
   Kind kind = Kind::kKey;
-  std::string text;  // key name, screenshot file, action
+  std::string text;  // key name, screenshot file, action, mode, mouse button
   float a = 0.0f, b = 0.0f, c = 0.0f;
   int line = 0;
 };

@@ -209,7 +209,8 @@ TEST(ViewerScript, ModeAndScrubEvents) {
   EXPECT_EQ(mode, ViewerMode::kParameterize);
   EXPECT_FALSE(parse_viewer_mode("edit", mode));
   for (const char* bad :
-       {"at 1 mode edit", "at 1 mode", "at 1 scrub 0", "at 1 scrub 0 1.5", "at 1 scrub -1 3"}) {
+       {"at 1 mode edit", "at 1 mode", "at 1 scrub 0", "at 1 scrub 0 1.5", "at 1 scrub -1 3",
+        "at 1 pointer 3", "at 1 button middle down", "at 1 button left"}) {
     auto r = parse_viewer_script(std::string("\n") + bad + "\n", "bad.txt");
     ASSERT_FALSE(r) << bad;
     EXPECT_NE(r.error().to_string().find("bad.txt:2"), std::string::npos) << r.error().to_string();
@@ -254,6 +255,63 @@ TEST_F(AuthorProject, WindowUnderXvfbDrawsTimelinesAndTheScrubbedPose) {
   stbi_image_free(px);
   EXPECT_GT(orange, 2000);
   EXPECT_GT(blue, 500);
+}
+
+// The timeline with the mouse, as a person uses it: a right click adds a
+// match of the selected hub, dragging that mark moves it, and the scrub
+// follows the drag.
+TEST_F(AuthorProject, ScriptedMouseOnTheTimelineAddsAndMovesAMatch) {
+  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "xvfb-run is not installed (scripts/setup installs it)";
+  auto run = [&](const std::string& script, const std::string& report) {
+    std::ofstream(dir_ / "mouse.txt") << script;
+    const std::string cmd = "xvfb-run -a -s '-screen 0 1280x720x24' '" FATGRAPH_VIEWER "' '" +
+                            path_ + "' --mode author --script '" + (dir_ / "mouse.txt").string() +
+                            "' --frames 60 --report '" + (dir_ / report).string() + "' > '" +
+                            (dir_ / "log.txt").string() + "' 2>&1";
+    return std::system(cmd.c_str());
+  };
+  if (run("at 0 mode author\n", "layout.json") != 0) {
+    std::ifstream log(dir_ / "log.txt");
+    const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    if (text.find("cannot create an OpenGL") != std::string::npos)
+      GTEST_SKIP() << "no OpenGL 3.3 under xvfb here: " << text;
+    FAIL() << text;
+  }
+  std::ifstream lf(dir_ / "layout.json");
+  const auto layout = nlohmann::json::parse(lf)["author"]["timeline_rows"];
+  ASSERT_EQ(layout.size(), 2u);
+  const AuthorModel m = open();
+  const int first1 = m.project().clips[0].frames, frames1 = m.project().clips[1].frames;
+  // Two frames of clip 1 at least 8 frames from every mark of hub 0.
+  const Hub& hub = m.project().graph.hubs[0];
+  auto clear = [&](int local) {
+    return std::none_of(hub.matches.begin(), hub.matches.end(),
+                        [&](int g) { return std::abs(g - (first1 + local)) < 8; });
+  };
+  int added = -1;
+  for (int f = 8; f + 3 < frames1 - 8 && added < 0; ++f)
+    if (clear(f) && clear(f + 3)) added = f;
+  ASSERT_GE(added, 0);
+  const int moved = added + 3;
+  const double x0 = layout[1]["x"], y0 = layout[1]["y"], width = layout[1]["width"];
+  const double per_frame = width / frames1;
+  auto x = [&](int f) { return std::to_string(x0 + (f + 0.5) * per_frame); };
+  const std::string y = std::to_string(y0 + 11.0);
+  ASSERT_EQ(run("at 0.1 pointer " + x(added) + " " + y + "\nat 0.15 button right down\n" +
+                    "at 0.2 button right up\nat 0.3 button left down\n" + "at 0.35 pointer " +
+                    x(moved) + " " + y + "\nat 0.4 button left up\n",
+                "mouse.json"),
+            0);
+  std::ifstream rf(dir_ / "mouse.json");
+  const auto author = nlohmann::json::parse(rf)["author"];
+  EXPECT_TRUE(author["edited"].get<bool>());
+  EXPECT_EQ(author["clip"], 1);
+  EXPECT_EQ(author["frame"], moved);
+  const auto matches = author["hubs"][0]["matches"].get<std::vector<int>>();
+  EXPECT_EQ(matches.size(), hub.matches.size() + 1);
+  EXPECT_TRUE(std::binary_search(matches.begin(), matches.end(), first1 + moved));
+  EXPECT_FALSE(std::binary_search(matches.begin(), matches.end(), first1 + added));
 }
 #endif
 
