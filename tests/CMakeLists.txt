@@ -34,6 +34,7 @@ add_executable(fatgraph_offline_tests
   offline/graph_builder_test.cpp
   offline/static_root_test.cpp
   offline/project_test.cpp
+  offline/project_edit_test.cpp
   offline/compile_test.cpp
   offline/parameterize_test.cpp
   offline/pictures_test.cpp
@@ -111,7 +112,7 @@ add_test(NAME fatgraph_subproject COMMAND ${CMAKE_COMMAND} --fresh
 # The viewer's logic, and (outside sanitized builds, where Mesa's own
 # allocations would be reported) its window under xvfb-run.
 if(FATGRAPH_BUILD_VIEWER)
-  add_executable(fatgraph_viewer_tests viewer/viewer_test.cpp viewer/param_model_test.cpp
+  add_executable(fatgraph_viewer_tests viewer/viewer_test.cpp viewer/param_model_test.cpp viewer/author_model_test.cpp
     test_paths.cpp)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(STB REQUIRED stb)  # stb_image reads the screenshots back

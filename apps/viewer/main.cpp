@@ -20,8 +20,11 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
+#include "author_model.h"
+#include "author_view.h"
 #include "camera.h"
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/offline/compile.h"
@@ -64,6 +67,24 @@ Status screenshot(const std::string& path, int width, int height) {
     std::copy_n(rows.begin() + static_cast<std::ptrdiff_t>((height - 1 - y) * width * 3), width * 3,
                 image.rgb.begin() + static_cast<std::ptrdiff_t>(y * width * 3));
   return write_png(path, image);
+}
+
+// Author mode's state for --report: the scrubbed frame, each hub's base and
+// matches (global frames), the graph's size and where each clip's timeline was drawn.
+nlohmann::json author_report(const AuthorModel& m, const AuthorView& view) {
+  nlohmann::json hubs = nlohmann::json::array(), rows = nlohmann::json::array();
+  for (const Hub& h : m.project().graph.hubs)
+    hubs.push_back({{"base", h.base}, {"matches", h.matches}});
+  for (const TimelineRow& r : view.rows())
+    rows.push_back(
+        {{"clip", r.clip}, {"x", r.x}, {"y", r.y}, {"width", r.width}, {"height", r.height}});
+  return {{"clip", m.clip()},
+          {"frame", m.frame()},
+          {"hubs", hubs},
+          {"edges", m.project().graph.edges.size()},
+          {"fat_edges", m.project().graph.fat_edges.size()},
+          {"edited", m.dirty()},
+          {"timeline_rows", rows}};
 }
 
 struct KeyHold {
@@ -121,9 +142,10 @@ int main(int argc, char** argv) {
   app.add_option("--width", width, "Window width (default 1280)")->check(CLI::Range(320, 8192));
   app.add_option("--height", height, "Window height (default 720)")->check(CLI::Range(240, 8192));
   app.add_option("--crowd", crowd, "Crowd characters at the start")->check(CLI::Range(0, 20000));
-  app.add_option("--mode", mode_name, "Mode at the start: play, author or parameterize")
+  app.add_option("--mode", mode_name, "The mode tab at the start: play, author or parameterize")
       ->check(CLI::IsMember({"play", "author", "parameterize"}));
   CLI11_PARSE(app, argc, argv);
+  ViewerMode mode = parse_viewer_mode(mode_name).value_or(ViewerMode::kPlay);
 
   std::vector<ViewerEvent> script;
   if (!script_file.empty()) {
@@ -137,6 +159,16 @@ int main(int argc, char** argv) {
   }
   auto asset = open_asset(file);
   if (!asset) return fail(asset.error().to_string());
+  // Author mode: the project itself, with its clips and pose features.
+  std::optional<AuthorModel> author;
+  if (file.size() > 7 && file.substr(file.size() - 7) == ".fgproj") {
+    auto opened = AuthorModel::open(file);
+    if (!opened) return fail(opened.error().to_string());
+    author.emplace(std::move(*opened));
+  } else if (mode == ViewerMode::kAuthor) {
+    return fail(file + ": author mode needs a project (.fgproj), not a compiled asset");
+  }
+  AuthorView author_view;
 
   if (!glfwInit())
     return fail(
@@ -167,7 +199,6 @@ int main(int argc, char** argv) {
     } else {
       PlayModel play(*asset);
       if (crowd > 0) play.set_crowd(crowd);
-      ViewerMode mode = parse_viewer_mode(mode_name).value_or(ViewerMode::kPlay);
       int select_tab = 2;  // frames the tab bar follows `mode` (ImGui selects a frame late)
       ParamModel param(*asset);
       ParamView param_view;
@@ -179,6 +210,10 @@ int main(int argc, char** argv) {
       float stick_x = 0.0f, stick_y = 0.0f;
       bool scripted_stick = false;
       std::vector<KeyHold> holds;
+      // A scripted mouse for the panels (author mode's timelines), held
+      // between events; the GLFW backend's own reading is replaced by it.
+      bool scripted_mouse = false, scripted_down[2] = {false, false};
+      ImVec2 scripted_pointer(0.0f, 0.0f);
       std::vector<double> frame_ms, update_ms;
       int crowd_slider = crowd;
       auto last = std::chrono::steady_clock::now();
@@ -242,6 +277,17 @@ int main(int argc, char** argv) {
               mode = e.mode;
               select_tab = 2;
               break;
+            case ViewerEvent::Kind::kPointer:
+              scripted_mouse = true;
+              scripted_pointer = ImVec2(e.a, e.b);
+              break;
+            case ViewerEvent::Kind::kButton:
+              scripted_mouse = true;
+              scripted_down[e.text == "right" ? 1 : 0] = e.a > 0.0f;
+              break;
+            case ViewerEvent::Kind::kScrub:
+              if (author) author->scrub(static_cast<int>(e.a), static_cast<int>(e.b));
+              break;
             case ViewerEvent::Kind::kParamEdge:
             case ViewerEvent::Kind::kParamJoint:
             case ViewerEvent::Kind::kParamTime:
@@ -251,6 +297,9 @@ int main(int argc, char** argv) {
               break;
           }
         }
+
+        // Author mode shows the scrubbed pose; play waits meanwhile.
+        const bool authoring = mode == ViewerMode::kAuthor && author;
 
         // Devices: gamepad stick (dead zone), keys, mouse.
         ImGuiIO& io = ImGui::GetIO();
@@ -311,13 +360,16 @@ int main(int argc, char** argv) {
         const auto u0 = std::chrono::steady_clock::now();
         if (mode == ViewerMode::kParameterize)
           param_view.update(param, dt, fixed_step);
-        else
+        else if (!authoring)
           play.update(dt);
         update_ms.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - u0)
                 .count());
         clock += dt;
-        const Vec3 root = play.character().root().translation;
+        const std::vector<Transform> authored_pose =
+            authoring ? author->pose() : std::vector<Transform>{};
+        const Vec3 root =
+            authoring ? authored_pose[0].translation : play.character().root().translation;
         camera.follow(mode == ViewerMode::kParameterize
                           ? param_view.focus(param)
                           : Vec3{root.x, 0.55f * asset->height, root.z},
@@ -331,6 +383,9 @@ int main(int argc, char** argv) {
                                                          : scene_projection);
         if (mode == ViewerMode::kParameterize) {
           param_view.add_scene(param, renderer);
+        } else if (authoring) {
+          renderer.add_skeleton(author->skeleton(), authored_pose, {0.25f, 0.45f, 0.85f},
+                                asset->height);
         } else {
           renderer.add_skeleton(*asset, play.character().forward_kinematics(),
                                 {0.25f, 0.45f, 0.85f}, asset->height);
@@ -351,6 +406,11 @@ int main(int argc, char** argv) {
 
         ImGui_ImplOpenGL3_NewFrame();
         ImGui_ImplGlfw_NewFrame();
+        if (scripted_mouse) {
+          io.MousePos = scripted_pointer;
+          io.MouseDown[0] = scripted_down[0];
+          io.MouseDown[1] = scripted_down[1];
+        }
         ImGui::NewFrame();
         ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
         ImGui::Begin("fatgraph", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
@@ -399,7 +459,11 @@ int main(int argc, char** argv) {
                         recent(frame_ms), recent(update_ms));
             ImGui::EndTabItem();
           }
-          // Author mode (apps/viewer/author_*): its tab goes here.
+          // Author mode (author_model / author_view): projects only.
+          if (author && tab("Author", ViewerMode::kAuthor)) {
+            author_view.panel(*author);
+            ImGui::EndTabItem();
+          }
           if (tab("Parameterize", ViewerMode::kParameterize)) {
             param_view.draw(param);
             ImGui::EndTabItem();
@@ -408,6 +472,7 @@ int main(int argc, char** argv) {
         }
         if (select_tab > 0) --select_tab;
         ImGui::End();
+        if (mode == ViewerMode::kAuthor && author) author_view.timelines(*author);
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
         for (const std::string& s : shots)
@@ -443,6 +508,10 @@ int main(int argc, char** argv) {
         j["fat_edge"] = play.character().fat_edge();
         j["played"] = play.played();
         j["characters"] = 1 + play.crowd_size();
+        j["mode"] = mode == ViewerMode::kAuthor ? "author"
+                    : mode == ViewerMode::kPlay ? "play"
+                                                : "parameterize";
+        if (author) j["author"] = author_report(*author, author_view);
         j["control"] = {play.control_u(), play.control_v()};
         if (mode == ViewerMode::kParameterize) j["param"] = param_report(param);
         const Status st = write_file_atomically(report_file, [&](std::ostream& out) -> std::string {

@@ -118,11 +118,26 @@ Result<std::vector<ViewerEvent>> parse_viewer_script(std::string_view text,
           e.values.push_back(static_cast<float>(x));
         }
         e.kind = ViewerEvent::Kind::kParamWeights;
+      } else if (k == "pointer") {
+        m = numbers(2, 0.0, 100000.0, v);
+        e.kind = ViewerEvent::Kind::kPointer;
+      } else if (k == "button") {
+        if (w.size() != 5 || (w[3] != "left" && w[3] != "right") ||
+            (w[4] != "down" && w[4] != "up"))
+          return fail("expected 'at T button left|right down|up'");
+        e.kind = ViewerEvent::Kind::kButton;
+        e.text = w[3];
+        v[0] = w[4] == "down" ? 1.0f : 0.0f;
+      } else if (k == "scrub") {
+        m = numbers(2, 0.0, 1e9, v);
+        if (m.empty() && (v[0] != std::floor(v[0]) || v[1] != std::floor(v[1])))
+          m = "expected 'at T scrub CLIP FRAME' with whole numbers";
+        e.kind = ViewerEvent::Kind::kScrub;
       } else {
         return fail("unknown event '" + k.substr(0, 40) +
                     "' (expected key, stick, click, screenshot, crowd, action, control, "
-                    "target, mode or param-edge, param-joint, param-time, param-pick, "
-                    "param-weights)");
+                    "target, mode, scrub, pointer, button or param-edge, param-joint, "
+                    "param-time, param-pick, param-weights)");
       }
       if (!m.empty()) return fail(m);
       e.a = v[0];

@@ -10,7 +10,11 @@
 //   at T screenshot FILE  a PNG of the window
 //   at T crowd N          N crowd characters (0 removes them)
 //   at T action NAME|INDEX, at T control U V, at T target X Y Z   as in synth
-//   at T mode NAME        switch to mode play, author or parameterize
+//   at T mode NAME        switch the panel's mode tab: play, author or parameterize
+// Author mode (author_model.h):
+//   at T scrub CLIP FRAME show clip CLIP (index) at local frame FRAME
+//   at T pointer X Y      the panel's mouse at window pixel (X, Y), held until changed
+//   at T button B S       the panel's mouse button B (left, right) going S (down, up)
 // Parameterize mode (param_model.h); a run in progress is waited for:
 //   at T param-edge N     choose fat edge N and parameterize it
 //   at T param-joint NAME choose the joint (auto = automatic), parameterize again
@@ -44,6 +48,9 @@ struct ViewerEvent {
     kControl,
     kTarget,
     kMode,
+    kScrub,
+    kPointer,
+    kButton,
     kParamEdge,
     kParamJoint,
     kParamTime,
@@ -52,7 +59,7 @@ struct ViewerEvent {
   };
   double time = 0.0;
   Kind kind = Kind::kKey;
-  std::string text;  // key name, screenshot file, action, mode, joint
+  std::string text;  // key name, screenshot file, action, mode, mouse button, joint
   float a = 0.0f, b = 0.0f, c = 0.0f;
   std::vector<float> values;  // param-weights
   ViewerMode mode = ViewerMode::kPlay;
