@@ -17,6 +17,7 @@ add_executable(fatgraph_core_tests
   core/asf_amc_reader_test.cpp
   core/mocap_corpus_test.cpp
   core/malformed_input_test.cpp
+  core/character_mapping_test.cpp
   test_paths.cpp
 )
 target_include_directories(fatgraph_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/core)
@@ -36,6 +37,7 @@ add_executable(fatgraph_offline_tests
   offline/project_test.cpp
   offline/compile_test.cpp
   offline/parameterize_test.cpp
+  offline/performers_test.cpp
   test_paths.cpp
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).

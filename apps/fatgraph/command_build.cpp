@@ -38,6 +38,43 @@ Project project_of_clips(const std::vector<std::string>& files, const ImportOpti
   return p;
 }
 
+// Per clip, how it was mapped onto the character skeleton.
+nlohmann::json mapping_summary(const std::vector<std::string>& files,
+                               const std::vector<MappingReport>& mapping) {
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t c = 0; c < mapping.size(); ++c)
+    out.push_back({{"clip", c},
+                   {"path", files[c]},
+                   {"root_scale", mapping[c].root_scale},
+                   {"identical", mapping[c].identical},
+                   {"missing", mapping[c].missing},
+                   {"dropped", mapping[c].dropped}});
+  return out;
+}
+
+std::string name_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+// One line per clip that is not on the character skeleton as it is.
+void print_mapping(const std::vector<std::string>& files,
+                   const std::vector<MappingReport>& mapping) {
+  for (std::size_t c = 0; c < mapping.size(); ++c) {
+    const MappingReport& m = mapping[c];
+    if (m.identical) continue;
+    std::cout << "  clip " << c << " (" << std::filesystem::path(files[c]).filename().string()
+              << "): root translation x " << m.root_scale;
+    if (!m.missing.empty())
+      std::cout << "; rest rotation for " << m.missing.size() << " (" << name_list(m.missing)
+                << ")";
+    if (!m.dropped.empty())
+      std::cout << "; dropped " << m.dropped.size() << " (" << name_list(m.dropped) << ")";
+    std::cout << "\n";
+  }
+}
+
 }  // namespace
 
 nlohmann::json graph_summary(const PoseFeatures& f, const FatGraph& g) {
@@ -74,10 +111,17 @@ nlohmann::json graph_summary(const PoseFeatures& f, const FatGraph& g) {
 
 Status save_built_project(const std::string& path, const std::vector<std::string>& files,
                           const ImportArgs& import, const PoseFeatures& features,
-                          const GraphBuildOptions& options, const FatGraph& graph) {
+                          const GraphBuildOptions& options, const FatGraph& graph,
+                          const Project& character, const std::vector<MappingReport>& mapping) {
   auto import_options = to_import_options(import);
   if (!import_options) return import_options.error();
   Project p = project_of_clips(files, *import_options, features);
+  p.skeleton = character.skeleton;
+  p.skeleton_absolute = character.skeleton_absolute;
+  p.skeleton_scale = character.skeleton_scale;
+  p.joint_map = character.joint_map;
+  for (std::size_t c = 0; c < p.clips.size() && c < mapping.size(); ++c)
+    p.clips[c].root_scale = mapping[c].root_scale;
   p.fps = import_options->fps.value_or(30.0);
   p.window = features.window();
   p.height = features.height();
@@ -98,6 +142,7 @@ Command add_build_command(CLI::App& root) {
     GraphBuildOptions graph;
     std::vector<std::string> bases;
     int window = 0;
+    std::string skeleton, joint_map;
     bool json = false, quiet = false;
   };
   auto args = std::make_shared<Args>();
@@ -126,6 +171,11 @@ Command add_build_command(CLI::App& root) {
       ->check(positive_number(kMaxMinGapSeconds, "a duration in seconds"));
   app->add_option("--base", args->bases, "A base frame CLIP:FRAME you choose (repeatable)")
       ->check(frame_ref_check());
+  app->add_option("--skeleton", args->skeleton,
+                  "Character skeleton (.bvh or .asf) every clip is mapped onto (default: the "
+                  "first clip's)");
+  app->add_option("--joint-map", args->joint_map,
+                  "Joint names to map: lines 'clip_name character_name', # comments");
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress line");
   app->get_option("--fps")->default_val(30.0);
@@ -141,6 +191,23 @@ Command add_build_command(CLI::App& root) {
               if (!m) return fail(m.error());
               clips.push_back(std::move(m->motion));
             }
+            auto import_options = to_import_options(args->import);
+            if (!import_options) return fail(import_options.error());
+            // One character skeleton: every clip is mapped onto it.
+            Project character;
+            if (!args->skeleton.empty()) {
+              character.skeleton =
+                  std::filesystem::absolute(args->skeleton).lexically_normal().string();
+              character.skeleton_absolute = std::filesystem::path(args->skeleton).is_absolute();
+              character.skeleton_scale = import_options->scale;
+            }
+            if (!args->joint_map.empty()) {
+              auto map = read_joint_map(args->joint_map);
+              if (!map) return fail(map.error());
+              character.joint_map = std::move(map).value();
+            }
+            auto mapping = map_project_clips(character, clips);
+            if (!mapping) return fail(mapping.error());
             std::vector<const Motion*> pointers;
             for (const Motion& m : clips) pointers.push_back(&m);
             PoseFeatureOptions fo;
@@ -148,8 +215,6 @@ Command add_build_command(CLI::App& root) {
             auto features = PoseFeatures::build(pointers, fo);
             if (!features) return fail(features.error());
             GraphBuildOptions o = args->graph;
-            auto import_options = to_import_options(args->import);
-            if (!import_options) return fail(import_options.error());
             const Project refs = project_of_clips(args->files, *import_options, *features);
             for (const std::string& b : args->bases) {
               auto g = parse_frame_ref(refs, b);
@@ -166,9 +231,10 @@ Command add_build_command(CLI::App& root) {
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             nlohmann::json summary = graph_summary(*features, *graph);
             summary["seconds"] = seconds;
+            summary["mapping"] = mapping_summary(args->files, *mapping);
             if (!args->output.empty()) {
-              auto saved =
-                  save_built_project(args->output, args->files, args->import, *features, o, *graph);
+              auto saved = save_built_project(args->output, args->files, args->import, *features, o,
+                                              *graph, character, *mapping);
               if (!saved) return fail(saved.error());
             }
             if (args->json) {
@@ -177,6 +243,7 @@ Command add_build_command(CLI::App& root) {
               std::cout << summary["frames"] << " frames, " << graph->hubs.size() << " hubs, "
                         << graph->edges.size() << " edges, " << graph->fat_edges.size()
                         << " fat edges (" << seconds << " s)\n";
+              print_mapping(args->files, *mapping);
               for (std::size_t h = 0; h < graph->hubs.size(); ++h)
                 std::cout << "  hub " << h << ": base " << summary["hubs"][h]["base"]["clip"] << ":"
                           << summary["hubs"][h]["base"]["frame"] << ", "

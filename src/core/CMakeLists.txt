@@ -15,6 +15,8 @@ add_library(fatgraph_core
   bvh_writer.cpp
   asf_amc_reader.cpp
   import.cpp
+  joint_map.cpp
+  character_mapping.cpp
 )
 add_library(fatgraph::core ALIAS fatgraph_core)
 target_include_directories(fatgraph_core PUBLIC

@@ -884,6 +884,20 @@ Result<AsfAmcClip> parse_asf_amc(std::string_view asf_text, const std::string& a
   return clip;
 }
 
+Result<AsfSkeleton> read_asf_skeleton(const std::string& asf_path) {
+  Result<std::string> asf_text = detail::read_text_file(asf_path, kMaxAsfBytes);
+  if (!asf_text) return asf_text.error();
+  AsfParser asf_parser(*asf_text, asf_path);
+  Result<AsfData> asf = asf_parser.parse();
+  if (!asf) return asf.error();
+  AsfSkeleton out;
+  out.skeleton = build_rig(*asf).skeleton;
+  if (const std::string problem = validate_skeleton(out.skeleton); !problem.empty())
+    return Error{asf_path, 0, "invalid skeleton: " + problem};
+  out.length_unit_m = 0.0254 / asf->length_unit;
+  return out;
+}
+
 Result<AsfAmcClip> read_asf_amc(const std::string& asf_path, const std::string& amc_path,
                                 const AsfAmcReadOptions& options) {
   std::string asf_file = asf_path;

@@ -113,57 +113,6 @@ float heading_of(Quat root, Vec3 axis) {
   return std::atan2(f.x, f.z);
 }
 
-// The clip with its body root (core/body_root.h) as the skeleton's root:
-// the static joints above it are dropped and the body root's world
-// transform becomes the root's rotation and translation in every frame, so
-// root motion, heading and height are the body's. The body root's subtree
-// is every joint from it on (the walk down only passes joints with one child).
-Motion from_body_root(const Motion& m, int body) {
-  if (body == 0) return m;
-  Motion out;
-  const Skeleton& s = m.skeleton;
-  for (int j = body; j < s.joint_count(); ++j) {
-    const auto u = static_cast<std::size_t>(j);
-    const int parent = j == body ? -1 : s.parents[u] - body;
-    out.skeleton.add_joint(s.names[u], parent, j == body ? Vec3{} : s.offsets[u],
-                           s.rotation_orders[u],
-                           j == body ? true : static_cast<bool>(s.has_position_channels[u]));
-  }
-  for (const EndSite& e : s.end_sites)
-    if (e.joint >= body) out.skeleton.end_sites.push_back({e.joint - body, e.offset});
-  out.frame_time = m.frame_time;
-  out.source = m.source;
-  out.resize(m.frame_count);
-  for (int f = 0; f < m.frame_count; ++f) {
-    Transform world{};
-    for (int j = 0; j <= body; ++j)  // the chain above the body: parent j - 1
-      world = world * Transform{m.frame_rotations(f)[static_cast<std::size_t>(j)],
-                                m.frame_translations(f)[static_cast<std::size_t>(j)]};
-    auto rot = out.frame_rotations(f);
-    auto tr = out.frame_translations(f);
-    for (int j = body; j < s.joint_count(); ++j) {
-      rot[static_cast<std::size_t>(j - body)] = m.frame_rotations(f)[static_cast<std::size_t>(j)];
-      tr[static_cast<std::size_t>(j - body)] = m.frame_translations(f)[static_cast<std::size_t>(j)];
-    }
-    rot[0] = world.rotation;
-    tr[0] = world.translation;
-  }
-  return out;
-}
-
-std::string check_same_skeleton(const Skeleton& a, const Skeleton& b) {
-  if (a.joint_count() != b.joint_count())
-    return "has " + std::to_string(b.joint_count()) + " joints, the character (clip 0) has " +
-           std::to_string(a.joint_count());
-  for (int j = 0; j < a.joint_count(); ++j) {
-    const auto u = static_cast<std::size_t>(j);
-    if (a.names[u] != b.names[u] || a.parents[u] != b.parents[u])
-      return "differs from the character's skeleton (clip 0) at joint " + std::to_string(j) + " '" +
-             b.names[u] + "' (clips of other skeletons cannot be compiled together yet)";
-  }
-  return {};
-}
-
 // Dense time map at the asset's rate from the reference's frames to the
 // member's, strictly increasing with a small minimum slope (so the Eq. (2)
 // rate stays bounded), from 0 to the member's last frame.
@@ -228,17 +177,22 @@ Status build_parameter_spaces(const Project& project, double ratio, CompileRepor
 Result<rt::Asset> compile_project(const Project& project, const std::vector<Motion>& source_clips,
                                   const PoseFeatures& features, const CompileOptions& options,
                                   CompileReport* report) {
-  // Play on the body: clips whose file root sits still above the hips are
-  // re-rooted at their body root (a copy only for those).
-  std::vector<Motion> rerooted;
-  std::vector<int> body_roots;
-  for (const Motion& m : source_clips) body_roots.push_back(find_body_root(m));
-  const bool any_static =
-      std::any_of(body_roots.begin(), body_roots.end(), [](int b) { return b > 0; });
-  if (any_static)
-    for (std::size_t c = 0; c < source_clips.size(); ++c)
-      rerooted.push_back(from_body_root(source_clips[c], body_roots[c]));
-  const std::vector<Motion>& clips = any_static ? rerooted : source_clips;
+  // Play on one skeleton: clips not on the character skeleton yet (other
+  // performers, a static root above the hips) are mapped onto it, a copy
+  // only when one needs it; clips from import_project_clips() already are.
+  std::vector<Motion> mapped;
+  if (!source_clips.empty()) {
+    auto character = project_character_skeleton(project, source_clips.front());
+    if (!character) return character.error();
+    const bool all_on = std::all_of(source_clips.begin(), source_clips.end(), [&](const Motion& m) {
+      return is_on_skeleton(m, *character) && find_body_root(m) == 0;
+    });
+    if (!all_on) {
+      mapped = source_clips;
+      if (auto reports = map_project_clips(project, mapped); !reports) return reports.error();
+    }
+  }
+  const std::vector<Motion>& clips = mapped.empty() ? source_clips : mapped;
   const std::string file = "compile";
   auto fail = [&](std::string message) -> Result<rt::Asset> {
     return Error{"", 0, std::move(message)};
@@ -251,9 +205,6 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
   if (!(std::isfinite(fps) && fps >= 1.0 && fps <= 1000.0))
     return fail("the asset rate must be between 1 and 1000 fps");
   const double ratio = fps / project.fps;
-  for (std::size_t c = 1; c < clips.size(); ++c)
-    if (std::string m = check_same_skeleton(clips[0].skeleton, clips[c].skeleton); !m.empty())
-      return Error{project.clips[c].path, 0, "the clip's skeleton " + m};
 
   // Keep the largest strongly connected part of the hub graph.
   const int hubs = static_cast<int>(g.hubs.size());

@@ -15,8 +15,8 @@
 #include <tuple>
 #include <utility>
 
-#include "fatgraph/offline/parameter_settings.h"
 #include "fatgraph/core/atomic_file.h"
+#include "fatgraph/offline/parameter_settings.h"
 
 namespace fg {
 
@@ -279,7 +279,22 @@ void validate(const Project& p) {
       invalid(where + ".scale: expected metres per file unit between 1e-6 and 1e6");
     if (clip.source_fps && !in_rate_range(*clip.source_fps))
       invalid(where + ".source_fps: expected a frame rate in (0, 10000]");
+    if (!(clip.root_scale == 0.0 ||
+          (clip.root_scale >= kMinRootScale && clip.root_scale <= kMaxRootScale)))
+      invalid(where + ".root_scale: expected a scale between 0.001 and 1000");
   }
+  check_text(p.skeleton, "character.skeleton");
+  if (p.skeleton_scale &&
+      !(*p.skeleton_scale >= kMinImportScale && *p.skeleton_scale <= kMaxImportScale))
+    invalid("character.scale: expected metres per file unit between 1e-6 and 1e6");
+  if (p.skeleton_scale && p.skeleton.empty())
+    invalid("character.scale: given without character.skeleton");
+  for (std::size_t e = 0; e < p.joint_map.entries.size(); ++e) {
+    check_text(p.joint_map.entries[e].clip_name, index_path("character.joint_map", e) + "[0]");
+    check_text(p.joint_map.entries[e].character_name, index_path("character.joint_map", e) + "[1]");
+  }
+  if (Status m = validate_joint_map(p.joint_map); !m)
+    invalid("character.joint_map: " + m.error().message);
   if (!in_rate_range(p.fps)) invalid("metric.fps: expected a frame rate in (0, 10000]");
   if (p.window < 0 || p.window > kMaxWindowFrames)
     invalid("metric.window: expected 0 (automatic) or a frame count up to " +
@@ -437,7 +452,19 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
     if (c.scale) cj["scale"] = *c.scale;
     if (c.source_fps) cj["source_fps"] = *c.source_fps;
     if (!c.asf.empty()) cj["asf"] = file_path(c.asf, c.asf_absolute, folder);
+    if (c.root_scale > 0.0) cj["root_scale"] = c.root_scale;
     clips.push_back(std::move(cj));
+  }
+  if (!p.skeleton.empty() || !p.joint_map.empty()) {
+    ordered_json character = ordered_json::object();
+    if (!p.skeleton.empty())
+      character["skeleton"] = file_path(p.skeleton, p.skeleton_absolute, folder);
+    if (p.skeleton_scale) character["scale"] = *p.skeleton_scale;
+    ordered_json map = ordered_json::array();
+    for (const JointMapEntry& e : p.joint_map.entries)
+      map.push_back(ordered_json::array({e.clip_name, e.character_name}));
+    if (!map.empty()) character["joint_map"] = std::move(map);
+    j["character"] = std::move(character);
   }
   j["clips"] = std::move(clips);
   j["metric"] = {{"fps", p.fps},
@@ -595,8 +622,8 @@ class ProjectReader {
 
   Project read(const json& root) {
     ObjectReader r(root, "",
-                   {"format", "version", "clips", "metric", "build", "hubs", "edges", "fat_edges",
-                    "assignments", "parameterization"});
+                   {"format", "version", "character", "clips", "metric", "build", "hubs", "edges",
+                    "fat_edges", "assignments", "parameterization"});
     {
       const json& format = r.at("format");
       if (!format.is_string() || format.get<std::string>() != kProjectFormat)
@@ -622,6 +649,7 @@ class ProjectReader {
         invalid(index_path("clips", c) + ".frames: the clips hold more than " +
                 std::to_string(kMaxProjectFrames) + " frames in all");
     fr_.first = clip_first_frames(p);
+    if (r.has("character")) read_character(r.at("character"), p);
 
     {
       ObjectReader m(r.at("metric"), "metric", {"fps", "window", "joint_weights", "height"});
@@ -715,7 +743,7 @@ class ProjectReader {
 
  private:
   ProjectClip read_clip(const json& j, const std::string& where) {
-    ObjectReader r(j, where, {"path", "frames", "scale", "source_fps", "asf"});
+    ObjectReader r(j, where, {"path", "frames", "scale", "source_fps", "asf", "root_scale"});
     ProjectClip c;
     const std::string path = r.string("path");
     c.path = existing_file(path, r.path("path"), "clip file");
@@ -724,6 +752,11 @@ class ProjectReader {
     if (c.frames <= 0) invalid(r.path("frames") + ": expected a positive frame count");
     if (r.has("scale")) c.scale = r.number("scale");
     if (r.has("source_fps")) c.source_fps = r.number("source_fps");
+    if (r.has("root_scale")) {
+      c.root_scale = r.number("root_scale");
+      if (!(c.root_scale >= kMinRootScale && c.root_scale <= kMaxRootScale))
+        invalid(r.path("root_scale") + ": expected a scale between 0.001 and 1000");
+    }
     if (r.has("asf")) {
       const std::string asf = r.string("asf");
       if (!asf.empty()) {
@@ -732,6 +765,26 @@ class ProjectReader {
       }
     }
     return c;
+  }
+
+  void read_character(const json& j, Project& p) {
+    ObjectReader r(j, "character", {"skeleton", "scale", "joint_map"});
+    if (r.has("skeleton")) {
+      const std::string path = r.string("skeleton");
+      p.skeleton = existing_file(path, r.path("skeleton"), "skeleton file");
+      p.skeleton_absolute = fs::path(path).is_absolute();
+    }
+    if (r.has("scale")) p.skeleton_scale = r.number("scale");
+    if (r.has("joint_map")) {
+      const json& map = r.array("joint_map");
+      for (std::size_t e = 0; e < map.size(); ++e) {
+        const std::string where = index_path(r.path("joint_map"), e);
+        const json& pair = map[e];
+        if (!pair.is_array() || pair.size() != 2 || !pair[0].is_string() || !pair[1].is_string())
+          invalid(where + ": expected [\"clip joint\", \"character joint\"]");
+        p.joint_map.entries.push_back({pair[0].get<std::string>(), pair[1].get<std::string>(), 0});
+      }
+    }
   }
 
   // `path` as written, resolved, and checked to name a regular file.
@@ -892,7 +945,49 @@ Result<std::vector<Motion>> import_project_clips(const Project& project,
     out.push_back(std::move(m->motion));
     if (progress) progress(static_cast<double>(c + 1) / static_cast<double>(project.clips.size()));
   }
+  auto reports = map_project_clips(project, out);
+  if (!reports) return reports.error();
+  for (std::size_t c = 0; c < project.clips.size(); ++c) {
+    const double built = project.clips[c].root_scale, now = (*reports)[c].root_scale;
+    if (built > 0.0 && std::fabs(now - built) > 1e-6 * built) {
+      std::ostringstream msg;
+      msg.precision(7);
+      msg << "maps onto the character skeleton with root scale " << now << " but the project (clip "
+          << c << ") was built with " << built
+          << "; the clip's or the character's skeleton changed since the build (build the "
+             "project again)";
+      return Error{project.clips[c].path, 0, msg.str()};
+    }
+  }
   return out;
+}
+
+Result<Skeleton> project_character_skeleton(const Project& project, const Motion& first_clip) {
+  if (project.skeleton.empty()) return character_skeleton(first_clip);
+  ImportOptions o;
+  o.scale = project.skeleton_scale;
+  return import_character_skeleton(project.skeleton, o);
+}
+
+Result<std::vector<MappingReport>> map_project_clips(const Project& project,
+                                                     std::vector<Motion>& clips) {
+  if (clips.empty()) return std::vector<MappingReport>{};
+  auto character = project_character_skeleton(project, clips.front());
+  if (!character) return character.error();
+  if (Status s = check_joint_map_targets(project.joint_map, *character); !s) return s.error();
+  std::vector<MappingReport> reports;
+  for (std::size_t c = 0; c < clips.size(); ++c) {
+    auto mapped = map_onto_character(std::move(clips[c]), *character, project.joint_map);
+    if (!mapped) {
+      Error e = mapped.error();
+      if (c < project.clips.size())
+        e.file = project.clips[c].path;  // the clip as the user named it
+      return e;
+    }
+    clips[c] = std::move(mapped->motion);
+    reports.push_back(std::move(mapped->report));
+  }
+  return reports;
 }
 
 PoseFeatureOptions feature_options(const Project& project) {

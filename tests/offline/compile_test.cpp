@@ -60,8 +60,11 @@ TEST(Compile, DropsHubsACharacterCouldNotLeave) {
   EXPECT_NE(none.error().message.find("cannot leave"), std::string::npos);
 }
 
+// A clip without a joint of the character's main chain cannot be mapped
+// onto it: refused, naming the clip and the joint.
 TEST(Compile, RefusesClipsOfAnotherSkeleton) {
   test::CompiledCorpus c = test::synthetic_walk_asset();
+  ASSERT_EQ(c.clips[1].skeleton.names[3], "Neck");
   c.clips[1].skeleton.names[3] += "_renamed";
   std::vector<const Motion*> p;
   for (const Motion& m : c.clips) p.push_back(&m);
@@ -70,7 +73,9 @@ TEST(Compile, RefusesClipsOfAnotherSkeleton) {
   auto asset = compile_project(c.project, c.clips, *features);
   ASSERT_FALSE(asset);
   EXPECT_EQ(asset.error().file, "walk_12.bvh");
-  EXPECT_NE(asset.error().message.find("_renamed"), std::string::npos);
+  EXPECT_NE(asset.error().message.find("lacks joint 'Neck' of the character's main chain"),
+            std::string::npos)
+      << asset.error().message;
 }
 
 TEST(Compile, OtherRatesResampleSegmentsAndTimeMaps) {

@@ -40,6 +40,14 @@ Result<AsfAmcClip> parse_asf_amc(std::string_view asf_text, const std::string& a
 Result<AsfAmcClip> read_asf_amc(const std::string& asf_path, const std::string& amc_path,
                                 const AsfAmcReadOptions& options = {});
 
+// The skeleton of an ASF file alone (no motion), in ASF units, with the
+// file's unit: a character skeleton for clips of other performers.
+struct AsfSkeleton {
+  Skeleton skeleton;
+  double length_unit_m = 0.0254 / 0.45;
+};
+Result<AsfSkeleton> read_asf_skeleton(const std::string& asf_path);
+
 // The ASF that belongs to an AMC when none is given: among the .asf files in
 // the AMC's folder, the one whose stem is the longest prefix of the AMC's
 // name (HDM_bd.asf for HDM_bd_..._120.amc); failing that, the only .asf

@@ -2,11 +2,11 @@
 // (DESIGN.md step 8; runtime/asset.h says what the asset holds).
 //
 // What it decides:
-// - The character skeleton is clip 0's from its body root down
-//   (core/body_root.h: a file root that sits still above the hips is
-//   dropped, and root motion is the body's); every clip must have the same
-//   joints below its body root (names and tree). Clips of other proportions
-//   play with their own rotations and root motion as recorded.
+// - The character skeleton is the project's (project_character_skeleton:
+//   its skeleton file, else clip 0's from its body root down); every clip
+//   not on it yet is mapped onto it (core/character_mapping.h: joints by
+//   name below the body root, local rotations as recorded, root translation
+//   scaled by the ratio of leg lengths), so the run time plays one skeleton.
 // - The graph is pruned to its largest strongly connected part (hubs joined
 //   by fat edges, measured by the segments it holds), as motion graphs are
 //   (Kovar, Gleicher & Pighin 2002), so a character can never reach a hub it
@@ -67,7 +67,8 @@ struct CompileReport {
 
 // `clips` are the project's clips imported at its rate (import_project_clips)
 // and `features` their pose features (build_project_features). Errors: no fat
-// edge, clips whose skeletons differ from clip 0's, a graph whose largest
+// edge, a clip that cannot be mapped onto the character (another topology, a
+// main-chain joint missing), a graph whose largest
 // strongly connected part holds no fat edge, a bad rate, parameterization
 // settings that name a joint the skeleton lacks or a time past the edge.
 [[nodiscard]] Result<rt::Asset> compile_project(const Project& project,

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "fatgraph/core/atomic_file.h"
+#include "fatgraph/core/character_mapping.h"
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/import.h"
 #include "fatgraph/core/motion.h"
@@ -49,10 +50,28 @@ struct ProjectClip {
   // import_project_clips() checks the file still gives this many (0 = not
   // built yet: not checked).
   int frames = 0;
+  // The root-translation scale of the clip's mapping onto the character
+  // skeleton (map_onto_character), as built; import_project_clips() checks
+  // the clip still maps with it (0 = not recorded: not checked).
+  double root_scale = 0.0;
 };
+
+// Bounds of a recorded root scale (a performer 1000 times the character's
+// size is a wrong file, not a performer).
+inline constexpr double kMinRootScale = 1e-3;
+inline constexpr double kMaxRootScale = 1e3;
 
 struct Project {
   std::vector<ProjectClip> clips;
+  // The character skeleton every clip is mapped onto for the metric and
+  // for playing (core/character_mapping.h): a skeleton file (BVH or ASF;
+  // absolute in memory, relative in the file like clip paths), or empty
+  // for the first clip's skeleton from its body root down.
+  std::string skeleton;
+  bool skeleton_absolute = false;
+  std::optional<double> skeleton_scale;  // metres per unit of that file; nullopt = its own
+  // Clip joint names to the character's (core/joint_map.h), as given.
+  JointMap joint_map;
   // Pose metric (PoseFeatureOptions) at the working rate.
   double fps = 30.0;                  // working rate every clip is resampled to
   int window = 0;                     // pose window in frames; 0 = round(fps / 3)
@@ -108,11 +127,22 @@ Status validate_project(const Project& project, const std::string& file);
 // The import options of one clip at the project's working rate.
 ImportOptions clip_import_options(const Project& project, const ProjectClip& clip);
 
-// Imports every clip with its settings at the project's rate and checks that
-// each still has the stored frame count (an error, naming the file, when the
+// Imports every clip with its settings at the project's rate, maps them onto
+// the character skeleton (map_project_clips) and checks that each still has
+// the stored frame count and root scale (an error, naming the file, when the
 // source changed since the build). `progress` gets the fraction of clips done.
 Result<std::vector<Motion>> import_project_clips(const Project& project,
                                                  const std::function<void(double)>& progress = {});
+
+// The character skeleton of the project: the skeleton file's, or that of
+// the project's first clip as imported (`first_clip`).
+Result<Skeleton> project_character_skeleton(const Project& project, const Motion& first_clip);
+
+// Maps imported clips (in project order) onto the project's character
+// skeleton in place, with its joint map; one report per clip. Errors name
+// the clip (or the joint map entry naming no character joint).
+Result<std::vector<MappingReport>> map_project_clips(const Project& project,
+                                                     std::vector<Motion>& clips);
 
 // Pose features of imported clips with the project's metric settings.
 PoseFeatureOptions feature_options(const Project& project);
