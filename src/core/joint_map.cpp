@@ -56,7 +56,7 @@ Result<JointMap> parse_joint_map(std::string_view text, const std::string& file)
     if (words.size() != 2)
       return Error{file, line_number,
                    "expected two joint names (the clip's name, then the character's), found " +
-                       std::to_string(words.size()) + " words"};
+                       std::to_string(words.size())};
     map.entries.push_back({std::string(words[0]), std::string(words[1]), line_number});
   }
   if (Status s = validate_joint_map(map); !s) return s.error();
