@@ -149,12 +149,14 @@ Result<CharacterMapping> map_onto_character(Motion clip, const Skeleton& charact
                                             const JointMap& names) {
   CharacterMapping out;
   const std::string file = clip.source;
-  const int body = find_body_root(clip);
-  if (body == 0 && is_on_skeleton(clip, character)) {
+  // On the character skeleton already (which has no scaffolding above its
+  // body root): nothing to do, and no pass over the frames.
+  if (is_on_skeleton(clip, character)) {
     out.motion = std::move(clip);
     out.report.identical = true;
     return out;
   }
+  const int body = find_body_root(clip);
   const Motion m = body == 0 ? std::move(clip) : from_body_root(clip, body);
   const Skeleton& s = m.skeleton;
   const int n = s.joint_count(), k = character.joint_count();

@@ -6,7 +6,6 @@
 #include <functional>
 #include <numeric>
 
-#include "fatgraph/core/body_root.h"
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/resample.h"
 #include "fatgraph/core/transform.h"
@@ -184,9 +183,8 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
   if (!source_clips.empty()) {
     auto character = project_character_skeleton(project, source_clips.front());
     if (!character) return character.error();
-    const bool all_on = std::all_of(source_clips.begin(), source_clips.end(), [&](const Motion& m) {
-      return is_on_skeleton(m, *character) && find_body_root(m) == 0;
-    });
+    const bool all_on = std::all_of(source_clips.begin(), source_clips.end(),
+                                    [&](const Motion& m) { return is_on_skeleton(m, *character); });
     if (!all_on) {
       mapped = source_clips;
       if (auto reports = map_project_clips(project, mapped); !reports) return reports.error();

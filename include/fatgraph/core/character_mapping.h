@@ -89,7 +89,8 @@ Result<std::vector<MappingReport>> map_clips_onto_character(std::vector<Motion>&
 Status check_joint_map_targets(const JointMap& names, const Skeleton& character);
 
 // Whether `motion` is on `skeleton`: same names, parents, offsets and end
-// sites.
+// sites. A character skeleton has no static root above its body, so a clip
+// on it needs no mapping.
 bool is_on_skeleton(const Motion& motion, const Skeleton& skeleton);
 
 }  // namespace fg
