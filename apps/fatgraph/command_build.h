@@ -20,11 +20,13 @@ nlohmann::json graph_summary(const PoseFeatures& features, const FatGraph& graph
 // The summary's strongly connected parts as lines of text.
 std::string connected_parts_text(const nlohmann::json& summary);
 
-// Saves the project of a fresh build: the clips with their import settings,
-// the metric and thresholds used, and the graph.
+// Saves the project of a fresh build: the clips with their import settings
+// and root scales (`mapping`, one per clip), the character skeleton and
+// joint map of `character`, the metric and thresholds used, and the graph.
 Status save_built_project(const std::string& path, const std::vector<std::string>& files,
                           const ImportArgs& import, const PoseFeatures& features,
                           const GraphBuildOptions& options, const FatGraph& graph,
+                          const Project& character, const std::vector<MappingReport>& mapping,
                           const std::vector<double>& joint_weights = {});
 
 Command add_report_command(CLI::App& root);

@@ -171,6 +171,10 @@ Command add_demo_command(CLI::App& root) {
           if (!m) return fail(m.error());
           clips.push_back(std::move(m->motion));
         }
+        // One character skeleton (the first clip's), as `fatgraph build` maps.
+        const Project character;
+        auto mapping = map_project_clips(character, clips);
+        if (!mapping) return fail(mapping.error());
         std::vector<const Motion*> pointers;
         for (const Motion& m : clips) pointers.push_back(&m);
         auto features = PoseFeatures::build(pointers);
@@ -181,7 +185,7 @@ Command add_demo_command(CLI::App& root) {
         if (!graph) return fail(graph.error());
         const std::string project_path = (out / "demo.fgproj").string();
         if (auto s = save_built_project(project_path, files, args->import, *features, graph_options,
-                                        *graph);
+                                        *graph, character, *mapping);
             !s)
           return fail(s.error());
         say(std::to_string(graph->hubs.size()) + " hubs, " +

@@ -18,6 +18,8 @@ add_library(fatgraph_core
   asf_parser.cpp
   amc_parser.cpp
   import.cpp
+  joint_map.cpp
+  character_mapping.cpp
 )
 add_library(fatgraph::core ALIAS fatgraph_core)
 target_include_directories(fatgraph_core PUBLIC
