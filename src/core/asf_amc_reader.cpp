@@ -63,8 +63,7 @@ Result<AsfAmcClip> parse_asf_amc(std::string_view asf_text, const std::string& a
 Result<AsfSkeleton> read_asf_skeleton(const std::string& asf_path) {
   Result<std::string> asf_text = detail::read_text_file(asf_path, kMaxAsfBytes);
   if (!asf_text) return asf_text.error();
-  AsfParser asf_parser(*asf_text, asf_path);
-  Result<AsfData> asf = asf_parser.parse();
+  Result<AsfData> asf = parse_asf(*asf_text, asf_path);
   if (!asf) return asf.error();
   AsfSkeleton out;
   out.skeleton = build_rig(*asf).skeleton;
