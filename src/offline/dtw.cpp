@@ -88,7 +88,8 @@ void band_ranges(int n, int m, int band, std::vector<int>& lo, std::vector<int>&
 // The dynamic programme, fed one row of distances at a time.
 class Dtw {
  public:
-  Dtw(int n, int m, const DtwOptions& o) : n_(n), m_(m), want_path_(o.want_path) {
+  Dtw(int n, int m, const DtwOptions& o)
+      : n_(n), m_(m), want_path_(o.want_path), abandon_at_(o.abandon_at) {
     band_ranges(n, m, o.band, lo_, hi_);
     prev_.assign(static_cast<std::size_t>(m), kInf);
     cur_.assign(static_cast<std::size_t>(m), kInf);
@@ -102,6 +103,7 @@ class Dtw {
       dir_.resize(offset_.back());
     }
   }
+  bool abandoned() const { return abandoned_; }
   int lo(int i) const { return lo_[static_cast<std::size_t>(i)]; }
   int hi(int i) const { return hi_[static_cast<std::size_t>(i)]; }
 
@@ -109,7 +111,9 @@ class Dtw {
   void row(int i, const float* d) {
     const int l = lo(i), h = hi(i);
     const int pl = i > 0 ? lo(i - 1) : 0, ph = i > 0 ? hi(i - 1) : -1;
-    std::fill(cur_.begin(), cur_.end(), kInf);
+    // No reset of cur_: it is only read at columns this row wrote already,
+    // and prev_ only inside the previous row's band.
+    double row_min = kInf;
     for (int j = l; j <= h; ++j) {
       const double c = static_cast<double>(d[j - l]) * d[j - l];
       const auto J = static_cast<std::size_t>(j);
@@ -129,14 +133,23 @@ class Dtw {
         }
       }
       cur_[J] = best;
+      row_min = std::min(row_min, best);
       if (want_path_)
         dir_[offset_[static_cast<std::size_t>(i)] + static_cast<std::size_t>(j - l)] = dir;
     }
     std::swap(prev_, cur_);
+    // Division rounds monotonically, so this is exact against the final
+    // cost over n + m.
+    if (row_min / (n_ + m_) >= abandon_at_) abandoned_ = true;
   }
 
   DtwResult finish() {
     DtwResult r;
+    if (abandoned_) {
+      r.distance = kInf;
+      r.abandoned = true;
+      return r;
+    }
     r.distance = prev_[static_cast<std::size_t>(m_ - 1)] / (n_ + m_);
     if (!want_path_) return r;
     int i = n_ - 1, j = m_ - 1;
@@ -163,6 +176,8 @@ class Dtw {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   int n_, m_;
   bool want_path_;
+  double abandon_at_;
+  bool abandoned_ = false;
   std::vector<int> lo_, hi_;
   std::vector<double> prev_, cur_;
   std::vector<std::size_t> offset_;
@@ -177,7 +192,7 @@ Result<DtwResult> dtw(std::span<const float> distances, int n, int m, const DtwO
   if (distances.size() != static_cast<std::size_t>(n) * static_cast<std::size_t>(m))
     return Error{"dtw", 0, "expected an n × m matrix of distances"};
   Dtw d(n, m, options);
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n && !d.abandoned(); ++i)
     d.row(i,
           distances.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(m) + d.lo(i));
   return d.finish();
@@ -193,7 +208,7 @@ Result<DtwResult> dtw(const PoseFeatures& features, int a_first, int a_last, int
   if (options.band < 0) return Error{"dtw", 0, "band must be >= 0"};
   Dtw d(n, m, options);
   const int rows = std::max(1, options.run.block_rows);
-  for (int r0 = 0; r0 < n; r0 += rows) {
+  for (int r0 = 0; r0 < n && !d.abandoned(); r0 += rows) {
     const int r1 = std::min(n, r0 + rows);
     // Only the columns the band visits in these rows.
     int c0 = m, c1 = 0;
@@ -207,7 +222,7 @@ Result<DtwResult> dtw(const PoseFeatures& features, int a_first, int a_last, int
     auto status = for_each_distance_block(
         features, DistanceRegion{a_first + r0, a_first + r1, b_first + c0, b_first + c1},
         [&](const DistanceBlock& b) {
-          for (int r = 0; r < b.row_count; ++r) {
+          for (int r = 0; r < b.row_count && !d.abandoned(); ++r) {
             const int i = r0 + r;
             d.row(i, b.values + static_cast<std::size_t>(r) * b.stride +
                          static_cast<std::size_t>(d.lo(i) - c0));

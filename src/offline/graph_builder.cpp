@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <set>
+#include <unordered_map>
+#include <utility>
 
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/dtw.h"
@@ -26,15 +29,31 @@ struct Candidate {
   float value;
 };
 
+// Whether any of p[0..16) is <= `thr`, the float nearest the double
+// threshold: every float d with d < threshold (in double) has d <= thr, since
+// no float lies strictly between the threshold and its nearest float.
+bool any_below(const float* p, float thr) {
+  int hit = 0;
+  for (int k = 0; k < 16; ++k) hit |= p[k] <= thr ? 1 : 0;
+  return hit != 0;
+}
+
 // Local minima of one row inside each clip, below the threshold, then a
 // greedy pass from the smallest value that keeps minima at least `gap`
 // apart. A plateau counts once, at its first frame.
 void row_match_set(const PoseFeatures& f, const float* row, int base, double threshold, int gap,
                    std::vector<Candidate>& scratch, std::vector<int>& out) {
   scratch.clear();
+  const auto thr = static_cast<float>(threshold);
   for (int c = 0; c < f.clip_count(); ++c) {
     const int first = f.clip_first(c), last = f.clip_first(c + 1);
     for (int t = first; t < last; ++t) {
+      // Most of a row is far above the threshold: skip it 16 at a time with
+      // a branch-free test that never skips a candidate (any_below).
+      if ((t - first) % 16 == 0 && t + 16 <= last && !any_below(row + t, thr)) {
+        t += 15;
+        continue;
+      }
       const float d = row[t];
       if (!(d < threshold)) continue;
       if (t > first && !(d < row[t - 1])) continue;
@@ -69,13 +88,18 @@ struct RowScan {
 };
 
 Status scan_rows(const PoseFeatures& f, double threshold, int gap,
-                 const std::function<void(double)>& progress, RowScan& scan) {
+                 const std::function<void(double)>& progress, const StageProgress& stage,
+                 RowScan& scan) {
   const int n = f.frame_count();
   scan.matches.assign(static_cast<std::size_t>(n), {});
   scan.mean_distance.assign(static_cast<std::size_t>(n), 0.0);
   std::vector<Candidate> scratch;
   DistanceRunOptions run;
-  if (progress) run.progress = [&](double x) { progress(0.7 * x); };
+  if (progress || stage)
+    run.progress = [&](double x) {
+      if (progress) progress(0.7 * x);
+      if (stage) stage(kStageMatchSearch, x);
+    };
   return for_each_distance_block(
       f,
       [&](const DistanceBlock& block) {
@@ -141,6 +165,123 @@ int find_root(std::vector<int>& parent, int x) {
 
 bool positive_finite(double x) { return std::isfinite(x) && x > 0.0; }
 
+// Whether two edges' segments are linked (segment distance under the edge
+// threshold), remembered per pair of segments: the automatic hub search asks
+// the same pairs again after every hub, and the final grouping asks them
+// once more. Each DTW stops as soon as the distance is proven at or above
+// the threshold (DtwOptions::abandon_at), which decides every pair exactly as
+// the full programme does.
+class SegmentLinks {
+ public:
+  SegmentLinks(const PoseFeatures& f, double edge_threshold)
+      : f_(f), limit_sq_(edge_threshold * edge_threshold) {
+    options_.want_path = false;
+    options_.run.threads = 1;
+    // Smaller row blocks than the default so that abandoning saves most of
+    // the distances too, not only the programme.
+    options_.run.block_rows = 32;
+    options_.abandon_at = limit_sq_;
+  }
+
+  Result<bool> linked(const Edge& a, const Edge& b) {
+    // Segments more than twice as long as each other are not one action.
+    const int la = a.last - a.first + 1, lb = b.last - b.first + 1;
+    if (la > 2 * lb || lb > 2 * la) return false;
+    const bool a_first = a.first < b.first || (a.first == b.first && a.last <= b.last);
+    const Edge& x = a_first ? a : b;
+    const Edge& y = a_first ? b : a;
+    const Key key{pack(x.first, x.last), pack(y.first, y.last)};
+    if (auto it = cache_.find(key); it != cache_.end()) return it->second;
+    auto d = dtw(f_, x.first, x.last + 1, y.first, y.last + 1, options_);
+    if (!d) return d.error();
+    ++dtw_runs_;
+    if (d->abandoned) ++dtw_abandoned_;
+    const bool link = d->distance < limit_sq_;
+    cache_.emplace(key, link);
+    return link;
+  }
+  std::size_t dtw_runs() const { return dtw_runs_; }
+  std::size_t dtw_abandoned() const { return dtw_abandoned_; }
+
+ private:
+  using Key = std::pair<std::uint64_t, std::uint64_t>;
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      return std::hash<std::uint64_t>{}(k.first * 0x9E3779B97F4A7C15ull ^ k.second);
+    }
+  };
+  static std::uint64_t pack(int first, int last) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(first)) << 32) |
+           static_cast<std::uint32_t>(last);
+  }
+  const PoseFeatures& f_;
+  double limit_sq_;
+  DtwOptions options_;
+  std::unordered_map<Key, bool, KeyHash> cache_;
+  std::size_t dtw_runs_ = 0, dtw_abandoned_ = 0;
+};
+
+// Edges between consecutive hub frames of each clip; a frame claimed by two
+// hubs goes to the first.
+std::vector<Edge> edges_between_hubs(const PoseFeatures& f, const std::vector<Hub>& hubs) {
+  std::map<int, int> hub_at;
+  for (std::size_t h = 0; h < hubs.size(); ++h)
+    for (int m : hubs[h].matches) hub_at.emplace(m, static_cast<int>(h));
+  std::vector<Edge> edges;
+  for (auto it = hub_at.begin(); it != hub_at.end(); ++it) {
+    auto next = std::next(it);
+    if (next == hub_at.end()) break;
+    const int clip = f.clip_of(it->first);
+    if (f.clip_of(next->first) != clip) continue;
+    edges.push_back({clip, it->first, next->first, it->second, next->second});
+  }
+  return edges;
+}
+
+// Edge indices grouped by their ordered pair of hubs.
+std::map<std::pair<int, int>, std::vector<int>> edges_by_hubs(const std::vector<Edge>& edges) {
+  std::map<std::pair<int, int>, std::vector<int>> by_hubs;
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    by_hubs[{edges[e].from, edges[e].to}].push_back(static_cast<int>(e));
+  return by_hubs;
+}
+
+// Frames inside a blendable fat edge (one of two or more segments) of the
+// graph that `hubs` give, without forming the groups: under single linkage
+// an edge is in such a fat edge exactly when it is linked to at least one
+// other, so each edge stops at its first link.
+Result<std::vector<char>> frames_in_blendable_fat_edges(const PoseFeatures& f,
+                                                        const std::vector<Hub>& hubs,
+                                                        SegmentLinks& links) {
+  const std::vector<Edge> edges = edges_between_hubs(f, hubs);
+  std::vector<char> linked(edges.size(), 0);
+  for (const auto& [key, members] : edges_by_hubs(edges)) {
+    for (std::size_t a = 0; a < members.size(); ++a) {
+      if (linked[static_cast<std::size_t>(members[a])]) continue;
+      for (std::size_t b = 0; b < members.size(); ++b) {
+        if (b == a) continue;
+        auto l = links.linked(edges[static_cast<std::size_t>(members[a])],
+                              edges[static_cast<std::size_t>(members[b])]);
+        if (!l) return l.error();
+        if (*l) {
+          linked[static_cast<std::size_t>(members[a])] = 1;
+          linked[static_cast<std::size_t>(members[b])] = 1;
+          break;
+        }
+      }
+    }
+  }
+  std::vector<char> covered(static_cast<std::size_t>(f.frame_count()), 0);
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    if (linked[e])
+      std::fill(covered.begin() + edges[e].first, covered.begin() + edges[e].last + 1, 1);
+  return covered;
+}
+
+Status group_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
+                   const std::function<void(double)>& progress, const StageProgress& stage,
+                   SegmentLinks& links);
+
 }  // namespace
 
 Result<std::vector<int>> find_match_set(const PoseFeatures& f, int base, double threshold,
@@ -165,55 +306,45 @@ Result<std::vector<int>> find_match_set(const PoseFeatures& f, int base, double 
 Status rebuild_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
                      const std::function<void(double)>& progress) {
   if (!positive_finite(edge_threshold)) return Error{"", 0, "the edge threshold must be positive"};
+  SegmentLinks links(f, edge_threshold);
+  return group_edges(f, g, edge_threshold, progress, {}, links);
+}
+
+namespace {
+
+Status group_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
+                   const std::function<void(double)>& progress, const StageProgress& stage,
+                   SegmentLinks& links) {
   g.edge_threshold = edge_threshold;
   const std::vector<Edge> previous_edges = std::move(g.edges);
   const std::vector<FatEdge> previous_fat_edges = std::move(g.fat_edges);
-  // Hub frames of every clip, in order; a frame claimed by two hubs goes to
-  // the first.
-  std::map<int, int> hub_at;
-  for (std::size_t h = 0; h < g.hubs.size(); ++h)
-    for (int m : g.hubs[h].matches) hub_at.emplace(m, static_cast<int>(h));
-  g.edges.clear();
-  for (auto it = hub_at.begin(); it != hub_at.end(); ++it) {
-    auto next = std::next(it);
-    if (next == hub_at.end()) break;
-    const int clip = f.clip_of(it->first);
-    if (f.clip_of(next->first) != clip) continue;
-    g.edges.push_back({clip, it->first, next->first, it->second, next->second});
-  }
+  g.edges = edges_between_hubs(f, g.hubs);
+  if (stage) stage(kStageGrouping, 0.0);
 
   // Single linkage among edges that join the same ordered pair of hubs.
   const int e_count = static_cast<int>(g.edges.size());
   std::vector<int> parent(static_cast<std::size_t>(e_count));
   std::iota(parent.begin(), parent.end(), 0);
-  std::map<std::pair<int, int>, std::vector<int>> by_hubs;
-  for (int e = 0; e < e_count; ++e)
-    by_hubs[{g.edges[static_cast<std::size_t>(e)].from, g.edges[static_cast<std::size_t>(e)].to}]
-        .push_back(e);
+  const auto by_hubs = edges_by_hubs(g.edges);
   std::size_t pairs_total = 0, pairs_done = 0;
   for (const auto& [key, members] : by_hubs)
     pairs_total += members.size() * (members.size() - 1) / 2;
-  DtwOptions dtw_options;
-  dtw_options.want_path = false;
-  dtw_options.run.threads = 1;
-  const double limit_sq = edge_threshold * edge_threshold;
   for (const auto& [key, members] : by_hubs) {
     for (std::size_t a = 0; a < members.size(); ++a) {
       for (std::size_t b = a + 1; b < members.size(); ++b) {
         ++pairs_done;
-        const Edge& ea = g.edges[static_cast<std::size_t>(members[a])];
-        const Edge& eb = g.edges[static_cast<std::size_t>(members[b])];
         if (find_root(parent, members[a]) == find_root(parent, members[b])) continue;
-        // Segments more than twice as long as each other are not one action.
-        const int la = ea.last - ea.first + 1, lb = eb.last - eb.first + 1;
-        if (la > 2 * lb || lb > 2 * la) continue;
-        auto d = dtw(f, ea.first, ea.last + 1, eb.first, eb.last + 1, dtw_options);
-        if (!d) return d.error();
-        if (d->distance < limit_sq)
+        auto l = links.linked(g.edges[static_cast<std::size_t>(members[a])],
+                              g.edges[static_cast<std::size_t>(members[b])]);
+        if (!l) return l.error();
+        if (*l)
           parent[static_cast<std::size_t>(find_root(parent, members[a]))] =
               find_root(parent, members[b]);
-        if (progress && pairs_done % 64 == 0)
-          progress(0.7 + 0.3 * static_cast<double>(pairs_done) / static_cast<double>(pairs_total));
+        if (pairs_done % 64 == 0) {
+          const double x = static_cast<double>(pairs_done) / static_cast<double>(pairs_total);
+          if (progress) progress(0.7 + 0.3 * x);
+          if (stage) stage(kStageGrouping, x);
+        }
       }
     }
   }
@@ -279,8 +410,11 @@ Status rebuild_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
     }
   }
   if (progress) progress(1.0);
+  if (stage) stage(kStageGrouping, 1.0);
   return Ok{};
 }
+
+}  // namespace
 
 Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions& o,
                                  const FatGraph* previous) {
@@ -312,7 +446,11 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
                        std::to_string(f.frame_count() - 1) + ")"};
 
   RowScan scan;
-  if (auto s = scan_rows(f, pose_threshold, gap, o.progress, scan); !s) return s.error();
+  if (o.stage_progress) o.stage_progress(kStageMatchSearch, 0.0);
+  if (auto s = scan_rows(f, pose_threshold, gap, o.progress, o.stage_progress, scan); !s)
+    return s.error();
+  if (o.stage_progress) o.stage_progress(kStageHubChoice, 0.0);
+  SegmentLinks links(f, edge_threshold);
 
   FatGraph g;
   g.pose_threshold = pose_threshold;
@@ -347,17 +485,12 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
   int min_count = min_matches;
   for (int k = 0; k < automatic_limit; ++k) {
     if (automatic && !g.hubs.empty()) {
-      FatGraph trial = g;
-      if (auto s = rebuild_edges(f, trial, edge_threshold); !s) return s.error();
-      std::fill(covered.begin(), covered.end(), 0);
-      for (const FatEdge& fe : trial.fat_edges) {
-        if (fe.members.size() < 2) continue;
-        for (int m : fe.members)
-          for (int t = trial.edges[static_cast<std::size_t>(m)].first;
-               t <= trial.edges[static_cast<std::size_t>(m)].last; ++t)
-            covered[static_cast<std::size_t>(t)] = 1;
-      }
+      auto c = frames_in_blendable_fat_edges(f, g.hubs, links);
+      if (!c) return c.error();
+      covered = std::move(*c);
     }
+    if (o.stage_progress)
+      o.stage_progress(kStageHubChoice, static_cast<double>(k) / automatic_limit);
     auto usable = [&](int t) { return !taken(t) && !covered[static_cast<std::size_t>(t)]; };
     int best = -1;
     std::size_t best_count = 0;
@@ -382,13 +515,15 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
           min_count,
           static_cast<int>(std::ceil(0.2 * static_cast<double>(g.hubs[0].matches.size()))));
   }
+  if (o.stage_progress) o.stage_progress(kStageHubChoice, 1.0);
   if (previous) {
-    // Handed to rebuild_edges so that fat-edge names and moves carry over.
+    // Handed to the grouping so that fat-edge names and moves carry over.
     g.assignments = previous->assignments;
     g.edges = previous->edges;
     g.fat_edges = previous->fat_edges;
   }
-  if (auto s = rebuild_edges(f, g, edge_threshold, o.progress); !s) return s.error();
+  if (auto s = group_edges(f, g, edge_threshold, o.progress, o.stage_progress, links); !s)
+    return s.error();
   return g;
 }
 

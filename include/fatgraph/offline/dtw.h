@@ -15,6 +15,7 @@
 // Units: D is dimensionless (metres over height), so the distance is D².
 #pragma once
 
+#include <limits>
 #include <span>
 #include <utility>
 #include <vector>
@@ -53,10 +54,18 @@ struct DtwOptions {
   bool want_path = true;
   // Rows of D computed at a time (memory block_rows × m floats).
   DistanceRunOptions run{.block_rows = 64, .threads = 0, .progress = {}};
+  // Early abandoning: stop as soon as the distance is proven >= this value
+  // and report +infinity. Every path crosses every row of the programme, and
+  // costs only add up, so the final cost is at least the smallest cost of
+  // any row; once that over n + m reaches the limit, nothing below it is
+  // left. Decisions "distance < limit" are exactly those of the full
+  // programme. Infinity (the default) never abandons.
+  double abandon_at = std::numeric_limits<double>::infinity();
 };
 
 struct DtwResult {
-  double distance = 0.0;                  // see the top of this file
+  double distance = 0.0;                  // see the top of this file; +inf if abandoned
+  bool abandoned = false;                 // stopped early (DtwOptions::abandon_at)
   std::vector<std::pair<int, int>> path;  // local frame pairs (i, j), if asked
   TimeMap map;                            // from the path, if asked
 };

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <string_view>
 #include <vector>
 
 #include "fatgraph/core/error.h"
@@ -26,6 +27,15 @@ inline constexpr double kMaxMinGapSeconds = 3600.0;
 // Most automatic hubs a build may ask for.
 inline constexpr int kMaxAutomaticHubs = 64;
 
+// The stages of build_fat_graph, in order, as stage_progress names them.
+inline constexpr std::string_view kStageMatchSearch = "matrix and match search";
+inline constexpr std::string_view kStageHubChoice = "hub choice";
+inline constexpr std::string_view kStageGrouping = "DTW and grouping";
+
+// Called with a stage's name and the fraction of it done: 0 when it starts,
+// then increasing to 1 when it ends.
+using StageProgress = std::function<void(std::string_view stage, double fraction)>;
+
 struct GraphBuildOptions {
   // D below which a local minimum joins a match set; 0 = kDefaultPoseThreshold.
   double pose_threshold = 0.0;
@@ -43,6 +53,8 @@ struct GraphBuildOptions {
   std::vector<int> base_frames;
   // Fraction done in (0, 1]; may be empty.
   std::function<void(double)> progress;
+  // Per stage (above); may be empty.
+  StageProgress stage_progress;
 };
 
 // Builds the graph. With `previous`, hubs whose base frame is unchanged keep
