@@ -4,6 +4,8 @@ find_package(nlohmann_json 3 REQUIRED)
 add_executable(fatgraph
   main.cpp
   cli_common.cpp
+  progress_bar.cpp
+  command_bench_build.cpp
   command_info.cpp
   command_convert.cpp
   command_positions.cpp

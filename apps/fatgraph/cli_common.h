@@ -8,6 +8,7 @@
 
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/import.h"
+#include "progress_bar.h"
 
 namespace fg::cli {
 
@@ -84,8 +85,6 @@ Command add_bench_parse_command(CLI::App& bench);
 // Pose distance matrix (command_distance.cpp) and its benchmark.
 Command add_distance_command(CLI::App& root);
 Command add_bench_distance_command(CLI::App& bench);
-// A progress callback that redraws "what: 42% (3.1 s)" on stderr, or an
-// empty one when `quiet` or stderr is not a terminal.
-std::function<void(double)> terminal_progress(const char* what, bool quiet);
+Command add_bench_build_command(CLI::App& bench);
 
 }  // namespace fg::cli

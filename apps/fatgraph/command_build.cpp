@@ -90,6 +90,49 @@ Status save_built_project(const std::string& path, const std::vector<std::string
   return save_project(path, p);
 }
 
+Result<BuildRun> run_build(const std::vector<std::string>& files, const ImportArgs& import,
+                           int window, const GraphBuildOptions& graph_options,
+                           const std::vector<std::string>& bases, StageReporter& reporter) {
+  auto import_options = to_import_options(import);
+  if (!import_options) return import_options.error();
+  BuildRun run;
+  reporter.update(kStageLoad, 0.0, static_cast<double>(files.size()), "files");
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    auto m = load(files[k], import);
+    if (!m) return m.error();
+    run.clips.push_back(std::move(m->motion));
+    reporter.update(kStageLoad, static_cast<double>(k + 1) / static_cast<double>(files.size()));
+  }
+  reporter.update(kStageFeatures, 0.0);
+  std::vector<const Motion*> pointers;
+  for (const Motion& m : run.clips) pointers.push_back(&m);
+  PoseFeatureOptions fo;
+  fo.window = window;
+  auto features = PoseFeatures::build(pointers, fo);
+  if (!features) return features.error();
+  run.features = std::move(*features);
+  reporter.update(kStageFeatures, 1.0);
+  run.options = graph_options;
+  const Project refs = project_of_clips(files, *import_options, run.features);
+  for (const std::string& b : bases) {
+    auto g = parse_frame_ref(refs, b);
+    if (!g) return Error{"", 0, "--base " + g.error().message};
+    if (std::find(run.options.base_frames.begin(), run.options.base_frames.end(), *g) !=
+        run.options.base_frames.end())
+      return Error{"", 0,
+                   "--base " + b + ": frame " + format_frame_ref(refs, *g) +
+                       " is already a base (each hub needs its own)"};
+    run.options.base_frames.push_back(*g);
+  }
+  run.options.stage_progress = reporter.stages();
+  auto graph = build_fat_graph(run.features, run.options);
+  reporter.finish();
+  run.options.stage_progress = {};
+  if (!graph) return graph.error();
+  run.graph = std::move(*graph);
+  return run;
+}
+
 Command add_build_command(CLI::App& root) {
   struct Args {
     std::vector<std::string> files;
@@ -127,7 +170,7 @@ Command add_build_command(CLI::App& root) {
   app->add_option("--base", args->bases, "A base frame CLIP:FRAME you choose (repeatable)")
       ->check(frame_ref_check());
   app->add_flag("--json", args->json, "Print a JSON summary");
-  app->add_flag("--quiet", args->quiet, "No progress line");
+  app->add_flag("--quiet", args->quiet, "No progress bar");
   app->get_option("--fps")->default_val(30.0);
   return {app, [args]() -> int {
             const auto t0 = std::chrono::steady_clock::now();
@@ -135,37 +178,21 @@ Command add_build_command(CLI::App& root) {
               if (!args->output.empty() && same_file(file, args->output))
                 return fail("-o " + args->output + " is the input " + file +
                             "; refusing to replace a motion file with the project");
-            std::vector<Motion> clips;
-            for (const std::string& file : args->files) {
-              auto m = load(file, args->import);
-              if (!m) return fail(m.error());
-              clips.push_back(std::move(m->motion));
-            }
-            std::vector<const Motion*> pointers;
-            for (const Motion& m : clips) pointers.push_back(&m);
-            PoseFeatureOptions fo;
-            fo.window = args->window;
-            auto features = PoseFeatures::build(pointers, fo);
-            if (!features) return fail(features.error());
-            GraphBuildOptions o = args->graph;
-            auto import_options = to_import_options(args->import);
-            if (!import_options) return fail(import_options.error());
-            const Project refs = project_of_clips(args->files, *import_options, *features);
-            for (const std::string& b : args->bases) {
-              auto g = parse_frame_ref(refs, b);
-              if (!g) return fail("--base " + g.error().message);
-              if (std::find(o.base_frames.begin(), o.base_frames.end(), *g) != o.base_frames.end())
-                return fail("--base " + b + ": frame " + format_frame_ref(refs, *g) +
-                            " is already a base (each hub needs its own)");
-              o.base_frames.push_back(*g);
-            }
-            o.progress = terminal_progress("build", args->quiet);
-            auto graph = build_fat_graph(*features, o);
-            if (!graph) return fail(graph.error());
+            StageReporter reporter(args->quiet);
+            auto built = run_build(args->files, args->import, args->window, args->graph,
+                                   args->bases, reporter);
+            // Errors about an option carry no file: print them as they are.
+            if (!built)
+              return built.error().file.empty() ? fail(built.error().message)
+                                                : fail(built.error());
+            const PoseFeatures* features = &built->features;
+            const GraphBuildOptions& o = built->options;
+            const FatGraph* graph = &built->graph;
             const double seconds =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             nlohmann::json summary = graph_summary(*features, *graph);
             summary["seconds"] = seconds;
+            summary["stage_seconds"] = reporter.stage_seconds();
             if (!args->output.empty()) {
               auto saved =
                   save_built_project(args->output, args->files, args->import, *features, o, *graph);

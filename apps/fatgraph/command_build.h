@@ -2,9 +2,11 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cli_common.h"
+#include "progress_bar.h"
 #include "fatgraph/offline/fat_graph.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/pose_features.h"
@@ -12,6 +14,25 @@
 namespace fg::cli {
 
 Command add_build_command(CLI::App& root);
+
+// The stages of a build that come before build_fat_graph's own
+// (kStageMatchSearch and the rest, graph_builder.h).
+inline constexpr std::string_view kStageLoad = "load";
+inline constexpr std::string_view kStageFeatures = "features";
+
+struct BuildRun {
+  std::vector<Motion> clips;
+  PoseFeatures features;
+  GraphBuildOptions options;  // as used: the bases resolved
+  FatGraph graph;
+};
+
+// What `fatgraph build` does before saving, stage by stage through
+// `reporter`: load the files, their pose features, the graph. `bases` are
+// CLIP:FRAME texts (--base). The benchmark runs exactly this.
+Result<BuildRun> run_build(const std::vector<std::string>& files, const ImportArgs& import,
+                           int window, const GraphBuildOptions& graph_options,
+                           const std::vector<std::string>& bases, StageReporter& reporter);
 
 // The JSON summary of a graph (frames, hubs with base and match_count,
 // edges, fat edges with from, to, members).

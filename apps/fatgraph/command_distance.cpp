@@ -12,23 +12,12 @@
 #include <utility>
 
 #include "cli_common.h"
+#include "progress_bar.h"
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/heatmap.h"
 
 namespace fg::cli {
-
-std::function<void(double)> terminal_progress(const char* what, bool quiet) {
-  // Only a person at a terminal wants a moving percentage; logs do not.
-  if (quiet || !isatty(STDERR_FILENO)) return {};
-  const auto t0 = std::chrono::steady_clock::now();
-  return [what, t0](double fraction) {
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "\r%s: %3d%% (%.1f s)%s", what, static_cast<int>(fraction * 100.0), s,
-                 fraction >= 1.0 ? "\n" : "");
-    std::fflush(stderr);
-  };
-}
 
 Command add_distance_command(CLI::App& root) {
   struct Args {
