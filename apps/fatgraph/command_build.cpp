@@ -183,8 +183,7 @@ Command add_build_command(CLI::App& root) {
                                    args->bases, reporter);
             // Errors about an option carry no file: print them as they are.
             if (!built)
-              return built.error().file.empty() ? fail(built.error().message)
-                                                : fail(built.error());
+              return built.error().file.empty() ? fail(built.error().message) : fail(built.error());
             const PoseFeatures* features = &built->features;
             const GraphBuildOptions& o = built->options;
             const FatGraph* graph = &built->graph;

@@ -6,10 +6,10 @@
 #include <vector>
 
 #include "cli_common.h"
-#include "progress_bar.h"
 #include "fatgraph/offline/fat_graph.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/pose_features.h"
+#include "progress_bar.h"
 
 namespace fg::cli {
 

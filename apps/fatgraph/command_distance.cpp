@@ -12,10 +12,10 @@
 #include <utility>
 
 #include "cli_common.h"
-#include "progress_bar.h"
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/heatmap.h"
+#include "progress_bar.h"
 
 namespace fg::cli {
 

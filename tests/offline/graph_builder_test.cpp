@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 
 #include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/core/import.h"
+#include "fatgraph/offline/dtw.h"
 #include "fatgraph/offline/synthetic_walk.h"
 #include "test_import.h"
 #include "test_paths.h"
@@ -207,6 +209,62 @@ TEST(GraphBuilder, RealRetargetedWalksAreOneHubOneFatEdge) {
       "cmu69_snu_retarget: %d left steps counted, %zu hubs, %zu fat edges, biggest %zu segments\n",
       cycles, g->hubs.size(), g->fat_edges.size(), biggest);
   EXPECT_GE(static_cast<double>(biggest), 0.8 * cycles);
+}
+
+}  // namespace
+}  // namespace fg
+
+namespace fg {
+namespace {
+
+// The grouping's DTW stops early once a pair's distance is proven at or above
+// the edge threshold (DtwOptions::abandon_at). On real tennis takes, every
+// pair of edges that the grouping may compare gets the same decision from
+// the bounded programme as from the full one, and some pairs are abandoned
+// (most of those that do not link: the bound does work).
+TEST(GraphBuilder, BoundedDtwDecidesEveryTennisPairAsTheFullOne) {
+  FG_REQUIRE_MOCAP();
+  const ImportOptions io = test::import_at_fps(30.0);
+  std::vector<Motion> clips;
+  const auto files = test::files_with_extension(test::mocap_dir() + "/batting/snu_tennis", ".bvh");
+  ASSERT_GE(files.size(), 3u);
+  for (std::size_t k = 0; k < 3; ++k) {
+    auto m = import_motion(files[k], io);
+    ASSERT_TRUE(m) << m.error().to_string();
+    clips.push_back(std::move(m->motion));
+  }
+  Corpus c = make_corpus(std::move(clips));
+  auto g = build_fat_graph(c.features, {});
+  ASSERT_TRUE(g) << g.error().to_string();
+  const double limit = g->edge_threshold * g->edge_threshold;
+  DtwOptions full;
+  full.want_path = false;
+  DtwOptions bounded = full;
+  bounded.abandon_at = limit;
+  bounded.run.block_rows = 32;
+  int pairs = 0, linked = 0, abandoned = 0;
+  for (std::size_t a = 0; a < g->edges.size(); ++a)
+    for (std::size_t b = a + 1; b < g->edges.size(); ++b) {
+      const Edge& ea = g->edges[a];
+      const Edge& eb = g->edges[b];
+      if (ea.from != eb.from || ea.to != eb.to) continue;
+      auto x = dtw(c.features, ea.first, ea.last + 1, eb.first, eb.last + 1, full);
+      auto y = dtw(c.features, ea.first, ea.last + 1, eb.first, eb.last + 1, bounded);
+      ASSERT_TRUE(x && y);
+      ++pairs;
+      linked += x->distance < limit ? 1 : 0;
+      abandoned += y->abandoned ? 1 : 0;
+      ASSERT_EQ(x->distance < limit, y->distance < limit) << "edges " << a << " and " << b;
+      if (!y->abandoned) {
+        EXPECT_EQ(x->distance, y->distance);
+      }
+    }
+  std::printf("tennis, 3 takes: %d pairs, %d linked, %d abandoned early\n", pairs, linked,
+              abandoned);
+  EXPECT_GT(pairs, 100);
+  EXPECT_GT(linked, 0);
+  // Most pairs that do not link stop early.
+  EXPECT_GT(abandoned, (pairs - linked) / 2);
 }
 
 }  // namespace
