@@ -33,7 +33,7 @@ class StageReporter {
                                     const char* unit = nullptr);
   std::function<void(std::string_view, double)> stages();
 
-  // Seconds per stage, in the order they ran, keyed by the stage name with
+  // Seconds per stage (a stage run twice adds up), keyed by the stage name with
   // spaces as underscores and in lower case ("matrix_and_match_search").
   nlohmann::json stage_seconds() const;
   double seconds(std::string_view name) const;
