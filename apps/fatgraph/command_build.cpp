@@ -163,16 +163,89 @@ Status save_built_project(const std::string& path, const std::vector<std::string
   return save_project(path, p);
 }
 
+Result<BuildRun> run_build(const BuildRequest& request, StageReporter& reporter) {
+  const std::vector<std::string>& files = request.files;
+  auto import_options = to_import_options(request.import);
+  if (!import_options) return import_options.error();
+  BuildRun run;
+  reporter.update(kStageLoad, 0.0, static_cast<double>(files.size()), "files");
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    auto m = load(files[k], request.import);
+    if (!m) return m.error();
+    run.clips.push_back(std::move(m->motion));
+    reporter.update(kStageLoad, static_cast<double>(k + 1) / static_cast<double>(files.size()));
+  }
+  // One character skeleton: every clip is mapped onto it.
+  if (!request.skeleton.empty()) {
+    run.character.skeleton =
+        std::filesystem::absolute(request.skeleton).lexically_normal().string();
+    run.character.skeleton_absolute = std::filesystem::path(request.skeleton).is_absolute();
+    run.character.skeleton_scale = import_options->scale;
+  }
+  if (!request.joint_map.empty()) {
+    auto map = read_joint_map(request.joint_map);
+    if (!map) return map.error();
+    run.character.joint_map = std::move(map).value();
+  }
+  auto mapping = map_project_clips(run.character, run.clips);
+  if (!mapping) return mapping.error();
+  run.mapping = std::move(*mapping);
+
+  reporter.update(kStageFeatures, 0.0);
+  run.options = request.graph;
+  const std::optional<BuildProfile> profile_kind = parse_build_profile(request.profile);
+  if (!profile_kind)
+    return Error{"", 0, "--profile " + request.profile + ": expected general or kicks"};
+  const BuildProfileSettings profile = build_profile_settings(*profile_kind);
+  if (profile.legs_only) {
+    run.joint_weights = leg_chain_weights(run.clips[0].skeleton, find_body_root(run.clips[0]));
+    if (run.joint_weights.empty())
+      return Error{files[0], 0,
+                   "--profile " + request.profile +
+                       " needs a left and a right foot (joints named foot, toe or ankle with a "
+                       "left/right prefix); found none on one side"};
+  }
+  // The profile's thresholds unless given on the command line.
+  if (run.options.pose_threshold == 0.0) run.options.pose_threshold = profile.pose_threshold;
+  if (run.options.edge_threshold == 0.0) run.options.edge_threshold = profile.edge_threshold;
+  std::vector<const Motion*> pointers;
+  for (const Motion& m : run.clips) pointers.push_back(&m);
+  PoseFeatureOptions fo;
+  fo.window = request.window;
+  fo.joint_weights = run.joint_weights;
+  auto features = PoseFeatures::build(pointers, fo);
+  if (!features) return features.error();
+  run.features = std::move(*features);
+  reporter.update(kStageFeatures, 1.0);
+
+  const Project refs = project_of_clips(files, *import_options, run.features);
+  for (const std::string& b : request.bases) {
+    auto g = parse_frame_ref(refs, b);
+    if (!g) return Error{"", 0, "--base " + g.error().message};
+    if (std::find(run.options.base_frames.begin(), run.options.base_frames.end(), *g) !=
+        run.options.base_frames.end())
+      return Error{"", 0,
+                   "--base " + b + ": frame " + format_frame_ref(refs, *g) +
+                       " is already a base (each hub needs its own)"};
+    run.options.base_frames.push_back(*g);
+  }
+  run.options.stage_progress = reporter.stages();
+  auto graph = build_fat_graph(run.features, run.options);
+  reporter.finish();
+  run.options.stage_progress = {};
+  if (!graph) return graph.error();
+  run.graph = std::move(*graph);
+  return run;
+}
+
+Status save_build_run(const std::string& path, const BuildRequest& request, const BuildRun& run) {
+  return save_built_project(path, request.files, request.import, run.features, run.options,
+                            run.graph, run.character, run.mapping, run.joint_weights);
+}
+
 Command add_build_command(CLI::App& root) {
-  struct Args {
-    std::vector<std::string> files;
+  struct Args : BuildRequest {
     std::string output;
-    ImportArgs import;
-    GraphBuildOptions graph;
-    std::vector<std::string> bases;
-    int window = 0;
-    std::string profile = "general";
-    std::string skeleton, joint_map;
     bool json = false, quiet = false;
   };
   auto args = std::make_shared<Args>();
@@ -211,7 +284,7 @@ Command add_build_command(CLI::App& root) {
   app->add_option("--joint-map", args->joint_map,
                   "Joint names to map: lines 'clip_name character_name', # comments");
   app->add_flag("--json", args->json, "Print a JSON summary");
-  app->add_flag("--quiet", args->quiet, "No progress line");
+  app->add_flag("--quiet", args->quiet, "No progress bar");
   app->get_option("--fps")->default_val(30.0);
   return {app, [args]() -> int {
             const auto t0 = std::chrono::steady_clock::now();
@@ -219,68 +292,21 @@ Command add_build_command(CLI::App& root) {
               if (!args->output.empty() && same_file(file, args->output))
                 return fail("-o " + args->output + " is the input " + file +
                             "; refusing to replace a motion file with the project");
-            std::vector<Motion> clips;
-            for (const std::string& file : args->files) {
-              auto m = load(file, args->import);
-              if (!m) return fail(m.error());
-              clips.push_back(std::move(m->motion));
-            }
-            auto import_options = to_import_options(args->import);
-            if (!import_options) return fail(import_options.error());
-            // One character skeleton: every clip is mapped onto it.
-            Project character;
-            if (!args->skeleton.empty()) {
-              character.skeleton =
-                  std::filesystem::absolute(args->skeleton).lexically_normal().string();
-              character.skeleton_absolute = std::filesystem::path(args->skeleton).is_absolute();
-              character.skeleton_scale = import_options->scale;
-            }
-            if (!args->joint_map.empty()) {
-              auto map = read_joint_map(args->joint_map);
-              if (!map) return fail(map.error());
-              character.joint_map = std::move(map).value();
-            }
-            auto mapping = map_project_clips(character, clips);
-            if (!mapping) return fail(mapping.error());
-            std::vector<const Motion*> pointers;
-            for (const Motion& m : clips) pointers.push_back(&m);
-            PoseFeatureOptions fo;
-            fo.window = args->window;
-            GraphBuildOptions o = args->graph;
-            const BuildProfileSettings profile =
-                build_profile_settings(*parse_build_profile(args->profile));
-            if (profile.legs_only) {
-              fo.joint_weights = leg_chain_weights(clips[0].skeleton, find_body_root(clips[0]));
-              if (fo.joint_weights.empty())
-                return fail(args->files[0] + ": --profile " + args->profile +
-                            " needs a left and a right foot (joints named foot, toe or ankle "
-                            "with a left/right prefix); found none on one side");
-            }
-            // The profile's thresholds unless given on the command line.
-            if (o.pose_threshold == 0.0) o.pose_threshold = profile.pose_threshold;
-            if (o.edge_threshold == 0.0) o.edge_threshold = profile.edge_threshold;
-            auto features = PoseFeatures::build(pointers, fo);
-            if (!features) return fail(features.error());
-            const Project refs = project_of_clips(args->files, *import_options, *features);
-            for (const std::string& b : args->bases) {
-              auto g = parse_frame_ref(refs, b);
-              if (!g) return fail("--base " + g.error().message);
-              if (std::find(o.base_frames.begin(), o.base_frames.end(), *g) != o.base_frames.end())
-                return fail("--base " + b + ": frame " + format_frame_ref(refs, *g) +
-                            " is already a base (each hub needs its own)");
-              o.base_frames.push_back(*g);
-            }
-            o.progress = terminal_progress("build", args->quiet);
-            auto graph = build_fat_graph(*features, o);
-            if (!graph) return fail(graph.error());
+            StageReporter reporter(args->quiet);
+            auto built = run_build(*args, reporter);
+            // Errors about an option carry no file: print them as they are.
+            if (!built)
+              return built.error().file.empty() ? fail(built.error().message) : fail(built.error());
+            const PoseFeatures* features = &built->features;
+            const FatGraph* graph = &built->graph;
             const double seconds =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             nlohmann::json summary = graph_summary(*features, *graph);
             summary["seconds"] = seconds;
-            summary["mapping"] = mapping_summary(args->files, *mapping);
+            summary["mapping"] = mapping_summary(args->files, built->mapping);
+            summary["stage_seconds"] = reporter.stage_seconds();
             if (!args->output.empty()) {
-              auto saved = save_built_project(args->output, args->files, args->import, *features, o,
-                                              *graph, character, *mapping, fo.joint_weights);
+              auto saved = save_build_run(args->output, *args, *built);
               if (!saved) return fail(saved.error());
             }
             if (args->json) {
@@ -289,7 +315,7 @@ Command add_build_command(CLI::App& root) {
               std::cout << summary["frames"] << " frames, " << graph->hubs.size() << " hubs, "
                         << graph->edges.size() << " edges, " << graph->fat_edges.size()
                         << " fat edges (" << seconds << " s)\n";
-              print_mapping(args->files, *mapping);
+              print_mapping(args->files, built->mapping);
               for (std::size_t h = 0; h < graph->hubs.size(); ++h)
                 std::cout << "  hub " << h << ": base " << summary["hubs"][h]["base"]["clip"] << ":"
                           << summary["hubs"][h]["base"]["frame"] << ", "

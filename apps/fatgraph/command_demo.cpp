@@ -165,29 +165,16 @@ Command add_demo_command(CLI::App& root) {
 
         // Build: the same calls as `fatgraph build`, saved as a project.
         say("building the fat graph of " + std::to_string(files.size()) + " clips");
-        std::vector<Motion> clips;
-        for (const std::string& file : files) {
-          auto m = load(file, args->import);
-          if (!m) return fail(m.error());
-          clips.push_back(std::move(m->motion));
-        }
-        // One character skeleton (the first clip's), as `fatgraph build` maps.
-        const Project character;
-        auto mapping = map_project_clips(character, clips);
-        if (!mapping) return fail(mapping.error());
-        std::vector<const Motion*> pointers;
-        for (const Motion& m : clips) pointers.push_back(&m);
-        auto features = PoseFeatures::build(pointers);
-        if (!features) return fail(features.error());
-        GraphBuildOptions graph_options;
-        graph_options.progress = terminal_progress("build", args->quiet);
-        auto graph = build_fat_graph(*features, graph_options);
-        if (!graph) return fail(graph.error());
+        BuildRequest request;
+        request.files = files;
+        request.import = args->import;
+        StageReporter reporter(args->quiet);
+        auto built = run_build(request, reporter);
+        if (!built) return fail(built.error());
+        const FatGraph* graph = &built->graph;
+        const PoseFeatures* features = &built->features;
         const std::string project_path = (out / "demo.fgproj").string();
-        if (auto s = save_built_project(project_path, files, args->import, *features, graph_options,
-                                        *graph, character, *mapping);
-            !s)
-          return fail(s.error());
+        if (auto s = save_build_run(project_path, request, *built); !s) return fail(s.error());
         say(std::to_string(graph->hubs.size()) + " hubs, " +
             std::to_string(graph->fat_edges.size()) + " fat edges: " + project_path);
 
