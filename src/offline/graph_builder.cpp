@@ -167,6 +167,10 @@ int find_root(std::vector<int>& parent, int x) {
 
 bool positive_finite(double x) { return std::isfinite(x) && x > 0.0; }
 
+// The share of the motion above which the largest strongly connected part is
+// the loop the automatic hub search protects (see build_fat_graph).
+constexpr double kMainPartShare = 0.5;
+
 // Whether two edges' segments are linked (segment distance under the edge
 // threshold), remembered per pair of segments: the automatic hub search asks
 // the same pairs again after every hub, and the final grouping asks them
@@ -490,6 +494,7 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
   const bool automatic = o.hubs == 0;
   const int automatic_limit = automatic ? 16 : o.hubs;
   TakenFrames rejected(f, gap);  // near hubs the search tried and dropped
+  double main_share = 0.0;       // of the motion in the largest part, with the hubs so far
   int min_count = min_matches;
   for (int k = 0; k < automatic_limit; ++k) {
     if (automatic && !g.hubs.empty()) {
@@ -517,10 +522,13 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
     if (best < 0 || static_cast<int>(best_count) < min_count) break;
     add_hub(best, false);
     // Left to itself, the search keeps a later hub only if it joins the
-    // largest strongly connected part: a hub the character can reach but
-    // never leave (or never reach) splits the motion instead of adding to
-    // it. Its frames are not tried again.
-    if (automatic && g.hubs.size() > 1) {
+    // largest strongly connected part, once that part holds most of the
+    // motion: a hub the character can reach but never leave (or never
+    // reach) then only takes motion away from the loop it plays in. While
+    // no part holds most of the motion (short takes that rarely close a
+    // cycle) there is no such loop to protect, and the hub stays. A dropped
+    // hub's frames are not tried again.
+    if (automatic && g.hubs.size() > 1 && main_share >= kMainPartShare) {
       FatGraph trial = g;
       // The DTW decisions are the cached ones (links), so this costs little.
       if (auto s = group_edges(f, trial, edge_threshold, {}, {}, links); !s) return s.error();
@@ -534,6 +542,12 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
           for (int m : h.matches) taken.take(m);
         continue;
       }
+    }
+    {
+      FatGraph now = g;
+      if (auto s = group_edges(f, now, edge_threshold, {}, {}, links); !s) return s.error();
+      const std::vector<GraphPart> parts = strongly_connected_parts(now, f.frame_count());
+      main_share = parts.empty() ? 0.0 : parts[0].share;
     }
     // Without an explicit --min-matches, a later hub must be worth a fifth
     // of the first: a handful of clip starts is not a hub.
