@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <fstream>
 
-#include "fatgraph/core/assert.h"
 #include "fatgraph/core/atomic_file.h"
 
 namespace fg::rt {
@@ -218,8 +217,6 @@ bool read_payload(Reader& r, Asset& a) {
 }  // namespace
 
 std::vector<std::uint8_t> serialize_asset(const Asset& asset) {
-  FG_ASSERT(validate_asset(asset, "").ok(),
-            "serialize_asset: the asset must be valid (validate_asset)");
   Writer payload;
   write_payload(payload, asset);
   Writer file;

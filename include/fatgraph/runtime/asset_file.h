@@ -28,7 +28,10 @@ inline constexpr std::uint32_t kAssetVersion = 2;
 // Larger files are refused before reading (a corrupt length, /dev/zero).
 inline constexpr std::uint64_t kMaxAssetBytes = std::uint64_t{4} << 30;
 
-// The file's bytes. Precondition: validate_asset(asset) is ok.
+// The file's bytes, for any asset whose counts fit its vectors: an invalid
+// one serializes too (the corruption tests craft hostile files this way);
+// save_asset() validates before writing, and deserialize_asset() refuses
+// what validate_asset() refuses.
 std::vector<std::uint8_t> serialize_asset(const Asset& asset);
 
 // Parses bytes made by serialize_asset(); `file` names the errors.
