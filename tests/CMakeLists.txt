@@ -86,6 +86,10 @@ gtest_discover_tests(fatgraph_cli_tests DISCOVERY_TIMEOUT 60)
 add_subdirectory(header_check)
 
 # `fatgraph --version` prints project(fatgraph VERSION ...).
+# No command starts OpenBLAS's thread pool: the CLI does not link it, and
+# only `bench distance` opens it at run time (apps/fatgraph/openblas_loader.h).
+add_test(NAME fatgraph_cli_links_no_blas
+  COMMAND sh -c "ldd '$<TARGET_FILE:fatgraph>' | grep -qi openblas && exit 1 || exit 0")
 add_test(NAME fatgraph_cli_version COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fatgraph>
   -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/version_test.cmake)
 

@@ -21,12 +21,19 @@ add_executable(fatgraph
   command_param.cpp
   command_bench_runtime.cpp
   command_demo.cpp
+  openblas_loader.cpp
 )
 target_link_libraries(fatgraph PRIVATE fatgraph::core fatgraph::runtime fatgraph::offline CLI11::CLI11 nlohmann_json::nlohmann_json
   fatgraph_warnings)
 
 # `fatgraph bench distance` times a same-run OpenBLAS SGEMM as its baseline.
-# Debian's OpenBLAS: cblas.h and the library live under openblas-pthread/.
+# It opens the library at run time (openblas_loader.h): linked, OpenBLAS
+# would start its thread pool in every command. Debian's OpenBLAS: cblas.h
+# and the library live under openblas-pthread/.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
-target_link_libraries(fatgraph PRIVATE PkgConfig::OPENBLAS Threads::Threads)
+pkg_check_modules(OPENBLAS REQUIRED openblas)
+pkg_get_variable(OPENBLAS_LIBDIR openblas libdir)
+target_include_directories(fatgraph SYSTEM PRIVATE ${OPENBLAS_INCLUDE_DIRS})
+target_compile_definitions(fatgraph PRIVATE
+  FATGRAPH_OPENBLAS_LIBRARY="${OPENBLAS_LIBDIR}/libopenblas.so.0")
+target_link_libraries(fatgraph PRIVATE ${CMAKE_DL_LIBS} Threads::Threads)

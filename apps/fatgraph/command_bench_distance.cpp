@@ -5,8 +5,6 @@
 // The baseline: the matrix needs C, S and Y, N² × 3K multiply-adds for K
 // weighted joints (x, y, z each once per joint pair, as in Σ w p·p'); one
 // SGEMM of (N × 3K) by (3K × N) does exactly that many, with nothing else.
-#include <cblas.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +19,7 @@
 #include "cli_common.h"
 #include "fatgraph/core/euler.h"
 #include "fatgraph/offline/distance_matrix.h"
+#include "openblas_loader.h"
 
 namespace fg::cli {
 
@@ -160,16 +159,18 @@ Command add_bench_distance_command(CLI::App& bench) {
             const int m = static_cast<int>(std::min<long long>(n, 400000000LL / n));
             std::vector<float> out;
             const float* a = pf->frames().uvt.data();
+            auto blas = open_openblas();
+            if (!blas) return fail(blas.error());
             auto run_sgemm = [&] {
               if (out.empty()) {
                 out.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(m),
                            1.0f);  // touched
-                openblas_set_num_threads(threads);
-                cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, 256, 256, 3 * K, 1.0f, a,
+                blas->set_num_threads(threads);
+                blas->sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, 256, 256, 3 * K, 1.0f, a,
                             3 * K, a, 3 * K, 0.0f, out.data(), 256);  // warm-up: threads started
               }
               const double t0 = now_s();
-              cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, n, m, 3 * K, 1.0f, a, 3 * K, a,
+              blas->sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, n, m, 3 * K, 1.0f, a, 3 * K, a,
                           3 * K, 0.0f, out.data(), m);
               const double s = (now_s() - t0) * static_cast<double>(n) / m;
               checksum += out[out.size() / 2];
