@@ -17,6 +17,7 @@
 #include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/synthetic_walk.h"
+#include "viewer_run.h"
 #include "viewer_script.h"
 
 namespace fg::viewer {
@@ -218,21 +219,17 @@ TEST(ViewerScript, ModeAndScrubEvents) {
 #if defined(FATGRAPH_VIEWER) && !defined(FATGRAPH_SANITIZED)
 // The window in author mode: the scrubbed pose and the timelines drawn.
 TEST_F(AuthorProject, WindowUnderXvfbDrawsTimelinesAndTheScrubbedPose) {
-  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0)
+  if (!test::have_xvfb_run())
     GTEST_SKIP() << "xvfb-run is not installed (scripts/setup installs it)";
   std::ofstream(dir_ / "script.txt") << "at 0.1 scrub 1 20\n";
   const std::string shot = (dir_ / "author.png").string();
-  const std::string cmd = "xvfb-run -a -s '-screen 0 1280x720x24' '" FATGRAPH_VIEWER "' '" + path_ +
-                          "' --mode author --script '" + (dir_ / "script.txt").string() +
-                          "' --frames 30 --screenshot '" + shot + "' --report '" +
-                          (dir_ / "report.json").string() + "' > '" + (dir_ / "log.txt").string() +
-                          "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream log(dir_ / "log.txt");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-  if (status != 0 && text.find("cannot create an OpenGL") != std::string::npos)
-    GTEST_SKIP() << "no OpenGL 3.3 under xvfb here: " << text;
-  ASSERT_EQ(status, 0) << text;
+  const test::ViewerRun run = test::run_viewer_under_xvfb(
+      path_,
+      "--mode author --script '" + (dir_ / "script.txt").string() + "' --frames 30 --screenshot '" +
+          shot + "' --report '" + (dir_ / "report.json").string() + "'",
+      dir_ / "log.txt");
+  if (run.no_opengl()) GTEST_SKIP() << "no OpenGL 3.3 under xvfb here: " << run.log;
+  ASSERT_EQ(run.status, 0) << run.log;
   std::ifstream rf(dir_ / "report.json");
   const auto report = nlohmann::json::parse(rf);
   EXPECT_EQ(report["mode"], "author");
@@ -259,7 +256,7 @@ TEST_F(AuthorProject, WindowUnderXvfbDrawsTimelinesAndTheScrubbedPose) {
 // match of the selected hub, dragging that mark moves it, and the scrub
 // follows the drag.
 TEST_F(AuthorProject, ScriptedMouseOnTheTimelineAddsAndMovesAMatch) {
-  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0)
+  if (!test::have_xvfb_run())
     GTEST_SKIP() << "xvfb-run is not installed (scripts/setup installs it)";
   auto run = [&](const std::string& script, const std::string& report) {
     std::ofstream(dir_ / "mouse.txt") << script;

@@ -18,6 +18,7 @@
 #include "fatgraph/runtime/asset_file.h"
 #include "fatgraph/runtime/parameter_space.h"
 #include "runtime_fixtures.h"
+#include "viewer_run.h"
 #include "viewer_script.h"
 
 namespace fg::viewer {
@@ -220,7 +221,7 @@ TEST(ViewerParam, ScriptEventsAndModesParse) {
 // point by script, the report's landing point, the figure on screen.
 TEST(ViewerWindow, ParameterizeModeUnderXvfbPlaysAPickedPointAndDrawsTheSpace) {
   namespace fs = std::filesystem;
-  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0)
+  if (!test::have_xvfb_run())
     GTEST_SKIP() << "xvfb-run is not installed (scripts/setup installs it)";
   const fs::path dir = fs::temp_directory_path() / ("fatgraph_param_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -246,18 +247,14 @@ TEST(ViewerWindow, ParameterizeModeUnderXvfbPlaysAPickedPointAndDrawsTheSpace) {
     }
   ASSERT_LT(best, 1e9f);
   std::ofstream(dir / "script.txt") << "at 0.5 param-pick " << pick_u << " " << pick_v << "\n";
-  const std::string cmd = "xvfb-run -a -s '-screen 0 1280x720x24' '" FATGRAPH_VIEWER "' '" +
-                          (dir / "walk.fg").string() + "' --mode parameterize --script '" +
-                          (dir / "script.txt").string() + "' --frames 90 --screenshot '" +
-                          (dir / "end.png").string() + "' --report '" +
-                          (dir / "report.json").string() + "' > '" + (dir / "log.txt").string() +
-                          "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream log(dir / "log.txt");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-  if (status != 0 && text.find("cannot create an OpenGL") != std::string::npos)
-    GTEST_SKIP() << "no OpenGL 3.3 under xvfb here: " << text;
-  ASSERT_EQ(status, 0) << text;
+  const test::ViewerRun run =
+      test::run_viewer_under_xvfb((dir / "walk.fg").string(),
+                                  "--mode parameterize --script '" + (dir / "script.txt").string() +
+                                      "' --frames 90 --screenshot '" + (dir / "end.png").string() +
+                                      "' --report '" + (dir / "report.json").string() + "'",
+                                  dir / "log.txt");
+  if (run.no_opengl()) GTEST_SKIP() << "no OpenGL 3.3 under xvfb here: " << run.log;
+  ASSERT_EQ(run.status, 0) << run.log;
   std::ifstream rf(dir / "report.json");
   const auto report = nlohmann::json::parse(rf);
   ASSERT_TRUE(report.contains("param")) << report.dump();

@@ -14,6 +14,7 @@
 #include "fatgraph/runtime/asset_file.h"
 #include "play_model.h"
 #include "runtime_fixtures.h"
+#include "viewer_run.h"
 #include "viewer_script.h"
 
 namespace fg::viewer {
@@ -131,7 +132,7 @@ TEST(ViewerPlay, CrowdWalksOnAllCores) {
 // The window itself under a virtual display: a scripted run, its report and
 // its screenshot.
 TEST(ViewerWindow, ScriptedRunUnderXvfbTurnsRightAndDrawsTheCharacter) {
-  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0)
+  if (!test::have_xvfb_run())
     GTEST_SKIP() << "xvfb-run is not installed (scripts/setup installs it)";
   const fs::path dir =
       fs::temp_directory_path() / ("fatgraph_viewer_" + std::to_string(::getpid()));
@@ -139,17 +140,13 @@ TEST(ViewerWindow, ScriptedRunUnderXvfbTurnsRightAndDrawsTheCharacter) {
   ASSERT_TRUE(rt::save_asset((dir / "walk.fg").string(), walk().asset));
   std::ofstream(dir / "script.txt")
       << "at 0.2 stick 1 0.4\nat 2 screenshot " << (dir / "mid.png").string() << "\n";
-  const std::string cmd =
-      "xvfb-run -a -s '-screen 0 1280x720x24' '" FATGRAPH_VIEWER "' '" +
-      (dir / "walk.fg").string() + "' --script '" + (dir / "script.txt").string() +
-      "' --frames 330 --screenshot '" + (dir / "end.png").string() + "' --report '" +
-      (dir / "report.json").string() + "' > '" + (dir / "log.txt").string() + "' 2>&1";
-  const int status = std::system(cmd.c_str());
-  std::ifstream log(dir / "log.txt");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-  if (status != 0 && text.find("cannot create an OpenGL") != std::string::npos)
-    GTEST_SKIP() << "no OpenGL 3.3 under xvfb here: " << text;
-  ASSERT_EQ(status, 0) << text;
+  const test::ViewerRun run = test::run_viewer_under_xvfb(
+      (dir / "walk.fg").string(),
+      "--script '" + (dir / "script.txt").string() + "' --frames 330 --screenshot '" +
+          (dir / "end.png").string() + "' --report '" + (dir / "report.json").string() + "'",
+      dir / "log.txt");
+  if (run.no_opengl()) GTEST_SKIP() << "no OpenGL 3.3 under xvfb here: " << run.log;
+  ASSERT_EQ(run.status, 0) << run.log;
   std::ifstream rf(dir / "report.json");
   const auto report = nlohmann::json::parse(rf);
   EXPECT_EQ(report["frames"], 330);
