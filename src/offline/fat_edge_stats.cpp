@@ -55,9 +55,11 @@ Result<std::vector<FatEdgeStats>> fat_edge_stats(const std::vector<const Motion*
   // Tracks and floors per clip, computed once for every fat edge.
   std::vector<std::vector<Vec3>> tracks;
   std::vector<double> floors;
+  std::vector<FeetEndSites> feet_of_clip;  // by name, once per clip rather than per segment
   for (const Motion* m : clips) {
     tracks.push_back(end_site_track(*m));
     floors.push_back(floor_height(tracks.back(), m->skeleton.end_sites.size(), m->frame_count));
+    feet_of_clip.push_back(find_feet(m->skeleton));
   }
 
   std::vector<FatEdgeStats> out;
@@ -91,7 +93,7 @@ Result<std::vector<FatEdgeStats>> fat_edge_stats(const std::vector<const Motion*
           }
         }
       // Kicks: the higher foot of the segment, if above the bar.
-      const FeetEndSites feet = find_feet(m.skeleton);
+      const FeetEndSites& feet = feet_of_clip[static_cast<std::size_t>(e.clip)];
       auto peak = [&](const std::vector<int>& foot) {
         double top = -1e300;
         for (int s : foot)
