@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "cli_run.h"
@@ -81,9 +82,15 @@ TEST_F(CliPerformers, BuildSaysHowEachClipIsMapped) {
   EXPECT_NE(swapped.out.find("\"mapping\""), std::string::npos);
   std::ifstream in(project);
   const std::string saved((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_NE(saved.find("\"character\": {\"skeleton\": "), std::string::npos) << saved;
-  EXPECT_NE(saved.find("[\"lthumb\", \"lthumb\"]"), std::string::npos) << saved;
-  EXPECT_NE(saved.find("\"root_scale\""), std::string::npos) << saved;
+  // Read as JSON: the writer folds short objects onto one line, so the text's
+  // layout depends on how long the paths are.
+  const nlohmann::json j = nlohmann::json::parse(saved);
+  ASSERT_TRUE(j.contains("character")) << saved;
+  EXPECT_EQ(fs::path(j["character"].value("skeleton", "")).filename(), "HDM_dg.asf") << saved;
+  EXPECT_EQ(j["character"]["joint_map"], nlohmann::json::parse("[[\"lthumb\", \"lthumb\"]]"))
+      << saved;
+  ASSERT_EQ(j["clips"].size(), 3u) << saved;
+  for (const auto& clip : j["clips"]) EXPECT_TRUE(clip.contains("root_scale")) << saved;
   // Edits re-import the clips with the recorded character and scales.
   const CliRun edit = run_cli("edit " + shq(project) + " show --json");
   EXPECT_EQ(edit.status, 0) << edit.err;

@@ -296,9 +296,13 @@ TEST_F(Performers, TheProjectRecordsCharacterJointMapAndRootScales) {
   for (std::size_t c = 0; c < project_.clips.size(); ++c)
     EXPECT_EQ(loaded->clips[c].root_scale, project_.clips[c].root_scale);
   const std::string text = read_text(file);
-  EXPECT_NE(text.find("\"character\": {\"skeleton\": \"" + project_.skeleton +
-                      "\", \"joint_map\": [[\"lthumb\", \"lthumb\"]]}"),
-            std::string::npos)
+  // Read as JSON, not as text: the writer folds short objects onto one line,
+  // so the layout depends on how long the paths are.
+  const nlohmann::json saved = nlohmann::json::parse(text);
+  ASSERT_TRUE(saved.contains("character")) << text.substr(0, 400);
+  EXPECT_EQ(saved["character"], nlohmann::json::parse("{\"skeleton\": " +
+                                                      nlohmann::json(project_.skeleton).dump() +
+                                                      ", \"joint_map\": [[\"lthumb\", \"lthumb\"]]}"))
       << text.substr(0, 400);
   ASSERT_TRUE(save_project(file.string(), *loaded));
   EXPECT_EQ(read_text(file), text);  // the same bytes
