@@ -103,7 +103,25 @@ Motion synthetic_bench_clip(double seconds, double fps) {
   return walk ? std::move(walk->motion) : Motion{};
 }
 
-int fail(const Error& error) { return fail(error.to_string()); }
+namespace {
+const CLI::App* running_command = nullptr;
+}  // namespace
+
+void set_running_command(const CLI::App* command) { running_command = command; }
+
+std::string flag_for_field(const std::string& field) {
+  if (field.empty() || running_command == nullptr) return {};
+  std::string flag = "--" + field;
+  std::replace(flag.begin(), flag.end(), '_', '-');
+  return running_command->get_option_no_throw(flag) != nullptr ? flag : std::string();
+}
+
+int fail(const Error& error) {
+  const std::string flag = flag_for_field(error.field);
+  // An error of no file is about what the user asked for: the message alone.
+  const std::string text = error.file.empty() ? error.message : error.to_string();
+  return fail(text + (flag.empty() ? std::string() : " (option " + flag + ")"));
+}
 
 int fail(const std::string& message) {
   // One line whatever a file name or value holds, and never a screenful.

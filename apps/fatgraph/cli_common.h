@@ -55,7 +55,17 @@ Result<ImportedMotion> load(const std::string& path, const ImportArgs& args);
 // `fps`, for the benchmarks on machines without ../shared/mocap.
 Motion synthetic_bench_clip(double seconds, double fps);
 
-// Prints "fatgraph: error: <message>" to stderr; returns exit status 1.
+// The subcommand being run, so that fail() can name its flags (main sets it).
+void set_running_command(const CLI::App* command);
+
+// The running command's flag that sets a library parameter, or "" when it
+// has none: library option fields are named as the flags are, with '_' for
+// '-' ("source_fps" is --source-fps).
+std::string flag_for_field(const std::string& field);
+
+// Prints "fatgraph: error: <message>" to stderr; returns exit status 1. An
+// error about a parameter the running command takes as a flag ends with
+// "(option --flag)": the libraries speak of parameters, the tool of flags.
 int fail(const Error& error);
 int fail(const std::string& message);
 

@@ -295,8 +295,7 @@ Command add_build_command(CLI::App& root) {
             StageReporter reporter(args->quiet);
             auto built = run_build(*args, reporter);
             // Errors about an option carry no file: print them as they are.
-            if (!built)
-              return built.error().file.empty() ? fail(built.error().message) : fail(built.error());
+            if (!built) return fail(built.error());
             const PoseFeatures* features = &built->features;
             const FatGraph* graph = &built->graph;
             const double seconds =

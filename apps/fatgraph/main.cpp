@@ -39,7 +39,10 @@ int main(int argc, char** argv) {
   // unforeseen throw from aborting with a core dump.
   try {
     for (auto& c : commands)
-      if (c.app->parsed()) return c.run();
+      if (c.app->parsed()) {
+        fg::cli::set_running_command(c.app);
+        return c.run();
+      }
   } catch (const std::exception& e) {
     return fg::cli::fail(std::string("unexpected failure: ") + e.what());
   }

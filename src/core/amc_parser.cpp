@@ -16,12 +16,12 @@ class AmcParser {
             Motion& motion)
       : text_size_(text.size()), lines_(text), name_(name), asf_(asf), rig_(rig), motion_(motion) {}
 
-  std::optional<Error> parse();
+  Status parse();
 
  private:
   Error error(const std::string& message) const { return Error{name_, lines_.line(), message}; }
-  std::optional<Error> bone_line(const std::vector<std::string_view>& tokens);
-  std::optional<Error> emit_frame();
+  Status bone_line(const std::vector<std::string_view>& tokens);
+  Status emit_frame();
 
   std::size_t text_size_;
   LineReader lines_;
@@ -36,7 +36,7 @@ class AmcParser {
   long long frame_number_ = 0;
 };
 
-std::optional<Error> AmcParser::bone_line(const std::vector<std::string_view>& tokens) {
+Status AmcParser::bone_line(const std::vector<std::string_view>& tokens) {
   const auto it = asf_.index.find(tokens[0]);
   if (it == asf_.index.end())
     return error("unknown bone " + quote_token(tokens[0]) + " (not in the ASF)");
@@ -62,10 +62,10 @@ std::optional<Error> AmcParser::bone_line(const std::vector<std::string_view>& t
                    "' is out of range");
     out[i] = v;
   }
-  return std::nullopt;
+  return Ok{};
 }
 
-std::optional<Error> AmcParser::emit_frame() {
+Status AmcParser::emit_frame() {
   const Skeleton& s = rig_.skeleton;
   const std::size_t joints = static_cast<std::size_t>(s.joint_count());
   // Sparse frames could blow a small file up into a huge clip: allow about
@@ -138,10 +138,10 @@ std::optional<Error> AmcParser::emit_frame() {
     motion_.translations.push_back(translation);
   }
   ++motion_.frame_count;
-  return std::nullopt;
+  return Ok{};
 }
 
-std::optional<Error> AmcParser::parse() {
+Status AmcParser::parse() {
   degrees_ = asf_.angles_in_degrees;
   values_.assign(static_cast<std::size_t>(rig_.value_count), 0.0);
   seen_in_frame_.assign(asf_.bones.size(), -1);
@@ -172,7 +172,7 @@ std::optional<Error> AmcParser::parse() {
           return error("frame number " + quote_token(first) + " does not follow frame " +
                        std::to_string(frame_number_) + " (expected " +
                        std::to_string(frame_number_ + 1) + ")");
-        if (auto e = emit_frame()) return e;
+        if (auto e = emit_frame(); !e) return e;
       }
       in_frame_ = true;
       frame_number_ = number;
@@ -181,7 +181,7 @@ std::optional<Error> AmcParser::parse() {
     if (parse_int(first, number))
       return error("expected a frame number alone on its line, found extra " +
                    quote_token((*tokens)[1]));
-    if (auto e = bone_line(*tokens)) return e;
+    if (auto e = bone_line(*tokens); !e) return e;
   }
   if (!in_frame_) return error("no frames in the AMC file (expected a frame number line)");
   return emit_frame();
@@ -189,8 +189,8 @@ std::optional<Error> AmcParser::parse() {
 
 }  // namespace
 
-std::optional<Error> parse_amc(std::string_view text, const std::string& name, const AsfData& asf,
-                               const Rig& rig, Motion& motion) {
+Status parse_amc(std::string_view text, const std::string& name, const AsfData& asf, const Rig& rig,
+                 Motion& motion) {
   AmcParser parser(text, name, asf, rig, motion);
   return parser.parse();
 }

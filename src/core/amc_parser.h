@@ -14,7 +14,7 @@ namespace fg::acclaim {
 
 // Appends the AMC text's frames to `motion` (whose skeleton is rig.skeleton
 // and whose frame time is set); `name` names the errors (with their lines).
-std::optional<Error> parse_amc(std::string_view text, const std::string& name, const AsfData& asf,
-                               const Rig& rig, Motion& motion);
+Status parse_amc(std::string_view text, const std::string& name, const AsfData& asf, const Rig& rig,
+                 Motion& motion);
 
 }  // namespace fg::acclaim

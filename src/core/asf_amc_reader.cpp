@@ -44,8 +44,8 @@ Result<AsfAmcClip> parse_asf_amc(std::string_view asf_text, const std::string& a
   Result<AsfData> asf = parse_asf(asf_text, asf_name);
   if (!asf) return asf.error();
   const Rig rig = build_rig(*asf);
-  if (const std::string problem = validate_skeleton(rig.skeleton); !problem.empty())
-    return Error{asf_name, 0, "invalid skeleton: " + problem};
+  if (const Status valid = validate_skeleton(rig.skeleton); !valid)
+    return Error{asf_name, 0, "invalid skeleton: " + valid.error().message};
 
   AsfAmcClip clip;
   clip.length_unit_m = 0.0254 / asf->length_unit;
@@ -54,9 +54,9 @@ Result<AsfAmcClip> parse_asf_amc(std::string_view asf_text, const std::string& a
   motion.source = amc_name;
   const double fps = options.fps > 0.0 ? options.fps : fps_from_name(amc_name);
   motion.frame_time = 1.0 / fps;
-  if (auto e = parse_amc(amc_text, amc_name, *asf, rig, motion)) return *e;
-  if (const std::string problem = validate_motion(motion); !problem.empty())
-    return Error{amc_name, 0, "invalid motion: " + problem};
+  if (auto e = parse_amc(amc_text, amc_name, *asf, rig, motion); !e) return e.error();
+  if (const Status valid = validate_motion(motion); !valid)
+    return Error{amc_name, 0, "invalid motion: " + valid.error().message};
   return clip;
 }
 
@@ -67,8 +67,8 @@ Result<AsfSkeleton> read_asf_skeleton(const std::string& asf_path) {
   if (!asf) return asf.error();
   AsfSkeleton out;
   out.skeleton = build_rig(*asf).skeleton;
-  if (const std::string problem = validate_skeleton(out.skeleton); !problem.empty())
-    return Error{asf_path, 0, "invalid skeleton: " + problem};
+  if (const Status valid = validate_skeleton(out.skeleton); !valid)
+    return Error{asf_path, 0, "invalid skeleton: " + valid.error().message};
   out.length_unit_m = 0.0254 / asf->length_unit;
   return out;
 }

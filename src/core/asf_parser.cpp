@@ -23,16 +23,16 @@ class AsfParser {
 
   // Parses `count` numbers starting at tokens[first]; exactly that many must
   // follow the keyword unless `extra_allowed`.
-  std::optional<Error> numbers(const std::vector<std::string_view>& tokens, std::size_t first,
-                               std::size_t count, double* out, bool extra_allowed = false) const;
-  std::optional<Error> keyword(const std::vector<std::string_view>& tokens);
-  std::optional<Error> units_line(const std::vector<std::string_view>& tokens);
-  std::optional<Error> root_line(const std::vector<std::string_view>& tokens);
-  std::optional<Error> bone_line(const std::vector<std::string_view>& tokens);
-  std::optional<Error> limits(const std::vector<std::string_view>& tokens);
-  std::optional<Error> finish_bone();
-  std::optional<Error> hierarchy_line(const std::vector<std::string_view>& tokens);
-  std::optional<Error> connect();
+  Status numbers(const std::vector<std::string_view>& tokens, std::size_t first, std::size_t count,
+                 double* out, bool extra_allowed = false) const;
+  Status keyword(const std::vector<std::string_view>& tokens);
+  Status units_line(const std::vector<std::string_view>& tokens);
+  Status root_line(const std::vector<std::string_view>& tokens);
+  Status bone_line(const std::vector<std::string_view>& tokens);
+  Status limits(const std::vector<std::string_view>& tokens);
+  Status finish_bone();
+  Status hierarchy_line(const std::vector<std::string_view>& tokens);
+  Status connect();
 
   LineReader lines_;
   const std::string& name_;
@@ -45,9 +45,8 @@ class AsfParser {
   bool hierarchy_done_ = false;
 };
 
-std::optional<Error> AsfParser::numbers(const std::vector<std::string_view>& tokens,
-                                        std::size_t first, std::size_t count, double* out,
-                                        bool extra_allowed) const {
+Status AsfParser::numbers(const std::vector<std::string_view>& tokens, std::size_t first,
+                          std::size_t count, double* out, bool extra_allowed) const {
   const std::string key(tokens[0]);
   if (tokens.size() < first + count)
     return error("expected " + std::to_string(count) + " number(s) after '" + key + "', got " +
@@ -64,10 +63,10 @@ std::optional<Error> AsfParser::numbers(const std::vector<std::string_view>& tok
                    "' is out of range");
     out[i] = v;
   }
-  return std::nullopt;
+  return Ok{};
 }
 
-std::optional<Error> AsfParser::keyword(const std::vector<std::string_view>& tokens) {
+Status AsfParser::keyword(const std::vector<std::string_view>& tokens) {
   if (in_block_ && section_ == Section::kBonedata)
     return error("keyword " + quote_token(tokens[0]) + " inside the bone block begun on line " +
                  std::to_string(block_line_) + " (missing 'end')");
@@ -81,7 +80,7 @@ std::optional<Error> AsfParser::keyword(const std::vector<std::string_view>& tok
     section_ = Section::kUnits;
   } else if (key == ":documentation" || key == ":skin") {
     section_ = Section::kSkipped;
-    return std::nullopt;  // free text may follow on the same line
+    return Ok{};  // free text may follow on the same line
   } else if (key == ":root") {
     if (seen_root_) return error("second ':root' section");
     seen_root_ = true;
@@ -100,10 +99,10 @@ std::optional<Error> AsfParser::keyword(const std::vector<std::string_view>& tok
   if (section_ != Section::kHeader && tokens.size() > 1)
     return error("unexpected " + quote_token(tokens[1]) + " after '" + std::string(tokens[0]) +
                  "'");
-  return std::nullopt;
+  return Ok{};
 }
 
-std::optional<Error> AsfParser::units_line(const std::vector<std::string_view>& tokens) {
+Status AsfParser::units_line(const std::vector<std::string_view>& tokens) {
   const std::string key = lower(tokens[0]);
   if (key == "mass") {
     double v = 0.0;
@@ -111,10 +110,10 @@ std::optional<Error> AsfParser::units_line(const std::vector<std::string_view>& 
   }
   if (key == "length") {
     double v = 0.0;
-    if (auto e = numbers(tokens, 1, 1, &v)) return e;
+    if (auto e = numbers(tokens, 1, 1, &v); !e) return e;
     if (!(v > 0.0)) return error("':units length' must be positive, got " + quote_token(tokens[1]));
     data_.length_unit = v;
-    return std::nullopt;
+    return Ok{};
   }
   if (key == "angle") {
     if (tokens.size() != 2) return error("expected 'angle deg' or 'angle rad'");
@@ -126,13 +125,13 @@ std::optional<Error> AsfParser::units_line(const std::vector<std::string_view>& 
     } else {
       return error("expected 'deg' or 'rad' after 'angle', got " + quote_token(tokens[1]));
     }
-    return std::nullopt;
+    return Ok{};
   }
   return error("unknown entry " + quote_token(tokens[0]) +
                " in ':units' (expected mass, length or angle)");
 }
 
-std::optional<Error> AsfParser::root_line(const std::vector<std::string_view>& tokens) {
+Status AsfParser::root_line(const std::vector<std::string_view>& tokens) {
   AsfBone& root = data_.bones[0];
   const std::string key = lower(tokens[0]);
   if (key == "order") {
@@ -147,14 +146,14 @@ std::optional<Error> AsfParser::root_line(const std::vector<std::string_view>& t
         return error("channel " + quote_token(tokens[i]) + " appears twice in the root's 'order'");
       root.dofs.push_back(*dof);
     }
-    return std::nullopt;
+    return Ok{};
   }
   if (key == "axis") {
     const std::optional<RotationOrder> order =
         tokens.size() == 2 ? parse_acclaim_order(tokens[1]) : std::nullopt;
     if (!order) return error("expected a rotation order such as 'XYZ' after the root's 'axis'");
     root.axis_order = *order;
-    return std::nullopt;
+    return Ok{};
   }
   if (key == "position") return numbers(tokens, 1, 3, data_.root_position.data());
   if (key == "orientation") return numbers(tokens, 1, 3, root.axis.data());
@@ -162,7 +161,7 @@ std::optional<Error> AsfParser::root_line(const std::vector<std::string_view>& t
                " in ':root' (expected order, axis, position or orientation)");
 }
 
-std::optional<Error> AsfParser::limits(const std::vector<std::string_view>& first_line) {
+Status AsfParser::limits(const std::vector<std::string_view>& first_line) {
   // Pairs "(lo hi)", one per dof, possibly spread over several lines; the
   // values are not used but must be well formed.
   const std::size_t wanted = data_.bones.back().dofs.size();
@@ -209,10 +208,10 @@ std::optional<Error> AsfParser::limits(const std::vector<std::string_view>& firs
   if (pairs > wanted)
     return error("'limits' has " + std::to_string(pairs) + " pairs for " + std::to_string(wanted) +
                  " dof(s)");
-  return std::nullopt;
+  return Ok{};
 }
 
-std::optional<Error> AsfParser::bone_line(const std::vector<std::string_view>& tokens) {
+Status AsfParser::bone_line(const std::vector<std::string_view>& tokens) {
   if (!in_block_) {
     if (iequals(tokens[0], "begin")) {
       if (tokens.size() > 1)
@@ -223,7 +222,7 @@ std::optional<Error> AsfParser::bone_line(const std::vector<std::string_view>& t
       block_line_ = lines_.line();
       data_.bones.emplace_back();
       data_.bones.back().line = block_line_;
-      return std::nullopt;
+      return Ok{};
     }
     return error("expected 'begin' of a bone in ':bonedata', got " + quote_token(tokens[0]));
   }
@@ -237,12 +236,12 @@ std::optional<Error> AsfParser::bone_line(const std::vector<std::string_view>& t
     long long id = 0;
     if (tokens.size() != 2 || !parse_int(tokens[1], id))
       return error("expected an integer after 'id'");
-    return std::nullopt;
+    return Ok{};
   }
   if (key == "name") {
     if (tokens.size() != 2) return error("expected one bone name after 'name'");
     bone.name = std::string(tokens[1]);
-    return std::nullopt;
+    return Ok{};
   }
   if (key == "direction") {
     bone.has_direction = true;
@@ -250,17 +249,17 @@ std::optional<Error> AsfParser::bone_line(const std::vector<std::string_view>& t
   }
   if (key == "length") {
     bone.has_length = true;
-    if (auto e = numbers(tokens, 1, 1, &bone.length)) return e;
+    if (auto e = numbers(tokens, 1, 1, &bone.length); !e) return e;
     if (bone.length < 0.0) return error("bone length is negative: " + quote_token(tokens[1]));
-    return std::nullopt;
+    return Ok{};
   }
   if (key == "axis") {
-    if (auto e = numbers(tokens, 1, 3, bone.axis.data(), true)) return e;
+    if (auto e = numbers(tokens, 1, 3, bone.axis.data(), true); !e) return e;
     const std::optional<RotationOrder> order =
         tokens.size() == 5 ? parse_acclaim_order(tokens[4]) : std::nullopt;
     if (!order) return error("expected 'axis ax ay az ORDER' with ORDER such as XYZ");
     bone.axis_order = *order;
-    return std::nullopt;
+    return Ok{};
   }
   if (key == "dof") {
     bone.dofs.clear();
@@ -273,7 +272,7 @@ std::optional<Error> AsfParser::bone_line(const std::vector<std::string_view>& t
         return error("dof " + quote_token(tokens[i]) + " appears twice");
       bone.dofs.push_back(*dof);
     }
-    return std::nullopt;
+    return Ok{};
   }
   if (key == "limits") return limits(tokens);
   if (key == "bodymass" || key == "cofmass") {  // Vicon extras, not needed here
@@ -284,7 +283,7 @@ std::optional<Error> AsfParser::bone_line(const std::vector<std::string_view>& t
                " (expected id, name, direction, length, axis, dof, limits or end)");
 }
 
-std::optional<Error> AsfParser::finish_bone() {
+Status AsfParser::finish_bone() {
   in_block_ = false;
   AsfBone& bone = data_.bones.back();
   const std::string where = " in the bone block begun on line " + std::to_string(bone.line);
@@ -294,10 +293,10 @@ std::optional<Error> AsfParser::finish_bone() {
   const int index = static_cast<int>(data_.bones.size()) - 1;
   if (!data_.index.emplace(bone.name, index).second)
     return error("bone name " + quote_token(bone.name) + " is used twice" + where);
-  return std::nullopt;
+  return Ok{};
 }
 
-std::optional<Error> AsfParser::hierarchy_line(const std::vector<std::string_view>& tokens) {
+Status AsfParser::hierarchy_line(const std::vector<std::string_view>& tokens) {
   if (hierarchy_done_)
     return error("expected a ':' keyword after the hierarchy's 'end', got " +
                  quote_token(tokens[0]));
@@ -306,12 +305,12 @@ std::optional<Error> AsfParser::hierarchy_line(const std::vector<std::string_vie
       return error("expected 'begin' after ':hierarchy', got " + quote_token(tokens[0]));
     in_block_ = true;
     block_line_ = lines_.line();
-    return std::nullopt;
+    return Ok{};
   }
   if (iequals(tokens[0], "end") && tokens.size() == 1) {
     in_block_ = false;
     hierarchy_done_ = true;
-    return std::nullopt;
+    return Ok{};
   }
   const auto parent = data_.index.find(tokens[0]);
   if (parent == data_.index.end())
@@ -332,7 +331,7 @@ std::optional<Error> AsfParser::hierarchy_line(const std::vector<std::string_vie
     c.parent_line = lines_.line();
     data_.bones[static_cast<std::size_t>(parent->second)].children.push_back(child->second);
   }
-  return std::nullopt;
+  return Ok{};
 }
 
 Result<AsfData> AsfParser::parse() {
@@ -345,10 +344,10 @@ Result<AsfData> AsfParser::parse() {
   while (const std::vector<std::string_view>* tokens = lines_.next()) {
     const std::string_view first = tokens->front();
     if (first.front() == ':') {
-      if (auto e = keyword(*tokens)) return *e;
+      if (auto e = keyword(*tokens); !e) return e.error();
       continue;
     }
-    std::optional<Error> e;
+    Status e = Ok{};
     switch (section_) {
       case Section::kNone:
         e = error("expected an ASF ':' keyword, got " + quote_token(first) +
@@ -372,7 +371,7 @@ Result<AsfData> AsfParser::parse() {
         e = hierarchy_line(*tokens);
         break;
     }
-    if (e) return *e;
+    if (!e) return e.error();
   }
   if (in_block_)
     return error(std::string("file ends inside the ") +
@@ -381,12 +380,12 @@ Result<AsfData> AsfParser::parse() {
   if (!seen_root_) return error("no ':root' section (truncated file, or not an ASF?)");
   if (data_.bones.size() > 1 && !hierarchy_done_)
     return error("no complete ':hierarchy' section (truncated file?)");
-  if (auto e = connect()) return *e;
+  if (auto e = connect(); !e) return e.error();
   return std::move(data_);
 }
 
 // Every bone must hang from the root.
-std::optional<Error> AsfParser::connect() {
+Status AsfParser::connect() {
   const std::size_t n = data_.bones.size();
   std::vector<bool> reached(n, false);
   std::vector<int> stack = {0};
@@ -413,7 +412,7 @@ std::optional<Error> AsfParser::connect() {
     return error_at(top.parent_line, "hierarchy has a cycle through bone '" + top.name +
                                          "'; it is not connected to the root");
   }
-  return std::nullopt;
+  return Ok{};
 }
 }  // namespace
 

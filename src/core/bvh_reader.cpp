@@ -68,8 +68,8 @@ class BvhParser {
       : scan_(text), name_(name), options_(options) {}
 
   Result<Motion> run() {
-    if (auto e = parse_hierarchy()) return *e;
-    if (auto e = parse_motion()) return *e;
+    if (auto e = parse_hierarchy(); !e) return e.error();
+    if (auto e = parse_motion(); !e) return e.error();
     motion_.source = name_;
     return std::move(motion_);
   }
@@ -80,14 +80,14 @@ class BvhParser {
 
   // Expects the next token to be `word` (case-sensitive, as written by every
   // exporter we know).
-  std::optional<Error> expect(std::string_view word) {
+  Status expect(std::string_view word) {
     const std::string_view t = scan_.next_token();
-    if (t == word) return std::nullopt;
+    if (t == word) return Ok{};
     if (t.empty()) return error("unexpected end of file: expected '" + std::string(word) + "'");
     return error("expected '" + std::string(word) + "', found " + quote_token(t));
   }
 
-  std::optional<Error> read_vec3(Vec3& out) {
+  Status read_vec3(Vec3& out) {
     double v[3];
     for (double& x : v) {
       const std::string_view t = scan_.next_token();
@@ -96,11 +96,11 @@ class BvhParser {
         return error("expected a finite number (|x| <= 1e9) in OFFSET, found " + quote_token(t));
     }
     out = {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
-    return std::nullopt;
+    return Ok{};
   }
 
   // Joint name: the rest of the line, trimmed (some exporters allow spaces).
-  std::optional<Error> read_name(std::string& out) {
+  Status read_name(std::string& out) {
     scan_.skip_blanks_to_line_end();
     const int line = scan_.line();
     std::string_view rest = scan_.rest_of_line();
@@ -108,15 +108,15 @@ class BvhParser {
     if (rest.empty()) return error_at(line, "expected a joint name after ROOT/JOINT");
     if (rest.size() > 256) return error_at(line, "joint name is longer than 256 characters");
     out.assign(rest);
-    return std::nullopt;
+    return Ok{};
   }
 
-  std::optional<Error> parse_hierarchy() {
+  Status parse_hierarchy() {
     const std::string_view first = scan_.next_token();
     if (first.empty()) return error("empty file: expected 'HIERARCHY'");
     if (first != "HIERARCHY")
       return error("not a BVH file: expected 'HIERARCHY', found " + quote_token(first));
-    if (auto e = expect("ROOT")) return e;
+    if (auto e = expect("ROOT"); !e) return e;
 
     // Iterative descent with an explicit stack: hostile nesting cannot
     // overflow the call stack.
@@ -128,18 +128,18 @@ class BvhParser {
     Skeleton& sk = motion_.skeleton;
     int channel_total = 0;
 
-    auto begin_joint = [&](int parent) -> std::optional<Error> {
+    auto begin_joint = [&](int parent) -> Status {
       std::string name;
       const int name_line = scan_.line();
-      if (auto e = read_name(name)) return e;
+      if (auto e = read_name(name); !e) return e;
       if (sk.joint_count() >= kMaxBvhJoints)
         return error_at(name_line, "more than " + std::to_string(kMaxBvhJoints) + " joints");
       if (sk.find(name)) return error_at(name_line, "joint name '" + name + "' is used twice");
       const int line = scan_.line();
-      if (auto e = expect("{")) return e;
+      if (auto e = expect("{"); !e) return e;
       Vec3 offset;
-      if (auto e = expect("OFFSET")) return e;
-      if (auto e = read_vec3(offset)) return e;
+      if (auto e = expect("OFFSET"); !e) return e;
+      if (auto e = read_vec3(offset); !e) return e;
       const int j = sk.add_joint(std::move(name), parent, offset);
       channels_.emplace_back();
       // CHANNELS is optional: a joint without it is fixed.
@@ -176,10 +176,10 @@ class BvhParser {
         channel_total += static_cast<int>(count);
       }
       stack.push_back({j, line});
-      return std::nullopt;
+      return Ok{};
     };
 
-    if (auto e = begin_joint(-1)) return e;
+    if (auto e = begin_joint(-1); !e) return e;
     while (!stack.empty()) {
       const std::string_view t = scan_.next_token();
       if (t.empty())
@@ -190,15 +190,15 @@ class BvhParser {
         stack.pop_back();
       } else if (t == "JOINT") {
         if (stack.back().joint < 0) return error("a JOINT cannot be inside an End Site");
-        if (auto e = begin_joint(stack.back().joint)) return e;
+        if (auto e = begin_joint(stack.back().joint); !e) return e;
       } else if (t == "End") {
         if (stack.back().joint < 0) return error("an End Site cannot be inside an End Site");
-        if (auto e = expect("Site")) return e;
+        if (auto e = expect("Site"); !e) return e;
         const int line = scan_.line();
-        if (auto e = expect("{")) return e;
-        if (auto e = expect("OFFSET")) return e;
+        if (auto e = expect("{"); !e) return e;
+        if (auto e = expect("OFFSET"); !e) return e;
         Vec3 offset;
-        if (auto e = read_vec3(offset)) return e;
+        if (auto e = read_vec3(offset); !e) return e;
         sk.end_sites.push_back({stack.back().joint, offset});
         stack.push_back({-1, line});
       } else if (t == "CHANNELS" || t == "OFFSET") {
@@ -218,11 +218,11 @@ class BvhParser {
     if (next.empty()) return error("unexpected end of file: expected 'MOTION'");
     if (next != "MOTION") return error("expected 'MOTION', found " + quote_token(next));
     channel_total_ = channel_total;
-    return std::nullopt;
+    return Ok{};
   }
 
-  std::optional<Error> parse_motion() {
-    if (auto e = expect("Frames:")) return e;
+  Status parse_motion() {
+    if (auto e = expect("Frames:"); !e) return e;
     const std::string_view frames_token = scan_.next_token();
     long long frames = 0;
     if (!parse_int(frames_token, frames) || frames < 0)
@@ -231,8 +231,8 @@ class BvhParser {
     if (frames > kMaxBvhFrames)
       return error("frame count " + std::to_string(frames) + " exceeds the limit of " +
                    std::to_string(kMaxBvhFrames));
-    if (auto e = expect("Frame")) return e;
-    if (auto e = expect("Time:")) return e;
+    if (auto e = expect("Frame"); !e) return e;
+    if (auto e = expect("Time:"); !e) return e;
     const std::string_view time_token = scan_.next_token();
     double frame_time = 0.0;
     if (!parse_number(time_token, frame_time) || frame_time < 0.0)
@@ -240,7 +240,9 @@ class BvhParser {
                    quote_token(time_token));
     if (frame_time == 0.0) {
       if (!(options_.fps_if_unknown > 0.0))
-        return error("'Frame Time: 0' does not give the frame rate: pass it with --source-fps");
+        return with_code(
+            error("'Frame Time: 0' does not give the frame rate: give the file's own rate"),
+            ErrorCode::kInvalidArgument, "source_fps");
       frame_time = 1.0 / options_.fps_if_unknown;
     } else {
       frame_time = exact_frame_time(time_token, frame_time);
@@ -299,7 +301,7 @@ class BvhParser {
     if (!scan_.at_end())
       return error("data after the last of the " + std::to_string(frames) +
                    " frames declared by 'Frames:'");
-    return std::nullopt;
+    return Ok{};
   }
 
   void store_frame(int f, const std::vector<double>& values) {

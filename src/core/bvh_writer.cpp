@@ -47,7 +47,7 @@ RotationOrder order_of(const Skeleton& s, int j) {
 }  // namespace
 
 void write_bvh(std::ostream& stream, const Motion& m, const BvhWriteOptions& options) {
-  FG_ASSERT(validate_motion(m).empty(), "write_bvh: the motion must be valid (validate_motion)");
+  FG_ASSERT(validate_motion(m).ok(), "write_bvh: the motion must be valid (validate_motion)");
   const Skeleton& s = m.skeleton;
   const int n = s.joint_count();
   const double scale = options.unit_scale;

@@ -47,9 +47,10 @@ Result<ImportedMotion> import_motion(const std::string& path, const ImportOption
     std::string asf = options.asf_path;
     if (asf.empty()) asf = find_asf_for_amc(path);
     if (asf.empty())
-      return Error{
-          path, 0,
-          "no skeleton for this AMC file: found no matching .asf beside it; pass --asf FILE"};
+      return Error{path, 0,
+                   "no skeleton for this AMC file: found no matching .asf beside it; give the "
+                   "skeleton's file",
+                   ErrorCode::kNotFound, "asf"};
     AsfAmcReadOptions amc;
     amc.fps = options.source_fps.value_or(0.0);
     auto read = read_asf_amc(asf, path, amc);
@@ -60,7 +61,9 @@ Result<ImportedMotion> import_motion(const std::string& path, const ImportOption
     out.skeleton_path = asf;
   } else if (ext == ".asf") {
     return Error{path, 0,
-                 "an ASF file holds only a skeleton: give the .amc motion (with --asf if needed)"};
+                 "an ASF file holds only a skeleton: give the .amc motion (and this file as its "
+                 "skeleton if it is not beside it)",
+                 ErrorCode::kInvalidArgument, "asf"};
   } else {
     return Error{path, 0, "unknown motion file type '" + ext + "': expected .bvh or .amc"};
   }

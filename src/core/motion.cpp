@@ -18,23 +18,25 @@ void Motion::resize(int frames) {
   }
 }
 
-std::string validate_motion(const Motion& m) {
-  if (std::string s = validate_skeleton(m.skeleton); !s.empty()) return s;
-  if (!(m.frame_time > 0.0) || !std::isfinite(m.frame_time)) return "frame time must be positive";
-  if (m.frame_count < 0) return "negative frame count";
+Status validate_motion(const Motion& m) {
+  if (Status s = validate_skeleton(m.skeleton); !s) return s;
+  const auto bad = [](std::string message) { return Error{{}, 0, std::move(message)}; };
+  if (!(m.frame_time > 0.0) || !std::isfinite(m.frame_time))
+    return bad("frame time must be positive");
+  if (m.frame_count < 0) return bad("negative frame count");
   const std::size_t expected = static_cast<std::size_t>(m.frame_count) * m.joint_count();
   if (m.rotations.size() != expected || m.translations.size() != expected)
-    return "motion arrays do not match frames x joints";
+    return bad("motion arrays do not match frames x joints");
   for (std::size_t i = 0; i < expected; ++i) {
     const Quat& q = m.rotations[i];
     const float n = dot(q, q);
     if (!std::isfinite(n) || std::fabs(n - 1.0f) > 1e-3f)
-      return "rotation at frame " + std::to_string(i / m.joint_count()) +
-             " is not a unit quaternion";
+      return bad("rotation at frame " + std::to_string(i / m.joint_count()) +
+                 " is not a unit quaternion");
     if (!is_finite(m.translations[i]))
-      return "translation at frame " + std::to_string(i / m.joint_count()) + " is not finite";
+      return bad("translation at frame " + std::to_string(i / m.joint_count()) + " is not finite");
   }
-  return {};
+  return Ok{};
 }
 
 Motion slice_frames(const Motion& m, int first, int last) {

@@ -24,27 +24,29 @@ int Skeleton::add_joint(std::string name, int parent, Vec3 offset, RotationOrder
   return joint_count() - 1;
 }
 
-std::string validate_skeleton(const Skeleton& s) {
+Status validate_skeleton(const Skeleton& s) {
+  const auto bad = [](std::string message) { return Error{{}, 0, std::move(message)}; };
   const std::size_t n = s.names.size();
-  if (n == 0) return "skeleton has no joints";
+  if (n == 0) return bad("skeleton has no joints");
   if (s.parents.size() != n || s.offsets.size() != n || s.rotation_orders.size() != n ||
       s.has_position_channels.size() != n)
-    return "skeleton arrays have different sizes";
-  if (s.parents[0] != -1) return "joint 0 must be the root (parent -1)";
+    return bad("skeleton arrays have different sizes");
+  if (s.parents[0] != -1) return bad("joint 0 must be the root (parent -1)");
   std::unordered_set<std::string_view> seen;
   for (std::size_t j = 0; j < n; ++j) {
     if (j > 0 && (s.parents[j] < 0 || static_cast<std::size_t>(s.parents[j]) >= j))
-      return "joint '" + s.names[j] + "' has a parent that does not precede it";
-    if (!is_finite(s.offsets[j])) return "joint '" + s.names[j] + "' has a non-finite offset";
-    if (s.names[j].empty()) return "joint " + std::to_string(j) + " has no name";
-    if (!seen.insert(s.names[j]).second) return "joint name '" + s.names[j] + "' is used twice";
+      return bad("joint '" + s.names[j] + "' has a parent that does not precede it");
+    if (!is_finite(s.offsets[j])) return bad("joint '" + s.names[j] + "' has a non-finite offset");
+    if (s.names[j].empty()) return bad("joint " + std::to_string(j) + " has no name");
+    if (!seen.insert(s.names[j]).second)
+      return bad("joint name '" + s.names[j] + "' is used twice");
   }
   for (const EndSite& e : s.end_sites) {
     if (e.joint < 0 || static_cast<std::size_t>(e.joint) >= n)
-      return "end site of an unknown joint";
-    if (!is_finite(e.offset)) return "end site with a non-finite offset";
+      return bad("end site of an unknown joint");
+    if (!is_finite(e.offset)) return bad("end site with a non-finite offset");
   }
-  return {};
+  return Ok{};
 }
 
 }  // namespace fg

@@ -60,7 +60,8 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
     if (std::abs(m->frame_time - pf.frame_time_) > 1e-6 * pf.frame_time_)
       return Error{name, 0,
                    "clip runs at " + std::to_string(m->fps()) + " fps, the first clip at " +
-                       std::to_string(m0.fps()) + " fps (resample on import, e.g. --fps 30)"};
+                       std::to_string(m0.fps()) + " fps (resample the clips to one rate on import)",
+                   ErrorCode::kInvalidArgument, "fps"};
   }
   if (options.window < 0) return Error{who, 0, "window must be >= 1 frame (0 for the default)"};
   pf.window_ = options.window > 0 ? options.window
@@ -90,7 +91,8 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
       return Error{m->source.empty() ? who : m->source, 0,
                    "clip has " + std::to_string(m->frame_count) +
                        " frames, fewer than the window of " + std::to_string(pf.window_) +
-                       " (use a smaller window: --window, or metric.window in a project)"};
+                       " (use a smaller window: metric.window in a project)",
+                   ErrorCode::kInvalidArgument, "window"};
     pf.clip_first_.push_back(pf.clip_first_.back() + m->frame_count);
     heights.push_back(measure_height(*m));
   }

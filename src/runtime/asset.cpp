@@ -99,7 +99,7 @@ Status validate_parameter_spaces(const Asset& a, const std::string& file) {
 
 Status validate_asset(const Asset& a, const std::string& file) {
   auto fail = [&](std::string message) -> Status { return Error{file, 0, std::move(message)}; };
-  if (std::string m = validate_skeleton(a.skeleton); !m.empty()) return fail(m);
+  if (Status s = validate_skeleton(a.skeleton); !s) return fail(s.error().message);
   const int joints = a.joint_count();
   if (joints < 1 || joints > kMaxJoints)
     return fail("the skeleton has " + std::to_string(joints) + " joints (expected 1 to " +

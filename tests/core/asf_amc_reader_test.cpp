@@ -364,7 +364,7 @@ TEST(AsfAmcReaderData, EveryHdm05ClipLoads) {
       EXPECT_EQ(m.joint_count(), 31) << "root + 30 bones";
       EXPECT_EQ(m.skeleton.end_sites.size(), 7u);
       EXPECT_NEAR(m.fps(), 120.0, 1e-9);
-      EXPECT_EQ(validate_motion(m), "");
+      EXPECT_TRUE(validate_motion(m).ok()) << validate_motion(m).error().message;
       const float unit = static_cast<float>(clip->length_unit_m);
       EXPECT_NEAR(unit, 0.0254f / 0.45f, 1e-6f);
 

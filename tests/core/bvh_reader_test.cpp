@@ -79,7 +79,12 @@ TEST(BvhReader, FrameTimeZeroNeedsARate) {
   const std::string text = two_joint_bvh("0.0", "0 1 0 0 0 0 0 0 0\n0 1 0 0 0 0 0 0 0\n");
   auto refused = parse_bvh(text, "zero.bvh");
   ASSERT_FALSE(refused);
-  EXPECT_NE(refused.error().message.find("--source-fps"), std::string::npos);
+  // The library names the parameter, never a command-line flag.
+  EXPECT_NE(refused.error().message.find("give the file's own rate"), std::string::npos);
+  EXPECT_EQ(refused.error().message.find("--"), std::string::npos) << refused.error().message;
+  EXPECT_EQ(refused.error().field, "source_fps");
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().line, 18);
   BvhReadOptions o;
   o.fps_if_unknown = 60.0;
   auto m = parse_bvh(text, "zero.bvh", o);

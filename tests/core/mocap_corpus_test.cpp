@@ -82,7 +82,7 @@ TEST(MocapCorpus, EveryFileLoadsWithListedFramesRatesAndHeight) {
     }
     EXPECT_GE(m->height_m, 1.3) << "scale " << m->scale;
     EXPECT_LE(m->height_m, 2.1) << "scale " << m->scale;
-    EXPECT_EQ(validate_motion(m->motion), "");
+    EXPECT_TRUE(validate_motion(m->motion).ok()) << validate_motion(m->motion).error().message;
   }
 }
 

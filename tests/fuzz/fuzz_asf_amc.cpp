@@ -25,7 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string_view asf = nul == std::string_view::npos ? kAsf : all.substr(0, nul);
   const std::string_view amc = nul == std::string_view::npos ? all : all.substr(nul + 1);
   auto clip = fg::parse_asf_amc(asf, "fuzz.asf", amc, "fuzz_120.amc");
-  if (clip && !fg::validate_motion(clip->motion).empty()) std::abort();
+  if (clip && !fg::validate_motion(clip->motion).ok()) std::abort();
   if (!clip && clip.error().message.empty()) std::abort();
   return 0;
 }

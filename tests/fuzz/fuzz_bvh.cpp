@@ -14,9 +14,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.fps_if_unknown = 30.0;
   auto motion = fg::parse_bvh(text, "fuzz.bvh", options);
   if (motion) {
-    const std::string problem = fg::validate_motion(*motion);
-    if (!problem.empty()) {
-      std::fprintf(stderr, "accepted an invalid motion: %s\n", problem.c_str());
+    const fg::Status valid = fg::validate_motion(*motion);
+    if (!valid) {
+      std::fprintf(stderr, "accepted an invalid motion: %s\n", valid.error().message.c_str());
       std::abort();
     }
   }

@@ -33,7 +33,7 @@ int joint(const Motion& m, const char* name) { return *m.skeleton.find(name); }
 
 TEST(SyntheticWalk, ValidMotionAndSkeleton) {
   const Motion& m = walk20().motion;
-  EXPECT_EQ(validate_motion(m), "");
+  EXPECT_TRUE(validate_motion(m).ok()) << validate_motion(m).error().message;
   EXPECT_EQ(m.joint_count(), 21);
   EXPECT_EQ(m.skeleton.end_sites.size(), 5u);
   EXPECT_DOUBLE_EQ(m.fps(), 30.0);

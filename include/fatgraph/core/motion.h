@@ -59,8 +59,9 @@ struct Motion {
 };
 
 // Checks sizes, a positive finite frame time, unit finite rotations and
-// finite translations. Returns a message or the empty string.
-std::string validate_motion(const Motion& motion);
+// finite translations. The error names no file; the caller knows which it
+// read.
+Status validate_motion(const Motion& motion);
 
 // Frames [first, last) of `motion` as a new clip. Precondition:
 // 0 <= first <= last <= frame_count.

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fatgraph/core/error.h"
 #include "fatgraph/core/euler.h"
 #include "fatgraph/core/vec3.h"
 
@@ -43,7 +44,8 @@ struct Skeleton {
 };
 
 // Checks the invariants above (sizes agree, depth-first parents, finite
-// offsets, unique non-empty names). Returns a message or the empty string.
-std::string validate_skeleton(const Skeleton& skeleton);
+// offsets, unique non-empty names). The error names no file; the caller
+// knows which it read.
+Status validate_skeleton(const Skeleton& skeleton);
 
 }  // namespace fg

@@ -42,7 +42,7 @@ int main() {
   arm.add_joint("Shoulder", -1, {0.0f, 0.0f, 0.0f}, fg::RotationOrder::kZYX, true);
   arm.add_joint("Elbow", 0, {0.3f, 0.0f, 0.0f});
   arm.add_joint("Wrist", 1, {0.25f, 0.0f, 0.0f});
-  check(fg::validate_skeleton(arm).empty(), "valid skeleton");
+  check(fg::validate_skeleton(arm).ok(), "valid skeleton");
   const float quarter = 1.5707963f;
   const std::vector<fg::Quat> rotations{fg::quat_from_axis_angle({0, 0, 1}, quarter),
                                         fg::quat_from_axis_angle({0, 0, 1}, -quarter),
