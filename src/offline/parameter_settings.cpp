@@ -1,106 +1,133 @@
 #include "fatgraph/offline/parameter_settings.h"
 
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <initializer_list>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "fatgraph/core/error.h"
 #include "fatgraph/runtime/parameter_space.h"
 
 namespace fg {
 
 namespace {
 
-struct Bad {
-  std::string message;
-};
+using json = nlohmann::json;
 
-void only_keys(const nlohmann::json& j, const std::string& where,
-               std::initializer_list<const char*> keys) {
+Error bad(std::string message) { return Error{"", 0, std::move(message)}; }
+
+Status only_keys(const json& j, const std::string& where, std::initializer_list<const char*> keys) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     bool known = false;
     for (const char* k : keys) known = known || it.key() == k;
-    if (!known) throw Bad{where + ": unknown key \"" + it.key() + "\""};
+    if (!known) return bad(where + ": unknown key \"" + it.key() + "\"");
   }
+  return Ok{};
 }
 
-long long whole(const nlohmann::json& j, const std::string& where, long long lo, long long hi) {
+Status whole(const json& j, const std::string& where, long long lo, long long hi, long long& out) {
   if (!j.is_number_integer() && !j.is_number_unsigned())
-    throw Bad{where + ": expected a whole number"};
+    return bad(where + ": expected a whole number");
   if (j.is_number_unsigned() && j.get<unsigned long long>() > static_cast<unsigned long long>(hi))
-    throw Bad{where + ": expected " + std::to_string(lo) + " to " + std::to_string(hi)};
+    return bad(where + ": expected " + std::to_string(lo) + " to " + std::to_string(hi));
   const long long v = j.get<long long>();
   if (v < lo || v > hi)
-    throw Bad{where + ": expected " + std::to_string(lo) + " to " + std::to_string(hi)};
-  return v;
+    return bad(where + ": expected " + std::to_string(lo) + " to " + std::to_string(hi));
+  out = v;
+  return Ok{};
+}
+
+// One entry of "edges"; `seen` marks the fat edges already listed.
+Status parse_edge(const json& e, const std::string& where, int fat_edges, std::vector<char>& seen,
+                  EdgeParameterSettings& s) {
+  if (!e.is_object()) return bad(where + ": expected an object");
+  if (Status k = only_keys(e, where,
+                           {"fat_edge", "enabled", "joint", "time", "samples", "grid", "seed",
+                            "extrapolate", "extrapolation_bound"});
+      !k)
+    return k;
+  if (!e.contains("fat_edge")) return bad(where + ".fat_edge: missing");
+  if (fat_edges == 0) return bad(where + ".fat_edge: the project has no fat edge");
+  long long v = 0;
+  if (Status k = whole(e["fat_edge"], where + ".fat_edge", 0, fat_edges - 1, v); !k) return k;
+  s.fat_edge = static_cast<int>(v);
+  if (seen[static_cast<std::size_t>(s.fat_edge)]++)
+    return bad(where + ".fat_edge: fat edge " + std::to_string(s.fat_edge) + " is listed twice");
+  if (e.contains("enabled")) {
+    if (!e["enabled"].is_boolean()) return bad(where + ".enabled: expected true or false");
+    s.enabled = e["enabled"].get<bool>();
+  }
+  if (e.contains("joint")) {
+    if (!e["joint"].is_string()) return bad(where + ".joint: expected a joint's name");
+    s.joint = e["joint"].get<std::string>();
+  }
+  if (e.contains("time")) {
+    if (!e["time"].is_number() || !std::isfinite(e["time"].get<double>()) ||
+        e["time"].get<double>() < 0.0 || e["time"].get<double>() > 1e7)
+      return bad(where + ".time: expected a reference frame (a number >= 0)");
+    s.time = e["time"].get<double>();
+  }
+  if (e.contains("extrapolate")) {
+    if (!e["extrapolate"].is_boolean()) return bad(where + ".extrapolate: expected true or false");
+    s.extrapolate = e["extrapolate"].get<bool>();
+  }
+  if (e.contains("extrapolation_bound")) {
+    const json& b = e["extrapolation_bound"];
+    if (!b.is_number() || !(b.get<double>() > 0.0 && b.get<double>() <= 1.0))
+      return bad(where + ".extrapolation_bound: expected a number in (0, 1]");
+    s.extrapolation_bound = b.get<double>();
+  }
+  if (e.contains("samples")) {
+    if (Status k = whole(e["samples"], where + ".samples", 3, 100000, v); !k) return k;
+    s.samples = static_cast<int>(v);
+  }
+  if (e.contains("grid")) {
+    if (Status k = whole(e["grid"], where + ".grid", rt::kMinGrid, rt::kMaxGrid, v); !k) return k;
+    s.grid = static_cast<int>(v);
+  }
+  if (e.contains("seed")) {
+    if (Status k = whole(e["seed"], where + ".seed", 0, std::numeric_limits<long long>::max(), v);
+        !k)
+      return k;
+    s.seed = static_cast<std::uint64_t>(v);
+  }
+  return Ok{};
+}
+
+Status parse(const json& j, int fat_edges, ParameterSettings& out) {
+  const std::string root = "parameterization";
+  if (!j.is_object()) return bad(root + ": expected an object");
+  if (Status k = only_keys(j, root, {"automatic", "edges"}); !k) return k;
+  if (j.contains("automatic")) {
+    if (!j["automatic"].is_boolean()) return bad(root + ".automatic: expected true or false");
+    out.automatic = j["automatic"].get<bool>();
+  }
+  if (j.contains("edges")) {
+    const json& edges = j["edges"];
+    if (!edges.is_array()) return bad(root + ".edges: expected an array");
+    std::vector<char> seen(static_cast<std::size_t>(fat_edges), 0);
+    for (std::size_t i = 0; i < edges.size(); ++i) {
+      EdgeParameterSettings s;
+      if (Status k =
+              parse_edge(edges[i], root + ".edges[" + std::to_string(i) + "]", fat_edges, seen, s);
+          !k)
+        return k;
+      out.edges.push_back(std::move(s));
+    }
+  }
+  return Ok{};
 }
 
 }  // namespace
 
-std::string parse_parameter_settings(const nlohmann::json& json, int fat_edges,
+std::string parse_parameter_settings(const nlohmann::json& settings_json, int fat_edges,
                                      ParameterSettings& out) {
   out = {};
-  try {
-    const std::string root = "parameterization";
-    if (!json.is_object()) throw Bad{root + ": expected an object"};
-    only_keys(json, root, {"automatic", "edges"});
-    if (json.contains("automatic")) {
-      if (!json["automatic"].is_boolean()) throw Bad{root + ".automatic: expected true or false"};
-      out.automatic = json["automatic"].get<bool>();
-    }
-    if (json.contains("edges")) {
-      const nlohmann::json& edges = json["edges"];
-      if (!edges.is_array()) throw Bad{root + ".edges: expected an array"};
-      std::vector<char> seen(static_cast<std::size_t>(fat_edges), 0);
-      for (std::size_t i = 0; i < edges.size(); ++i) {
-        const std::string where = root + ".edges[" + std::to_string(i) + "]";
-        const nlohmann::json& e = edges[i];
-        if (!e.is_object()) throw Bad{where + ": expected an object"};
-        only_keys(e, where,
-                  {"fat_edge", "enabled", "joint", "time", "samples", "grid", "seed", "extrapolate",
-                   "extrapolation_bound"});
-        if (!e.contains("fat_edge")) throw Bad{where + ".fat_edge: missing"};
-        if (fat_edges == 0) throw Bad{where + ".fat_edge: the project has no fat edge"};
-        EdgeParameterSettings s;
-        s.fat_edge = static_cast<int>(whole(e["fat_edge"], where + ".fat_edge", 0, fat_edges - 1));
-        if (seen[static_cast<std::size_t>(s.fat_edge)]++)
-          throw Bad{where + ".fat_edge: fat edge " + std::to_string(s.fat_edge) +
-                    " is listed twice"};
-        if (e.contains("enabled")) {
-          if (!e["enabled"].is_boolean()) throw Bad{where + ".enabled: expected true or false"};
-          s.enabled = e["enabled"].get<bool>();
-        }
-        if (e.contains("joint")) {
-          if (!e["joint"].is_string()) throw Bad{where + ".joint: expected a joint's name"};
-          s.joint = e["joint"].get<std::string>();
-        }
-        if (e.contains("time")) {
-          if (!e["time"].is_number() || !std::isfinite(e["time"].get<double>()) ||
-              e["time"].get<double>() < 0.0 || e["time"].get<double>() > 1e7)
-            throw Bad{where + ".time: expected a reference frame (a number >= 0)"};
-          s.time = e["time"].get<double>();
-        }
-        if (e.contains("extrapolate")) {
-          if (!e["extrapolate"].is_boolean())
-            throw Bad{where + ".extrapolate: expected true or false"};
-          s.extrapolate = e["extrapolate"].get<bool>();
-        }
-        if (e.contains("extrapolation_bound")) {
-          const nlohmann::json& b = e["extrapolation_bound"];
-          if (!b.is_number() || !(b.get<double>() > 0.0 && b.get<double>() <= 1.0))
-            throw Bad{where + ".extrapolation_bound: expected a number in (0, 1]"};
-          s.extrapolation_bound = b.get<double>();
-        }
-        if (e.contains("samples"))
-          s.samples = static_cast<int>(whole(e["samples"], where + ".samples", 3, 100000));
-        if (e.contains("grid"))
-          s.grid = static_cast<int>(whole(e["grid"], where + ".grid", rt::kMinGrid, rt::kMaxGrid));
-        if (e.contains("seed"))
-          s.seed = static_cast<std::uint64_t>(
-              whole(e["seed"], where + ".seed", 0, std::numeric_limits<long long>::max()));
-        out.edges.push_back(std::move(s));
-      }
-    }
-  } catch (const Bad& b) {
-    return b.message;
-  }
+  if (Status s = parse(settings_json, fat_edges, out); !s) return s.error().message;
   return {};
 }
 
