@@ -14,7 +14,13 @@ add_library(fatgraph_offline
   synthetic_walk.cpp
   graph_builder.cpp
   png_writer.cpp
-  project.cpp
+  frame_ref.cpp
+  project_options.cpp
+  project_read.cpp
+  project_validate.cpp
+  project_write.cpp
+  strict_json.cpp
+  utf8_text.cpp
   project_edit.cpp
   timeline_image.cpp
   cairo_picture.cpp
@@ -32,8 +38,9 @@ add_library(fatgraph_offline
 )
 add_library(fatgraph::offline ALIAS fatgraph_offline)
 target_include_directories(fatgraph_offline PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
-# Public: what the headers need (fatgraph/offline/project.h includes
-# nlohmann/json.hpp). The engine uses no BLAS (only the benchmarks compare
+# Public: what the headers need (nlohmann/json.hpp: Project::parameterization
+# in fatgraph/offline/project.h is a nlohmann::json, and parameter_settings.h
+# reads and writes one). The engine uses no BLAS (only the benchmarks compare
 # against one) and keeps its threads inside.
 target_link_libraries(fatgraph_offline
   PUBLIC fatgraph::core fatgraph::runtime nlohmann_json::nlohmann_json

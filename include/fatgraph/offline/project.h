@@ -9,14 +9,14 @@
 // them: clip 0's frames at the working rate, then clip 1's, and so on, with
 // clip c starting at the sum of clips[0..c).frames. In the file each frame is
 // written as {"clip": c, "frame": local frame}, which stays readable and
-// survives adding a clip at the end.
+// survives adding a clip at the end (frame_ref.h: clip_first_frames() and
+// the "CLIP:FRAME" text form).
 #pragma once
 
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "fatgraph/core/atomic_file.h"
@@ -25,6 +25,7 @@
 #include "fatgraph/core/import.h"
 #include "fatgraph/core/motion.h"
 #include "fatgraph/offline/fat_graph.h"
+#include "fatgraph/offline/frame_ref.h"  // clip_first_frames, CLIP:FRAME text
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/pose_features.h"
 
@@ -91,9 +92,6 @@ struct Project {
   nlohmann::json parameterization = nlohmann::json::object();
 };
 
-// First global frame of every clip, and the total at the end (size clips + 1).
-std::vector<int> clip_first_frames(const Project& project);
-
 // Writes the project atomically (write_file_atomically: through symlinks,
 // keeping the file's mode), clip and skeleton paths relative to the folder
 // of the real file at `path` unless marked absolute. Validates first
@@ -155,19 +153,5 @@ GraphBuildOptions graph_build_options(const Project& project);
 
 // min_gap_s in frames at the working rate (at least 1).
 int min_gap_frames(const Project& project);
-
-// "CLIP:FRAME" to a global frame. CLIP is a clip index (all digits) or the
-// stem of a clip's file name ("144_03" for .../144_03.bvh; it must name one
-// clip only, and a number that is also another clip's stem is refused);
-// FRAME is a local frame at the working rate inside that clip.
-Result<int> parse_frame_ref(const Project& project, std::string_view text);
-
-// Why `text` cannot be a CLIP:FRAME whatever the clips (empty when it can):
-// the form, and numbers that do not fit an int. For command-line checks.
-std::string frame_ref_syntax_error(std::string_view text);
-
-// A global frame as "CLIP:FRAME" with the clip's stem when it is unique
-// among the clips, else its index. Precondition: 0 <= frame < total frames.
-std::string format_frame_ref(const Project& project, int frame);
 
 }  // namespace fg
