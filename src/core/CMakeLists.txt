@@ -20,12 +20,13 @@ add_library(fatgraph_core
   import.cpp
   joint_map.cpp
   character_mapping.cpp
+  worker_pool.cpp
 )
 add_library(fatgraph::core ALIAS fatgraph_core)
 target_include_directories(fatgraph_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fatgraph_core PRIVATE $<BUILD_INTERFACE:fatgraph_warnings>)
+target_link_libraries(fatgraph_core PRIVATE Threads::Threads $<BUILD_INTERFACE:fatgraph_warnings>)
 set_target_properties(fatgraph_core PROPERTIES OUTPUT_NAME fatgraph_core)
 
 # fatgraph/core/version.h, from project(fatgraph VERSION ...) only.

@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <cstring>
 #include <memory>
-#include <thread>
 
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -598,9 +597,6 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
   const int rows = region.row_last - region.row_first, cols = region.col_last - region.col_first;
   if (rows == 0 || cols == 0) return Ok{};
 
-  int threads =
-      options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::max(1, threads);
   // Column chunks of at most kChunk columns that follow the clips: a clip
   // longer than kChunk gets chunks of its own (split evenly), shorter
   // clips are packed together. Tiles inside one clip then write straight
@@ -630,6 +626,14 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
   const int chunks = static_cast<int>(spans.size());
   const int block_rows = std::min(options.block_rows, rows);
   const int blocks = (rows + block_rows - 1) / block_rows;
+  // One thread needs no pool (and must not start the shared one: the graph
+  // build's DTWs run here by the thousand, one thread each).
+  WorkerPool* pool = nullptr;
+  int threads = 1;
+  if (options.threads != 1) {
+    pool = options.pool != nullptr ? options.pool : &WorkerPool::shared();
+    threads = options.threads > 0 ? std::min(options.threads, pool->size()) : pool->size();
+  }
   threads = std::min(threads, blocks * chunks);
   const std::size_t block_size =
       static_cast<std::size_t>(block_rows) * static_cast<std::size_t>(cols);
@@ -685,44 +689,55 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
     done[b % 2].fetch_add(1, std::memory_order_acq_rel);
     done[b % 2].notify_all();
   };
-  std::vector<std::jthread> pool;
-  for (int t = 1; t < threads; ++t) {
-    pool.emplace_back([&] {
-      Scratch sc;
-      for (int tile = next_tile.fetch_add(1); tile < total; tile = next_tile.fetch_add(1)) {
-        const int b = tile / chunks;
-        for (int r = released.load(std::memory_order_acquire); b >= r + 2;
-             r = released.load(std::memory_order_acquire))
-          released.wait(r);
-        run_tile(tile, sc);
-      }
-    });
-  }
-  Scratch sc;
-  for (int b = 0; b < blocks; ++b) {
-    std::atomic<int>& finished = done[b % 2];
-    for (;;) {
-      const int d = finished.load(std::memory_order_acquire);
-      if (d == chunks) break;
-      // Help with blocks b and b + 1 (whose buffer is free); otherwise wait.
-      int tile = next_tile.load();
-      if (tile < total && tile / chunks <= b + 1) {
-        if (next_tile.compare_exchange_weak(tile, tile + 1)) run_tile(tile, sc);
-        continue;
-      }
-      finished.wait(d);
+  // Task 0, on the calling thread, hands the blocks out in order and helps
+  // meanwhile; the other tasks only compute tiles.
+  auto compute_tiles = [&] {
+    Scratch sc;
+    for (int tile = next_tile.fetch_add(1); tile < total; tile = next_tile.fetch_add(1)) {
+      const int b = tile / chunks;
+      for (int r = released.load(std::memory_order_acquire); b >= r + 2;
+           r = released.load(std::memory_order_acquire))
+        released.wait(r);
+      run_tile(tile, sc);
     }
-    const int r0 = region.row_first + b * block_rows;
-    const int r1 = std::min(region.row_last, r0 + block_rows);
-    block(DistanceBlock{r0, r1 - r0, region.col_first, cols,
-                        buffer.data() + static_cast<std::size_t>(b % 2) * block_size,
-                        static_cast<std::size_t>(cols)});
-    if (options.progress) options.progress(static_cast<double>(b + 1) / blocks);
-    finished.store(0, std::memory_order_relaxed);
-    released.store(b + 1, std::memory_order_release);
-    released.notify_all();
-  }
-  pool.clear();
+  };
+  auto hand_out_blocks = [&] {
+    Scratch sc;
+    for (int b = 0; b < blocks; ++b) {
+      std::atomic<int>& finished = done[b % 2];
+      for (;;) {
+        const int d = finished.load(std::memory_order_acquire);
+        if (d == chunks) break;
+        // Help with blocks b and b + 1 (whose buffer is free); otherwise wait.
+        int tile = next_tile.load();
+        if (tile < total && tile / chunks <= b + 1) {
+          if (next_tile.compare_exchange_weak(tile, tile + 1)) run_tile(tile, sc);
+          continue;
+        }
+        finished.wait(d);
+      }
+      const int r0 = region.row_first + b * block_rows;
+      const int r1 = std::min(region.row_last, r0 + block_rows);
+      block(DistanceBlock{r0, r1 - r0, region.col_first, cols,
+                          buffer.data() + static_cast<std::size_t>(b % 2) * block_size,
+                          static_cast<std::size_t>(cols)});
+      if (options.progress) options.progress(static_cast<double>(b + 1) / blocks);
+      finished.store(0, std::memory_order_relaxed);
+      released.store(b + 1, std::memory_order_release);
+      released.notify_all();
+    }
+  };
+  // WorkerPool::run runs task 0 on this thread, and tile tasks wait for it
+  // only, as its contract allows.
+  if (pool == nullptr || threads == 1)
+    hand_out_blocks();
+  else
+    pool->run(threads, [&](int task, int) {
+      if (task == 0)
+        hand_out_blocks();
+      else
+        compute_tiles();
+    });
   return Ok{};
 }
 

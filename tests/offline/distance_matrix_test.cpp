@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <random>
@@ -232,9 +233,11 @@ TEST(DistanceMatrix, LargeOffDiagonalRegionInOddBlocks) {
   const DistanceRegion region{211, n - 5, 37, n - 1};
   const int rows = region.row_last - region.row_first, cols = region.col_last - region.col_first;
   auto run = [&](int threads, std::vector<float>& out) {
+    WorkerPool pool(threads);  // its own, so that 3 can exceed the cores
     DistanceRunOptions o;
     o.block_rows = 97;
     o.threads = threads;
+    o.pool = &pool;
     out.assign(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols), -1.0f);
     int next_row = region.row_first;
     const auto caller = std::this_thread::get_id();
@@ -289,6 +292,32 @@ TEST(DistanceMatrix, LargeOffDiagonalRegionInOddBlocks) {
     EXPECT_EQ(one[static_cast<std::size_t>(i - region.row_first) * static_cast<std::size_t>(cols) +
                   static_cast<std::size_t>(i - region.col_first)],
               0.0f);
+}
+
+// The thread count changes who computes a tile, never its value: a real
+// clip's whole matrix, bit for bit, on one thread, on two of a pool of the
+// caller's (twice, the pool reused) and on the shared pool.
+TEST(DistanceMatrix, BitIdenticalOnOneAndTwoThreads) {
+  FG_REQUIRE_MOCAP();
+  const Motion walk = load_clip("walk/cmu_cgspeed/144_03.bvh", 0, 1120);
+  const PoseFeatures pf = build({&walk});
+  ASSERT_GT(pf.frame_count(), 1000);
+  auto matrix = [&](int threads, WorkerPool* pool) {
+    DistanceRunOptions o;
+    o.block_rows = 128;  // several blocks, so that both buffers are used
+    o.threads = threads;
+    o.pool = pool;
+    auto d = distance_matrix(pf, o);
+    EXPECT_TRUE(d) << d.error().to_string();
+    return d ? std::move(*d) : std::vector<float>{};
+  };
+  const std::vector<float> one = matrix(1, nullptr);
+  ASSERT_EQ(one.size(), static_cast<std::size_t>(pf.frame_count()) * pf.frame_count());
+  WorkerPool two(2);
+  for (const std::vector<float>& other : {matrix(0, &two), matrix(2, &two), matrix(0, nullptr)}) {
+    ASSERT_EQ(other.size(), one.size());
+    EXPECT_EQ(std::memcmp(other.data(), one.data(), one.size() * sizeof(float)), 0);
+  }
 }
 
 // Every SIMD width of the pair-product kernel this CPU can run (AVX-512, AVX2,

@@ -26,8 +26,9 @@
 // pair). Features are centred per frame on the frame's own weighted
 // centroid, so that float32 only ever sees coordinates of about a metre
 // around the body; the horizontal centroid terms are added per pair in
-// double precision. Work runs in tiles on all cores. docs/distance.md has
-// the details and the measurements.
+// double precision. Work runs in tiles on a pool of threads started once
+// (all cores unless told otherwise). docs/distance.md has the details and
+// the measurements.
 #pragma once
 
 #include <cstddef>
@@ -35,6 +36,7 @@
 #include <vector>
 
 #include "fatgraph/core/error.h"
+#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/pose_features.h"
 
 namespace fg {
@@ -59,8 +61,14 @@ struct DistanceRunOptions {
   // one, computed meanwhile), plus about 1.3 MB per thread and 0.5 KB per
   // column frame (the kernel's packed columns, shared).
   int block_rows = 256;
-  // Worker threads; 0 uses every core (std::thread::hardware_concurrency).
+  // At most this many threads compute, the calling thread included; 0 = all
+  // of `pool`'s. 1 computes on the calling thread alone and leaves the pool
+  // untouched.
   int threads = 0;
+  // Where the other threads come from: a pool of the caller's (e.g. one
+  // sized by the user), or nullptr for WorkerPool::shared() (every core,
+  // started on first use). Threads are never started per call.
+  WorkerPool* pool = nullptr;
   // Called after each block with the fraction done in (0, 1]; may be empty.
   std::function<void(double)> progress;
 };
