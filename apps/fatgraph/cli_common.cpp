@@ -44,6 +44,12 @@ CLI::Validator frame_ref_check() {
                         "CLIP:FRAME");
 }
 
+void add_threads_option(CLI::App& command, int& threads) {
+  command.add_option("--threads", threads, "Threads that compute (default: all cores)")
+      ->check(whole_number())  // no sign, no hexadecimal
+      ->check(CLI::Range(0, kMaxThreads));
+}
+
 bool same_file(const std::string& a, const std::string& b) {
   std::error_code ec;
   return std::filesystem::equivalent(a, b, ec) && !ec;

@@ -38,6 +38,13 @@ CLI::Validator whole_number();
 // in offline/project.h), for build --base and edit's frame options.
 CLI::Validator frame_ref_check();
 
+// Most threads any command accepts (--threads).
+inline constexpr int kMaxThreads = 1024;
+
+// Adds --threads N (0, the default, = every core) to a command that
+// computes on a worker pool; the value is a usage error outside 0..kMaxThreads.
+void add_threads_option(CLI::App& command, int& threads);
+
 // Whether two paths name the same existing file (an output that would
 // replace an input).
 bool same_file(const std::string& a, const std::string& b);

@@ -23,12 +23,12 @@
 #include <iostream>
 #include <map>
 #include <random>
-#include <thread>
 
 #include "cli_common.h"
 #include "command_build.h"
 #include "fatgraph/core/bvh_writer.h"
 #include "fatgraph/core/resample.h"
+#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "progress_bar.h"
 
@@ -96,6 +96,7 @@ Command add_bench_build_command(CLI::App& bench) {
     std::string mocap, corpus;
     unsigned seed = 2026;
     bool json = false, quiet = false, no_baseline = false;
+    int threads = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = bench.add_subcommand(
@@ -112,6 +113,7 @@ Command add_bench_build_command(CLI::App& bench) {
   app->add_option("--seed", args->seed, "Seed of the repeats' angles and speeds")
       ->default_val(2026);
   app->add_flag("--no-baseline", args->no_baseline, "Skip the distance-matrix-only baseline");
+  add_threads_option(*app, args->threads);
   app->add_flag("--json", args->json, "Print JSON");
   app->add_flag("--quiet", args->quiet, "No progress bar");
   return {
@@ -209,9 +211,11 @@ Command add_bench_build_command(CLI::App& bench) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t_corpus).count();
 
         // The build, as `fatgraph build` runs it.
+        WorkerPool pool(args->threads);  // the build's and the baseline's
         BuildRequest request;
         request.files = corpus;
         request.import.fps = kBenchFps;
+        request.graph.pool = &pool;
         StageReporter reporter(args->quiet || args->json);
         const auto t0 = std::chrono::steady_clock::now();
         auto built = run_build(request, reporter);
@@ -228,6 +232,7 @@ Command add_bench_build_command(CLI::App& bench) {
         if (!args->no_baseline) {
           StageReporter base(args->quiet || args->json);
           DistanceRunOptions run;
+          run.pool = &pool;
           run.progress = base.stage("baseline: distance matrix only",
                                     static_cast<double>(built->features.frame_count()), "rows");
           double sink = 0.0;
@@ -259,7 +264,7 @@ Command add_bench_build_command(CLI::App& bench) {
         j["edges"] = built->graph.edges.size();
         j["fat_edges"] = built->graph.fat_edges.size();
         j["fat_edges_blendable"] = blendable;
-        j["threads"] = std::max(1u, std::thread::hardware_concurrency());
+        j["threads"] = pool.size();
         j["cpu"] = cpu_model();
         if (!args->no_baseline) {
           j["baseline_matrix_seconds"] = baseline_s;

@@ -14,10 +14,10 @@
 #include <iostream>
 #include <memory>
 #include <random>
-#include <thread>
 
 #include "cli_common.h"
 #include "fatgraph/core/euler.h"
+#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "openblas_loader.h"
 
@@ -71,6 +71,7 @@ Command add_bench_distance_command(CLI::App& bench) {
     int frames = 20000;
     int samples = 20000;
     int repeat = 3;
+    int threads = 0;
     bool json = false, quiet = false;
   };
   auto args = std::make_shared<Args>();
@@ -89,6 +90,9 @@ Command add_bench_distance_command(CLI::App& bench) {
                   "each is compared (shared machines are noisy)")
       ->check(CLI::Range(1, 100))
       ->default_val(3);
+  add_threads_option(*app, args->threads);
+  app->get_option("--threads")
+      ->description("Threads of the matrix and the SGEMM (default: all cores)");
   app->add_flag("--json", args->json, "Print JSON");
   app->add_flag("--quiet", args->quiet, "No progress line");
   return {app, [args]() -> int {
@@ -122,7 +126,8 @@ Command add_bench_distance_command(CLI::App& bench) {
             const double features_s = now_s() - t;
             const int n = pf->frame_count();
             const int K = pf->used_joint_count();
-            const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+            WorkerPool pool(args->threads);
+            const int threads = pool.size();
 
             // Reference pairs, sorted by row so that the stream can pick up
             // the fast values as their rows go by.
@@ -139,6 +144,7 @@ Command add_bench_distance_command(CLI::App& bench) {
             double checksum = 0.0;
             auto run_matrix = [&](bool first) -> Status {
               DistanceRunOptions run;
+              run.pool = &pool;
               run.progress = terminal_progress("distance matrix", args->quiet || args->json);
               return for_each_distance_block(
                   *pf,

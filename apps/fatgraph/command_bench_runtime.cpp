@@ -120,8 +120,7 @@ Command add_bench_runtime_command(CLI::App& bench) {
       ->check(CLI::Range(0.01, 3600.0));
   app->add_option("--weights", args->weights,
                   "Non-zero weights per fat edge: a count or 'all' (default 8)");
-  app->add_option("--threads", args->threads, "Threads (default: all cores)")
-      ->check(CLI::Range(0, 1024));
+  add_threads_option(*app, args->threads);
   app->add_flag("--json", args->json, "Print JSON");
   return {app, [args]() -> int {
             auto asset = rt::load_asset(args->asset);

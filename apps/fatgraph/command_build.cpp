@@ -10,6 +10,7 @@
 
 #include "cli_common.h"
 #include "fatgraph/core/body_root.h"
+#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/build_profile.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/graph_parts.h"
@@ -247,6 +248,7 @@ Command add_build_command(CLI::App& root) {
   struct Args : BuildRequest {
     std::string output;
     bool json = false, quiet = false;
+    int threads = 0;
   };
   auto args = std::make_shared<Args>();
   args->import.fps = 30.0;
@@ -285,6 +287,7 @@ Command add_build_command(CLI::App& root) {
                   "Joint names to map: lines 'clip_name character_name', # comments");
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress bar");
+  add_threads_option(*app, args->threads);
   app->get_option("--fps")->default_val(30.0);
   return {app, [args]() -> int {
             const auto t0 = std::chrono::steady_clock::now();
@@ -293,7 +296,10 @@ Command add_build_command(CLI::App& root) {
                 return fail("-o " + args->output + " is the input " + file +
                             "; refusing to replace a motion file with the project");
             StageReporter reporter(args->quiet);
+            WorkerPool pool(args->threads);
+            args->graph.pool = &pool;
             auto built = run_build(*args, reporter);
+            args->graph.pool = nullptr;  // the pool ends with this call
             // Errors about an option carry no file: print them as they are.
             if (!built)
               return built.error().file.empty() ? fail(built.error().message) : fail(built.error());

@@ -72,9 +72,11 @@ Command add_report_command(CLI::App& root);
 
 // The report's pictures (DIR ends in '/'): timeline.png, the clips with their
 // hub frames and segments coloured by fat edge (the paper's Figure 1), and
-// distance.png, the pose distance heat map.
+// distance.png, the pose distance heat map (computed on `pool`; nullptr =
+// WorkerPool::shared()).
 Status write_report_pictures(const Project& project, const PoseFeatures& features,
-                             const std::string& dir, int width = 1600, bool quiet = false);
+                             const std::string& dir, int width = 1600, bool quiet = false,
+                             WorkerPool* pool = nullptr);
 
 // `fatgraph demo` (command_demo.cpp).
 Command add_demo_command(CLI::App& root);

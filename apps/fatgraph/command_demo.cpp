@@ -17,6 +17,7 @@
 #include "cli_common.h"
 #include "command_build.h"
 #include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/parameter_picture.h"
@@ -110,6 +111,7 @@ Command add_demo_command(CLI::App& root) {
     std::string out = "out/demo";
     ImportArgs import;
     bool generated = false, quiet = false;
+    int threads = 0;
   };
   auto args = std::make_shared<Args>();
   args->import.fps = 30.0;
@@ -125,6 +127,7 @@ Command add_demo_command(CLI::App& root) {
   add_import_options(*app, args->import);
   app->get_option("--fps")->default_val(30.0);
   app->add_flag("--quiet", args->quiet, "No progress lines");
+  add_threads_option(*app, args->threads);
   return {
       app, [args]() -> int {
         if (args->generated && !args->inputs.empty())
@@ -133,6 +136,7 @@ Command add_demo_command(CLI::App& root) {
           if (!args->quiet) std::cout << "demo: " << line << std::endl;
         };
         const fs::path out = args->out;
+        WorkerPool pool(args->threads);  // the build's and the report's
         std::error_code ec;
         fs::create_directories(out, ec);
         if (ec || !fs::is_directory(out))
@@ -168,6 +172,7 @@ Command add_demo_command(CLI::App& root) {
         BuildRequest request;
         request.files = files;
         request.import = args->import;
+        request.graph.pool = &pool;
         StageReporter reporter(args->quiet);
         auto built = run_build(request, reporter);
         if (!built) return fail(built.error());
@@ -218,7 +223,7 @@ Command add_demo_command(CLI::App& root) {
         if (auto s = save_bvh(bvh, played->motion); !s) return fail(s.error());
         say("30 s synthesized: " + bvh);
         const std::string dir = out.string() + "/";
-        if (auto s = write_report_pictures(*project, *features, dir, 1600, args->quiet); !s)
+        if (auto s = write_report_pictures(*project, *features, dir, 1600, args->quiet, &pool); !s)
           return fail(s.error());
         say("timeline and distance pictures: " + dir + "timeline.png, " + dir + "distance.png");
         for (int e = 0; e < static_cast<int>(asset->fat_edges.size()); ++e) {

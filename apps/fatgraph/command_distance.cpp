@@ -14,6 +14,7 @@
 
 #include "cli_common.h"
 #include "fatgraph/core/atomic_file.h"
+#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/heatmap.h"
 #include "progress_bar.h"
@@ -27,6 +28,7 @@ Command add_distance_command(CLI::App& root) {
     std::string png, csv;
     int png_size = 1024;
     bool json = false, quiet = false;
+    int threads = 0;
     ImportArgs import;
   };
   auto args = std::make_shared<Args>();
@@ -49,6 +51,7 @@ Command add_distance_command(CLI::App& root) {
   add_import_options(*app, args->import);
   app->get_option("--fps")->default_val(30.0)->description(
       "Resample to this frame rate (default 30, the working rate)");
+  add_threads_option(*app, args->threads);
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress line");
   return {app, [args]() -> int {
@@ -79,7 +82,9 @@ Command add_distance_command(CLI::App& root) {
             std::unique_ptr<DistanceImage> image;
             if (!args->png.empty()) image = std::make_unique<DistanceImage>(n, args->png_size);
             double sum = 0.0, max_d = 0.0;
+            WorkerPool pool(args->threads);
             DistanceRunOptions run;
+            run.pool = &pool;
             run.progress = terminal_progress("distance", args->quiet || args->json);
             const auto t0 = std::chrono::steady_clock::now();
             auto compute = [&](std::ostream* csv) -> Status {

@@ -9,6 +9,7 @@
 
 #include "command_build.h"
 #include "fatgraph/core/atomic_file.h"
+#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/fat_edge_stats.h"
 #include "fatgraph/offline/heatmap.h"
@@ -34,7 +35,7 @@ std::string seconds_text(double a, double b) {
 }  // namespace
 
 Status write_report_pictures(const Project& project, const PoseFeatures& features,
-                             const std::string& dir, int width, bool quiet) {
+                             const std::string& dir, int width, bool quiet, WorkerPool* pool) {
   std::vector<ClipLabel> labels;
   for (const ProjectClip& c : project.clips)
     labels.push_back({std::filesystem::path(c.path).stem().string(), c.frames});
@@ -44,6 +45,7 @@ Status write_report_pictures(const Project& project, const PoseFeatures& feature
   if (auto s = write_timeline(dir + "timeline.png", labels, project.graph, to); !s) return s;
   DistanceImage heat(features.frame_count(), 1024);
   DistanceRunOptions run;
+  run.pool = pool;
   run.progress = terminal_progress("distance", quiet);
   auto streamed = for_each_distance_block(
       features, [&](const DistanceBlock& b) { heat.add(b); }, run);
@@ -56,6 +58,7 @@ Command add_report_command(CLI::App& root) {
     std::string project, dir;
     int width = 1600;
     bool quiet = false, json = false;
+    int threads = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app =
@@ -68,6 +71,7 @@ Command add_report_command(CLI::App& root) {
       ->check(CLI::Range(320, 16384));
   app->add_flag("--json", args->json, "Also print the summary as JSON");
   app->add_flag("--quiet", args->quiet, "No progress line");
+  add_threads_option(*app, args->threads);
   return {app, [args]() -> int {
             auto project = load_project(args->project);
             if (!project) return fail(project.error());
@@ -81,7 +85,9 @@ Command add_report_command(CLI::App& root) {
             const std::string dir = args->dir + "/";
             const FatGraph& g = project->graph;
 
-            if (auto s = write_report_pictures(*project, *features, dir, args->width, args->quiet);
+            WorkerPool pool(args->threads);
+            if (auto s = write_report_pictures(*project, *features, dir, args->width, args->quiet,
+                                               &pool);
                 !s)
               return fail(s.error());
 

@@ -90,12 +90,13 @@ struct RowScan {
 
 Status scan_rows(const PoseFeatures& f, double threshold, int gap,
                  const std::function<void(double)>& progress, const StageProgress& stage,
-                 RowScan& scan) {
+                 WorkerPool* pool, RowScan& scan) {
   const int n = f.frame_count();
   scan.matches.assign(static_cast<std::size_t>(n), {});
   scan.mean_distance.assign(static_cast<std::size_t>(n), 0.0);
   std::vector<Candidate> scratch;
   DistanceRunOptions run;
+  run.pool = pool;
   if (progress || stage)
     run.progress = [&](double x) {
       if (progress) progress(0.7 * x);
@@ -453,7 +454,7 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
 
   RowScan scan;
   if (o.stage_progress) o.stage_progress(kStageMatchSearch, 0.0);
-  if (auto s = scan_rows(f, pose_threshold, gap, o.progress, o.stage_progress, scan); !s)
+  if (auto s = scan_rows(f, pose_threshold, gap, o.progress, o.stage_progress, o.pool, scan); !s)
     return s.error();
   if (o.stage_progress) o.stage_progress(kStageHubChoice, 0.0);
   SegmentLinks links(f, edge_threshold);

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "cli_run.h"
 #include "test_paths.h"
@@ -442,6 +443,59 @@ TEST_F(Cli, BadNumbersAreUsageErrors) {
   EXPECT_EQ(hub.status, 2);
   EXPECT_LT(hub.err.size(), 300u) << hub.err;
   EXPECT_EQ(run_cli("convert " + shq(tiny_) + " ''").status, 2);
+}
+
+// --threads on every command that computes on a worker pool: a whole number
+// in 0..1024 (0 = all cores), anything else a usage error before any work.
+TEST_F(Cli, BadThreadCountsAreUsageErrors) {
+  const std::string out = shq((dir_ / "out").string());
+  for (const std::string& command :
+       std::vector<std::string>{"distance " + shq(tiny_), "build " + shq(tiny_) + " -o " + out,
+                                "report p.fgproj -o " + out, "demo --generated --out " + out,
+                                "bench distance --frames 64 --samples 100 --repeat 1",
+                                "bench build --mocap /no/such", "bench runtime a.fg"})
+    for (const char* value :
+         {"-1", "abc", "100000", "1025", "99999999999999999999", "0x10", "''"}) {
+      SCOPED_TRACE(command + " --threads " + value);
+      const CliRun r = run_cli(command + " --threads " + value + " --quiet");
+      EXPECT_EQ(r.status, 2) << r.err;
+      EXPECT_EQ(r.err.rfind("--threads: ", 0), 0u) << r.err;  // the message's first line
+      EXPECT_LT(r.err.size(), 200u) << r.err;
+    }
+  // The ends of the range parse (the run then fails on the missing file).
+  for (const char* value : {"0", "1024"})
+    EXPECT_EQ(run_cli("distance /no/such.bvh --quiet --threads " + std::string(value)).status, 1);
+}
+
+// The thread count changes who computes, never what: a real clip's matrix
+// as CSV and its built project, byte for byte, on 1, 2 and all cores.
+TEST_F(Cli, ThreadCountNeverChangesTheOutput) {
+  FG_REQUIRE_MOCAP();
+  const std::string clip = shq(fg::test::mocap_dir() + "/walk/cmu_cgspeed/144_03.bvh");
+  auto contents = [](const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  std::vector<std::string> csvs, projects;
+  for (const char* threads : {"1", "2", "0"}) {
+    SCOPED_TRACE(threads);
+    const fs::path csv = dir_ / (std::string("m") + threads + ".csv");
+    const fs::path project = dir_ / (std::string("p") + threads + ".fgproj");
+    const CliRun d = run_cli("distance " + clip + " --csv " + shq(csv.string()) + " --threads " +
+                             threads + " --quiet");
+    ASSERT_EQ(d.status, 0) << d.err;
+    const CliRun b = run_cli("build " + clip + " -o " + shq(project.string()) + " --threads " +
+                             threads + " --quiet");
+    ASSERT_EQ(b.status, 0) << b.err;
+    csvs.push_back(contents(csv));
+    projects.push_back(contents(project));
+  }
+  EXPECT_GT(csvs[0].size(), 1000000u);  // 1,120 rows of 1,120 values
+  EXPECT_EQ(csvs[1], csvs[0]);
+  EXPECT_EQ(csvs[2], csvs[0]);
+  EXPECT_NE(projects[0].find("\"hubs\""), std::string::npos);
+  EXPECT_EQ(projects[1], projects[0]);
+  EXPECT_EQ(projects[2], projects[0]);
 }
 
 TEST_F(Cli, ClipReferencesHaveOneMeaning) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "fatgraph/core/error.h"
+#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/fat_graph.h"
 #include "fatgraph/offline/pose_features.h"
 
@@ -55,6 +56,10 @@ struct GraphBuildOptions {
   std::function<void(double)> progress;
   // Per stage (above); may be empty.
   StageProgress stage_progress;
+  // Threads of the distance matrix scan (DistanceRunOptions::pool): nullptr
+  // = WorkerPool::shared(), every core. The segment DTWs, small and many,
+  // run on the calling thread alone.
+  WorkerPool* pool = nullptr;
 };
 
 // Builds the graph. With `previous`, hubs whose base frame is unchanged keep
