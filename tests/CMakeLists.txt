@@ -47,7 +47,7 @@ add_executable(fatgraph_offline_tests
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).
 target_include_directories(fatgraph_offline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${PROJECT_SOURCE_DIR}/src/offline)
-target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline Threads::Threads GTest::gtest GTest::gtest_main
+target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline fatgraph_distance_reference Threads::Threads GTest::gtest GTest::gtest_main
   fatgraph_warnings)
 target_compile_definitions(fatgraph_offline_tests PRIVATE
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"

@@ -23,7 +23,8 @@ add_executable(fatgraph
   command_demo.cpp
   openblas_loader.cpp
 )
-target_link_libraries(fatgraph PRIVATE fatgraph::core fatgraph::runtime fatgraph::offline CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(fatgraph PRIVATE fatgraph::core fatgraph::runtime fatgraph::offline
+  fatgraph_distance_reference CLI11::CLI11 nlohmann_json::nlohmann_json
   fatgraph_warnings)
 
 # `fatgraph bench distance` times a same-run OpenBLAS SGEMM as its baseline.

@@ -16,6 +16,7 @@
 #include <random>
 
 #include "cli_common.h"
+#include "distance_reference.h"
 #include "fatgraph/core/euler.h"
 #include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/distance_matrix.h"

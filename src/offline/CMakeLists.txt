@@ -8,6 +8,10 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg)  # labelled pi
 add_library(fatgraph_offline
   pose_features.cpp
   distance_matrix.cpp
+  distance_tile.cpp
+  distance_prefix.cpp
+  distance_refine.cpp
+  block_buffer.cpp
   pair_products.cpp
   dtw.cpp
   heatmap.cpp
@@ -40,8 +44,17 @@ target_link_libraries(fatgraph_offline
   PRIVATE Threads::Threads PNG::PNG Eigen3::Eigen CGAL::CGAL PkgConfig::CAIRO $<BUILD_INTERFACE:fatgraph_warnings>)
 # sqrt without errno lets the per-pair loops vectorise; results are unchanged
 # (no fast-math: the arguments are never negative).
-set_source_files_properties(distance_matrix.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+set_source_files_properties(distance_matrix.cpp distance_tile.cpp distance_prefix.cpp distance_refine.cpp
+  PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 # The pair-product kernel wants its multiply-adds fused (ISO C++ mode turns
 # contraction off by default); FMA only makes the sums more exact.
 set_source_files_properties(pair_products.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=fast")
 set_target_properties(fatgraph_offline PROPERTIES OUTPUT_NAME fatgraph_offline)
+
+# The distance matrix's per-pair reference, for the tests and `fatgraph bench
+# distance` only: its own library, never installed or exported, so that the
+# installed headers and fatgraph::offline carry no test code.
+add_library(fatgraph_distance_reference STATIC EXCLUDE_FROM_ALL reference/distance_reference.cpp)
+target_include_directories(fatgraph_distance_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/reference)
+target_link_libraries(fatgraph_distance_reference PUBLIC fatgraph::offline
+  PRIVATE $<BUILD_INTERFACE:fatgraph_warnings>)

@@ -12,6 +12,7 @@
 #include <random>
 #include <thread>
 
+#include "distance_reference.h"
 #include "fatgraph/core/import.h"
 #include "fatgraph/core/quat.h"
 #include "fatgraph/offline/heatmap.h"

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "distance_reference.h"
 #include "fatgraph/core/import.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/graph_builder.h"

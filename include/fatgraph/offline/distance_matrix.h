@@ -99,19 +99,4 @@ inline constexpr int kMaxFullMatrixFrames = 20000;
 Result<std::vector<float>> distance_matrix(const PoseFeatures& features,
                                            const DistanceRunOptions& options = {});
 
-// Reference implementation: the formula above evaluated pair by pair, in
-// double, straight from the global positions (no centring, no GEMM). Slow
-// (O(W × joints) per pair); for tests and the benchmark. Precondition: i, j in
-// [0, frame_count()).
-double reference_distance(const PoseFeatures& features, int i, int j);
-
-// The optimal alignment of the reference: θ (radians, rotation about +Y
-// applied to j's window) and the floor translation (x0, z0) in metres, such
-// that Σ w |p − T(p')|² is minimal; for tests of the closed form.
-struct WindowAlignment {
-  double theta = 0.0, x0 = 0.0, z0 = 0.0;
-  double min_sum = 0.0;  // m(i, j), metres² × weight
-};
-WindowAlignment reference_alignment(const PoseFeatures& features, int i, int j);
-
 }  // namespace fg
