@@ -18,6 +18,7 @@ add_executable(fatgraph_core_tests
   core/mocap_corpus_test.cpp
   core/malformed_input_test.cpp
   core/character_mapping_test.cpp
+  core/worker_pool_test.cpp
   test_paths.cpp
 )
 target_include_directories(fatgraph_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/core)
@@ -46,7 +47,7 @@ add_executable(fatgraph_offline_tests
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).
 target_include_directories(fatgraph_offline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${PROJECT_SOURCE_DIR}/src/offline)
-target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline Threads::Threads GTest::gtest GTest::gtest_main
+target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline fatgraph_distance_reference Threads::Threads GTest::gtest GTest::gtest_main
   fatgraph_warnings)
 target_compile_definitions(fatgraph_offline_tests PRIVATE
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
