@@ -80,7 +80,8 @@ target_link_libraries(fatgraph_cli_tests PRIVATE nlohmann_json::nlohmann_json GT
 target_compile_definitions(fatgraph_cli_tests PRIVATE
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  FATGRAPH_CLI="$<TARGET_FILE:fatgraph>")
+  FATGRAPH_CLI="$<TARGET_FILE:fatgraph>"
+  $<$<BOOL:${FATGRAPH_SANITIZE}>:FATGRAPH_SANITIZED>)
 add_dependencies(fatgraph_cli_tests fatgraph)
 gtest_discover_tests(fatgraph_cli_tests DISCOVERY_TIMEOUT 60)
 

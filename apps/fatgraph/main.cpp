@@ -2,6 +2,7 @@
 // motion capture (Shin & Oh, "Fat Graphs").
 #include <exception>
 #include <iostream>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,11 @@ int main(int argc, char** argv) {
         fg::cli::set_running_command(c.app);
         return c.run();
       }
+  } catch (const std::bad_alloc&) {
+    // Not a bug in the input's handling: the machine (or a ulimit) gave
+    // less memory than the work needs. Outputs are written atomically, so
+    // nothing half-written is left.
+    return fg::cli::fail("out of memory: the work needs more memory than this process may use");
   } catch (const std::exception& e) {
     return fg::cli::fail(std::string("unexpected failure: ") + e.what());
   }

@@ -20,12 +20,13 @@ struct CliRun {
 };
 
 // Runs the CLI with `args` (already shell-quoted), capturing both streams.
-inline CliRun run_cli(const std::string& args) {
+// `shell_before` runs first in the same shell (e.g. "ulimit -v N; ").
+inline CliRun run_cli(const std::string& args, const std::string& shell_before = {}) {
   namespace fs = std::filesystem;
   const fs::path err_file =
       fs::temp_directory_path() / ("fatgraph_cli_err_" + std::to_string(::getpid()));
   const std::string cmd =
-      std::string("'") + FATGRAPH_CLI + "' " + args + " 2>'" + err_file.string() + "' </dev/null";
+      shell_before + "'" + FATGRAPH_CLI + "' " + args + " 2>'" + err_file.string() + "' </dev/null";
   CliRun r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;

@@ -524,7 +524,13 @@ TEST_F(Cli, ClipReferencesHaveOneMeaning) {
 TEST_F(Cli, SmallMessagesSayWhatTheUserGave) {
   const std::string zero_time = (dir_ / "z.bvh").string();
   std::ofstream(zero_time) << figure_bvh(3, "0");
-  expect_one_line_error(run_cli("info " + shq(zero_time)), 1, "--source-fps");
+  // The library speaks of the parameter; the tool names its flag, and only
+  // where the command has one.
+  const CliRun info = run_cli("info " + shq(zero_time));
+  expect_one_line_error(info, 1, "give the file's own rate (option --source-fps)");
+  const CliRun bench = run_cli("bench parse --file " + shq(zero_time));
+  expect_one_line_error(bench, 1, "give the file's own rate");
+  EXPECT_EQ(bench.err.find("--"), std::string::npos) << bench.err;
   const std::string empty = (dir_ / "e.bvh").string();
   std::ofstream(empty) << figure_bvh(0, "0.0333333");
   expect_one_line_error(run_cli("positions --frame 0 " + shq(empty)), 1, "has no frames");
@@ -532,5 +538,26 @@ TEST_F(Cli, SmallMessagesSayWhatTheUserGave) {
   const CliRun r = run_cli("info " + shq("/no/" + std::string(20000, 'x') + ".bvh"));
   expect_one_line_error(r, 1, "message cut");
   EXPECT_LT(r.err.size(), 2200u);
+}
+
+// The catch-all in main: a throw no handler foresaw (here std::bad_alloc
+// from a real allocation, under an address-space limit) is one line and
+// exit 1, never an abort, and leaves no file behind.
+TEST_F(Cli, OutOfMemoryIsOneLineAndLeavesNoFile) {
+#ifdef FATGRAPH_SANITIZED
+  GTEST_SKIP() << "sanitizers reserve terabytes of address space: a ulimit -v cannot apply";
+#else
+  const fs::path out = dir_ / "walks";
+  // 100,000 steps are about 1.4 M frames, well over 1 GB; the process
+  // itself needs about 30 MB.
+  const CliRun r = run_cli("generate-walk -o " + shq(out.string()) + " --steps 100000 --clips 1",
+                           "ulimit -v 250000; ");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(r.err,
+            "fatgraph: error: out of memory: the work needs more memory than this process may "
+            "use\n");
+  if (fs::exists(out))
+    for (const auto& entry : fs::directory_iterator(out)) ADD_FAILURE() << "left " << entry.path();
+#endif
 }
 }  // namespace
