@@ -40,8 +40,12 @@ CLI::Validator whole_number() {
 }
 
 CLI::Validator frame_ref_check() {
-  return CLI::Validator([](std::string& text) { return frame_ref_syntax_error(text); },
-                        "CLIP:FRAME");
+  return CLI::Validator(
+      [](std::string& text) {
+        const Status syntax = check_frame_ref_syntax(text);
+        return syntax ? std::string() : syntax.error().message;
+      },
+      "CLIP:FRAME");
 }
 
 void add_threads_option(CLI::App& command, int& threads) {

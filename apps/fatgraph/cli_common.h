@@ -34,7 +34,7 @@ CLI::Validator positive_number(double max, const std::string& what);
 // option's type still refuses values it cannot hold.
 CLI::Validator whole_number();
 
-// A check that an option is of the form CLIP:FRAME (frame_ref_syntax_error
+// A check that an option is of the form CLIP:FRAME (check_frame_ref_syntax
 // in offline/project.h), for build --base and edit's frame options.
 CLI::Validator frame_ref_check();
 

@@ -115,11 +115,10 @@ Command add_distance_command(CLI::App& root) {
             };
             if (!args->csv.empty()) {
               Status inner = Ok{};
-              auto written =
-                  write_file_atomically(args->csv, [&](std::ostream& out) -> std::string {
-                    inner = compute(&out);
-                    return inner ? std::string() : inner.error().to_string();
-                  });
+              auto written = write_file_atomically(args->csv, [&](std::ostream& out) -> Status {
+                inner = compute(&out);
+                return inner;
+              });
               if (!written) return fail(written.error());
             } else {
               auto st = compute(nullptr);

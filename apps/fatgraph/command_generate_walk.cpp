@@ -105,10 +105,11 @@ Command add_generate_walk_command(CLI::App& root) {
               truth["clips"].push_back(clip_json(name, o, *walk));
             }
             const std::string truth_path = (fs::path(args->dir) / "ground_truth.json").string();
-            const auto written = write_file_atomically(truth_path, [&](std::ostream& out) {
-              out << truth.dump(2) << "\n";
-              return std::string();
-            });
+            const auto written =
+                write_file_atomically(truth_path, [&](std::ostream& out) -> Status {
+                  out << truth.dump(2) << "\n";
+                  return Ok{};
+                });
             if (!written) return fail(written.error());
             if (args->json) print_json(truth);
             return 0;

@@ -149,15 +149,17 @@ Command add_report_command(CLI::App& root) {
               text << "\n";
             }
             text << connected_parts_text(summary);
-            auto json_saved = write_file_atomically(dir + "summary.json", [&](std::ostream& out) {
-              out << utf8_json(summary).dump(2) << "\n";
-              return std::string();
-            });
+            auto json_saved =
+                write_file_atomically(dir + "summary.json", [&](std::ostream& out) -> Status {
+                  out << utf8_json(summary).dump(2) << "\n";
+                  return Ok{};
+                });
             if (!json_saved) return fail(json_saved.error());
-            auto text_saved = write_file_atomically(dir + "summary.txt", [&](std::ostream& out) {
-              out << text.str();
-              return std::string();
-            });
+            auto text_saved =
+                write_file_atomically(dir + "summary.txt", [&](std::ostream& out) -> Status {
+                  out << text.str();
+                  return Ok{};
+                });
             if (!text_saved) return fail(text_saved.error());
             if (args->json)
               print_json(summary);

@@ -514,9 +514,10 @@ int main(int argc, char** argv) {
         if (author) j["author"] = author_report(*author, author_view);
         j["control"] = {play.control_u(), play.control_v()};
         if (mode == ViewerMode::kParameterize) j["param"] = param_report(param);
-        const Status st = write_file_atomically(report_file, [&](std::ostream& out) -> std::string {
+        const Status st = write_file_atomically(report_file, [&](std::ostream& out) -> Status {
           out << j.dump(2) << "\n";
-          return out ? std::string() : std::string("cannot write");
+          if (!out) return Error{report_file, 0, "cannot write", ErrorCode::kIo};
+          return Ok{};
         });
         if (!st) status = fail(st.error().to_string());
       }

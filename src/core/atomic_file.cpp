@@ -91,17 +91,19 @@ Result<std::string> read_regular_file(const std::string& path, std::uint64_t max
   if (const std::string p = path_problem(path); !p.empty()) return Error{path, 0, p};
   struct stat st;
   if (::stat(path.c_str(), &st) != 0)
-    return Error{path, 0,
-                 errno == ENOENT
-                     ? std::string("does not exist")
-                     : std::string("cannot open file for reading: ") + std::strerror(errno)};
+    return errno == ENOENT
+               ? Error{path, 0, "does not exist", ErrorCode::kNotFound}
+               : Error{path, 0,
+                       std::string("cannot open file for reading: ") + std::strerror(errno),
+                       ErrorCode::kIo};
   if (S_ISDIR(st.st_mode)) return Error{path, 0, "is a folder, not a file"};
   if (!S_ISREG(st.st_mode))
     return Error{path, 0, "is not a regular file (a FIFO, socket or device?)"};
   // O_NONBLOCK: should the path have become a FIFO since, open must not wait.
   Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK));
   if (fd.fd < 0)
-    return Error{path, 0, std::string("cannot open file for reading: ") + std::strerror(errno)};
+    return Error{path, 0, std::string("cannot open file for reading: ") + std::strerror(errno),
+                 ErrorCode::kIo};
   if (::fstat(fd.fd, &st) != 0 || !S_ISREG(st.st_mode))
     return Error{path, 0, "is not a regular file (a FIFO, socket or device?)"};
   if (static_cast<std::uint64_t>(st.st_size) > max_bytes)
@@ -113,7 +115,8 @@ Result<std::string> read_regular_file(const std::string& path, std::uint64_t max
   while (done < text.size()) {
     const ssize_t n = ::read(fd.fd, text.data() + done, text.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) return Error{path, 0, std::string("read error: ") + std::strerror(errno)};
+    if (n < 0)
+      return Error{path, 0, std::string("read error: ") + std::strerror(errno), ErrorCode::kIo};
     if (n == 0) break;  // shrank while we read: take what is there
     done += static_cast<std::size_t>(n);
   }
@@ -123,7 +126,7 @@ Result<std::string> read_regular_file(const std::string& path, std::uint64_t max
 }
 
 Status write_file_atomically(const std::string& path,
-                             const std::function<std::string(std::ostream&)>& write,
+                             const std::function<Status(std::ostream&)>& write,
                              const FileStamp* unchanged_since) {
   if (const std::string p = path_problem(path); !p.empty()) return Error{path, 0, p};
   auto resolved = write_target(path);
@@ -137,7 +140,7 @@ Status write_file_atomically(const std::string& path,
       return Error{path, 0, "is not a regular file (a FIFO or device); refusing to write to it"};
     // The mode bits too: root may write a 0444 file, but its owner said no.
     if ((st.st_mode & 0222) == 0 || ::access(target.c_str(), W_OK) != 0)
-      return Error{path, 0, "the file is read-only; not replacing it"};
+      return Error{path, 0, "the file is read-only; not replacing it", ErrorCode::kIo};
   }
   // Held from the check below until the rename, so that two writers that
   // both read this version cannot both replace it.
@@ -146,28 +149,39 @@ Status write_file_atomically(const std::string& path,
     const char* changed =
         "changed since it was read (another fatgraph command saved it meanwhile?); nothing "
         "was saved: run the command again";
-    if (!exists) return Error{path, 0, changed};
+    if (!exists) return Error{path, 0, changed, ErrorCode::kConflict};
     lock.fd = ::open(target.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
     if (lock.fd < 0 || ::flock(lock.fd, LOCK_EX) != 0)
-      return Error{path, 0, std::string("cannot lock the file: ") + std::strerror(errno)};
+      return Error{path, 0, std::string("cannot lock the file: ") + std::strerror(errno),
+                   ErrorCode::kIo};
     struct stat now;
     if (::stat(target.c_str(), &now) != 0 || !(stamp_of(now) == *unchanged_since))
-      return Error{path, 0, changed};
+      return Error{path, 0, changed, ErrorCode::kConflict};
   }
   remove_stale_temporaries(target);
   // Same folder as the target so that the rename never crosses a filesystem.
   const std::string tmp = target + ".tmp" + std::to_string(::getpid());
   std::string failure;
+  Status written = Ok{};  // the writer's own error, returned as it is
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return Error{path, 0, std::string("cannot create file: ") + std::strerror(errno)};
+    if (!out)
+      return Error{path, 0, std::string("cannot create file: ") + std::strerror(errno),
+                   ErrorCode::kIo};
     try {
-      failure = write(out);
+      written = write(out);
     } catch (const std::exception& e) {  // e.g. a JSON dump refusing its text
       failure = std::string("cannot write: ") + e.what();
     }
     out.flush();
-    if (failure.empty() && !out) failure = "write failed (disk full?)";
+    if (written && failure.empty() && !out) failure = "write failed (disk full?)";
+  }
+  if (!written) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    Error e = written.error();
+    if (e.file.empty()) e.file = path;
+    return e;
   }
   std::error_code ec;
   if (failure.empty() && exists && ::chmod(tmp.c_str(), st.st_mode & 07777) != 0)
@@ -181,7 +195,7 @@ Status write_file_atomically(const std::string& path,
   }
   if (!failure.empty()) {
     fs::remove(tmp, ec);
-    return Error{path, 0, failure};
+    return Error{path, 0, failure, ErrorCode::kIo};
   }
   // The rename itself lives in the folder; some filesystems cannot sync one.
   fs::path folder = fs::path(target).parent_path();

@@ -151,9 +151,9 @@ void write_bvh(std::ostream& stream, const Motion& m, const BvhWriteOptions& opt
 }
 
 Status save_bvh(const std::string& path, const Motion& motion, const BvhWriteOptions& options) {
-  return write_file_atomically(path, [&](std::ostream& out) {
+  return write_file_atomically(path, [&](std::ostream& out) -> Status {
     write_bvh(out, motion, options);
-    return std::string();
+    return Ok{};
   });
 }
 

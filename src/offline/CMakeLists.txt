@@ -30,6 +30,7 @@ add_library(fatgraph_offline
   cairo_picture.cpp
   compile.cpp
   synthesize.cpp
+  script_lines.cpp
   motion_quality.cpp
   parameterize.cpp
   parameter_settings.cpp

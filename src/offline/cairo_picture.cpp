@@ -29,10 +29,10 @@ Status write_png(const std::string& path, int width, int height, const Draw& dra
   cairo_paint(cr);
   draw(cr);
   cairo_destroy(cr);
-  const Status written = write_file_atomically(path, [&](std::ostream& out) -> std::string {
-    return cairo_surface_write_to_png_stream(surface, to_stream, &out) == CAIRO_STATUS_SUCCESS
-               ? std::string()
-               : std::string("cannot write the PNG");
+  const Status written = write_file_atomically(path, [&](std::ostream& out) -> Status {
+    if (cairo_surface_write_to_png_stream(surface, to_stream, &out) != CAIRO_STATUS_SUCCESS)
+      return Error{path, 0, "cannot write the PNG", ErrorCode::kIo};
+    return Ok{};
   });
   cairo_surface_destroy(surface);
   return written;
@@ -40,7 +40,7 @@ Status write_png(const std::string& path, int width, int height, const Draw& dra
 
 Status write_svg(const std::string& path, double width, double height, const Draw& draw) {
   if (!size_ok(width, height)) return Error{path, 0, "picture size outside 1..32768 points"};
-  return write_file_atomically(path, [&](std::ostream& out) -> std::string {
+  return write_file_atomically(path, [&](std::ostream& out) -> Status {
     cairo_surface_t* surface = cairo_svg_surface_create_for_stream(to_stream, &out, width, height);
     cairo_t* cr = cairo_create(surface);
     cairo_set_source_rgb(cr, 1, 1, 1);
@@ -50,7 +50,9 @@ Status write_svg(const std::string& path, double width, double height, const Dra
     cairo_surface_finish(surface);
     const cairo_status_t st = cairo_surface_status(surface);
     cairo_surface_destroy(surface);
-    return st == CAIRO_STATUS_SUCCESS && out ? std::string() : std::string("cannot write the SVG");
+    if (st != CAIRO_STATUS_SUCCESS || !out)
+      return Error{path, 0, "cannot write the SVG", ErrorCode::kIo};
+    return Ok{};
   });
 }
 

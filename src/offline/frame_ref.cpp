@@ -32,24 +32,29 @@ std::vector<int> clip_first_frames(const Project& project) {
   return first;
 }
 
-std::string frame_ref_syntax_error(std::string_view text) {
+Status check_frame_ref_syntax(std::string_view text) {
+  const auto bad = [](std::string message) {
+    return Error{"", 0, std::move(message), ErrorCode::kInvalidArgument};
+  };
   const auto colon = text.rfind(':');
   if (colon == std::string_view::npos || colon == 0 || colon + 1 == text.size())
-    return printable(text) + ": expected CLIP:FRAME (clip index or file stem, then a frame)";
+    return bad(printable(text) + ": expected CLIP:FRAME (clip index or file stem, then a frame)");
   const std::string_view clip_text = text.substr(0, colon), frame_text = text.substr(colon + 1);
   int x = 0;
   if (is_digits(clip_text) && !parse_int(clip_text, x))
-    return printable(text) + ": clip index " + printable(clip_text) + " out of range (too large)";
+    return bad(printable(text) + ": clip index " + printable(clip_text) +
+               " out of range (too large)");
   const bool negative = !frame_text.empty() && frame_text[0] == '-';
   if (is_digits(frame_text.substr(negative ? 1 : 0)) && (negative || !parse_int(frame_text, x)))
-    return printable(text) + ": frame " + printable(frame_text) +
-           " out of range (frames count from 0 and fit an int)";
-  if (!parse_int(frame_text, x)) return printable(text) + ": expected an integer frame after ':'";
-  return {};
+    return bad(printable(text) + ": frame " + printable(frame_text) +
+               " out of range (frames count from 0 and fit an int)");
+  if (!parse_int(frame_text, x))
+    return bad(printable(text) + ": expected an integer frame after ':'");
+  return Ok{};
 }
 
 Result<int> parse_frame_ref(const Project& project, std::string_view text) {
-  if (std::string e = frame_ref_syntax_error(text); !e.empty()) return Error{"", 0, e};
+  if (Status syntax = check_frame_ref_syntax(text); !syntax) return syntax.error();
   const std::string quoted = printable(text);
   const auto colon = text.rfind(':');
   const std::string_view clip_text = text.substr(0, colon), frame_text = text.substr(colon + 1);

@@ -73,8 +73,9 @@ Status write_png(const std::string& path, const RgbImage& image) {
   if (image.rgb.size() !=
       static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height) * 3)
     return Error{path, 0, "picture data does not match its size"};
-  return write_file_atomically(path, [&](std::ostream& out) -> std::string {
-    return encode(&out, image) ? std::string() : std::string("cannot encode the PNG");
+  return write_file_atomically(path, [&](std::ostream& out) -> Status {
+    if (!encode(&out, image)) return Error{path, 0, "cannot encode the PNG", ErrorCode::kIo};
+    return Ok{};
   });
 }
 

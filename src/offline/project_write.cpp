@@ -191,9 +191,9 @@ Status save_project(const std::string& path, const Project& project,
   text += "\n";
   return write_file_atomically(
       path,
-      [&](std::ostream& out) -> std::string {
+      [&](std::ostream& out) -> Status {
         out.write(text.data(), static_cast<std::streamsize>(text.size()));
-        return {};
+        return Ok{};
       },
       unchanged_since);
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "fatgraph/offline/random.h"
+#include "fatgraph/offline/script_lines.h"
 
 namespace fg {
 
@@ -37,21 +38,9 @@ std::vector<float> random_convex_weights(int members, std::uint64_t& state) {
 
 Result<std::vector<ScriptEvent>> parse_script(std::string_view text, const std::string& file) {
   std::vector<ScriptEvent> events;
-  int line_no = 0;
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
-    const std::size_t end = std::min(text.find('\n', pos), text.size());
-    std::string line(text.substr(pos, end - pos));
-    pos = end + 1;
-    ++line_no;
-    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
-    std::istringstream in(line);
-    std::vector<std::string> words;
-    for (std::string w; in >> w;) words.push_back(w);
-    if (words.empty()) {
-      if (end == text.size()) break;
-      continue;
-    }
+  for (const ScriptLine& script_line : script_lines(text)) {
+    const int line_no = script_line.line;
+    const std::vector<std::string>& words = script_line.words;
     auto fail = [&](std::string m) -> Result<std::vector<ScriptEvent>> {
       return Error{file, line_no, std::move(m)};
     };
@@ -100,7 +89,6 @@ Result<std::vector<ScriptEvent>> parse_script(std::string_view text, const std::
                   "' (expected action, weights, random-weights, control or target)");
     }
     events.push_back(std::move(e));
-    if (end == text.size()) break;
   }
   std::stable_sort(events.begin(), events.end(),
                    [](const ScriptEvent& a, const ScriptEvent& b) { return a.time < b.time; });

@@ -263,10 +263,11 @@ Result<Asset> deserialize_asset(std::span<const std::uint8_t> bytes, const std::
 Status save_asset(const std::string& path, const Asset& asset) {
   if (Status s = validate_asset(asset, path); !s) return s;
   const std::vector<std::uint8_t> bytes = serialize_asset(asset);
-  return write_file_atomically(path, [&](std::ostream& out) -> std::string {
+  return write_file_atomically(path, [&](std::ostream& out) -> Status {
     out.write(reinterpret_cast<const char*>(bytes.data()),
               static_cast<std::streamsize>(bytes.size()));
-    return out ? std::string{} : std::string("cannot write");
+    if (!out) return Error{path, 0, "cannot write", ErrorCode::kIo};
+    return Ok{};
   });
 }
 

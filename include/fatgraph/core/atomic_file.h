@@ -35,12 +35,13 @@ Result<std::string> read_regular_file(const std::string& path, std::uint64_t max
 // target is replaced, the link stays); a special file (FIFO, device, folder)
 // or a read-only file is refused; an existing file keeps its permissions.
 // Temporary files left by killed earlier writers are removed. On any failure
-// (stream error, `write` returning a non-empty message or throwing) the
-// temporary file is removed and the target left untouched. With
-// `unchanged_since`, the write is refused when the target is no longer the
-// file that stamp describes (another process saved it meanwhile).
+// (a stream error, `write` returning an error or throwing) the temporary
+// file is removed and the target left untouched; an error `write` returns
+// comes back as it is (its file set to `path` when empty). Errors: kIo for
+// the file system, kConflict when, with `unchanged_since`, the target is no
+// longer the file that stamp describes (another process saved it meanwhile).
 Status write_file_atomically(const std::string& path,
-                             const std::function<std::string(std::ostream&)>& write,
+                             const std::function<Status(std::ostream&)>& write,
                              const FileStamp* unchanged_since = nullptr);
 
 }  // namespace fg

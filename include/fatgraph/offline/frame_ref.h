@@ -22,9 +22,9 @@ std::vector<int> clip_first_frames(const Project& project);
 // FRAME is a local frame at the working rate inside that clip.
 Result<int> parse_frame_ref(const Project& project, std::string_view text);
 
-// Why `text` cannot be a CLIP:FRAME whatever the clips (empty when it can):
-// the form, and numbers that do not fit an int. For command-line checks.
-std::string frame_ref_syntax_error(std::string_view text);
+// Whether `text` can be a CLIP:FRAME whatever the clips: the form, and
+// numbers that fit an int (an error saying which). For command-line checks.
+Status check_frame_ref_syntax(std::string_view text);
 
 // A global frame as "CLIP:FRAME" with the clip's stem when it is unique
 // among the clips, else its index. Precondition: 0 <= frame < total frames.
