@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/project.h"
 #include "fatgraph/offline/project_edit.h"
@@ -94,12 +95,14 @@ Command add_edit_command(CLI::App& root) {
     std::string frame, from, to, name;
     double pose_threshold = 0.0, edge_threshold = 0.0;
     int min_matches = 0, hubs = 0;
+    int threads = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand(
       "edit", "Edit a project's hubs, edges and fat edges by hand (saved atomically)");
   app->add_option("project", args->project, "Project file (.fgproj)")->required();
   app->add_flag("--quiet", args->quiet, "No progress line and no summary after an edit");
+  add_threads_option(*app, args->threads);
   app->require_subcommand(1);
   app->fallthrough();
 
@@ -170,6 +173,10 @@ Command add_edit_command(CLI::App& root) {
   show->add_flag("--json", args->json, "As JSON");
 
   return {app, [=]() -> int {
+            // Edits rebuild through the library's shared pool: size it
+            // before anything uses it.
+            if (!WorkerPool::set_shared_size(args->threads))
+              return fail("--threads: the worker pool was already started");
             // What was read, so that a save never replaces another command's save.
             FileStamp stamp;
             auto loaded = load_project(args->project, &stamp);

@@ -107,9 +107,23 @@ void WorkerPool::run_tasks(int task_count, Task task, void* context) noexcept {
   s.idle.wait(lock, [&] { return s.busy == 0; });
 }
 
+namespace {
+std::atomic<int> shared_size{0};
+std::atomic<bool> shared_created{false};
+}  // namespace
+
 WorkerPool& WorkerPool::shared() {
-  static WorkerPool pool(0);
+  static WorkerPool pool([] {
+    shared_created.store(true);
+    return shared_size.load();
+  }());
   return pool;
+}
+
+bool WorkerPool::set_shared_size(int threads) {
+  if (shared_created.load()) return false;
+  shared_size.store(threads);
+  return true;
 }
 
 }  // namespace fg

@@ -449,11 +449,11 @@ TEST_F(Cli, BadNumbersAreUsageErrors) {
 // in 0..1024 (0 = all cores), anything else a usage error before any work.
 TEST_F(Cli, BadThreadCountsAreUsageErrors) {
   const std::string out = shq((dir_ / "out").string());
-  for (const std::string& command :
-       std::vector<std::string>{"distance " + shq(tiny_), "build " + shq(tiny_) + " -o " + out,
-                                "report p.fgproj -o " + out, "demo --generated --out " + out,
-                                "bench distance --frames 64 --samples 100 --repeat 1",
-                                "bench build --mocap /no/such", "bench runtime a.fg"})
+  for (const std::string& command : std::vector<std::string>{
+           "distance " + shq(tiny_), "build " + shq(tiny_) + " -o " + out,
+           "report p.fgproj -o " + out, "demo --generated --out " + out,
+           "bench distance --frames 64 --samples 100 --repeat 1", "bench build --mocap /no/such",
+           "bench runtime a.fg", "edit p.fgproj show"})
     for (const char* value :
          {"-1", "abc", "100000", "1025", "99999999999999999999", "0x10", "''"}) {
       SCOPED_TRACE(command + " --threads " + value);
@@ -476,7 +476,7 @@ TEST_F(Cli, ThreadCountNeverChangesTheOutput) {
     std::ifstream in(file, std::ios::binary);
     return std::string(std::istreambuf_iterator<char>(in), {});
   };
-  std::vector<std::string> csvs, projects;
+  std::vector<std::string> csvs, projects, edits;
   for (const char* threads : {"1", "2", "0"}) {
     SCOPED_TRACE(threads);
     const fs::path csv = dir_ / (std::string("m") + threads + ".csv");
@@ -489,7 +489,17 @@ TEST_F(Cli, ThreadCountNeverChangesTheOutput) {
     ASSERT_EQ(b.status, 0) << b.err;
     csvs.push_back(contents(csv));
     projects.push_back(contents(project));
+    // An edit that rebuilds (new thresholds) on the same thread count.
+    const fs::path edited = dir_ / (std::string("e") + threads + ".fgproj");
+    fs::copy_file(project, edited);
+    const CliRun e = run_cli("edit " + shq(edited.string()) + " --threads " + threads +
+                             " --quiet thresholds --pose-threshold 0.06");
+    ASSERT_EQ(e.status, 0) << e.err;
+    edits.push_back(contents(edited));
   }
+  EXPECT_NE(edits[0], projects[0]);  // the edit did change the project
+  EXPECT_EQ(edits[1], edits[0]);
+  EXPECT_EQ(edits[2], edits[0]);
   EXPECT_GT(csvs[0].size(), 1000000u);  // 1,120 rows of 1,120 values
   EXPECT_EQ(csvs[1], csvs[0]);
   EXPECT_EQ(csvs[2], csvs[0]);

@@ -184,5 +184,17 @@ TEST(WorkerPool, RunsFromSeveralThreadsTakeTurns) {
   }
 }
 
+// Last in this file: it may size the shared pool. ctest runs every test in
+// a process of its own, so the pool is not started yet and both halves
+// run; run together, earlier tests started it, and only the refusal is
+// checked.
+TEST(WorkerPool, TheSharedPoolIsSizedOnlyBeforeItsFirstUse) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const bool before_first_use = WorkerPool::set_shared_size(1);
+  EXPECT_EQ(WorkerPool::shared().size(), before_first_use ? 1 : cores);
+  EXPECT_FALSE(WorkerPool::set_shared_size(2));  // started: no change
+  EXPECT_EQ(WorkerPool::shared().size(), before_first_use ? 1 : cores);
+}
+
 }  // namespace
 }  // namespace fg

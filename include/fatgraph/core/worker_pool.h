@@ -47,6 +47,13 @@ class WorkerPool {
   // created on first use: what library calls use unless given their own.
   static WorkerPool& shared();
 
+  // How many threads shared() will have (0 = hardware_concurrency()), for a
+  // program that takes a thread count once (fatgraph's --threads) and then
+  // calls library functions that use the shared pool. Only before the
+  // shared pool's first use, and before any other thread may use it:
+  // returns false, changing nothing, once it exists.
+  static bool set_shared_size(int threads);
+
  private:
   using Task = void (*)(void* context, int task, int worker);
   void run_tasks(int task_count, Task task, void* context) noexcept;
