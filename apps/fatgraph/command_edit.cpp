@@ -78,7 +78,7 @@ void print_summary(const Project& p) {
     for (int e : fat.members) {
       const Edge& edge = p.graph.edges[static_cast<std::size_t>(e)];
       std::cout << " " << e << " [" << format_frame_ref(p, edge.first) << ".."
-                << format_frame_ref(p, edge.last) << "]";
+                << format_frame_ref(p, edge.end - 1) << "]";
     }
     std::cout << "\n";
   }

@@ -44,7 +44,7 @@ std::vector<ClipTimeline> AuthorModel::timelines() const {
     const Edge& edge = g.edges[e];
     const int base = first[static_cast<std::size_t>(edge.clip)];
     out[static_cast<std::size_t>(edge.clip)].segments.push_back(
-        {static_cast<int>(e), edge.first - base, edge.last - base,
+        {static_cast<int>(e), edge.first - base, edge.end - base,
          fat_edge_of(g, static_cast<int>(e))});
   }
   for (std::size_t h = 0; h < g.hubs.size(); ++h)

@@ -19,11 +19,11 @@
 
 namespace fg::viewer {
 
-// One segment of a clip's timeline: an edge (local frames first..last, both
-// inclusive as in fat_graph.h) and the fat edge that holds it (-1: none).
+// One segment of a clip's timeline: an edge (local frames [first, end), as
+// in fat_graph.h) and the fat edge that holds it (-1: none).
 struct TimelineSegment {
   int edge = 0;
-  int first = 0, last = 0;
+  int first = 0, end = 0;
   int fat_edge = -1;
 };
 

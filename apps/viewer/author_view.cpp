@@ -91,7 +91,7 @@ void AuthorView::panel(AuthorModel& model) {
   if (e >= 0) {
     const Edge& edge = p.graph.edges[static_cast<std::size_t>(e)];
     ImGui::Text("Edge %d [%s..%s], hub %d -> %d, in fat edge %d", e,
-                format_frame_ref(p, edge.first).c_str(), format_frame_ref(p, edge.last).c_str(),
+                format_frame_ref(p, edge.first).c_str(), format_frame_ref(p, edge.end - 1).c_str(),
                 edge.from, edge.to, fat_edge_of(p.graph, e));
   } else {
     ImGui::TextDisabled("click a segment to select its edge");
@@ -161,10 +161,12 @@ void AuthorView::timelines(AuthorModel& model) {
     dl->AddRectFilled(p0, ImVec2(p0.x + width, p0.y + kRowHeight), IM_COL32(225, 225, 225, 255));
     for (const TimelineSegment& s : line.segments) {
       const bool picked = s.edge == model.selected_edge();
+      // From the first hub frame's centre to the end hub frame's (end - 1).
       dl->AddRectFilled(ImVec2(x_of(s.first), p0.y + 4),
-                        ImVec2(x_of(s.last), p0.y + kRowHeight - 4), fat_edge_colour(s.fat_edge));
+                        ImVec2(x_of(s.end - 1), p0.y + kRowHeight - 4),
+                        fat_edge_colour(s.fat_edge));
       if (picked)
-        dl->AddRect(ImVec2(x_of(s.first), p0.y + 2), ImVec2(x_of(s.last), p0.y + kRowHeight - 2),
+        dl->AddRect(ImVec2(x_of(s.first), p0.y + 2), ImVec2(x_of(s.end - 1), p0.y + kRowHeight - 2),
                     IM_COL32(0, 0, 0, 255), 0.0f, 0, 2.0f);
     }
     for (const TimelineMark& m : line.marks) {
@@ -189,7 +191,8 @@ void AuthorView::timelines(AuthorModel& model) {
         mark_under = m.frame;
     auto edge_under = [&]() {
       for (const TimelineSegment& s : line.segments)
-        if (under >= s.first && under < s.last) return s.edge;
+        // The end hub frame picks the next segment, which starts on it.
+        if (under >= s.first && under < s.end - 1) return s.edge;
       return -1;
     };
     if (ImGui::IsItemActivated() && ImGui::IsMouseDown(ImGuiMouseButton_Left)) {

@@ -240,7 +240,7 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
     for (std::size_t i = 1; i < e.members.size(); ++i) {
       const Edge& a = g.edges[static_cast<std::size_t>(e.members[i])];
       const Edge& b = g.edges[static_cast<std::size_t>(e.members[static_cast<std::size_t>(ref)])];
-      if (a.last - a.first > b.last - b.first) ref = static_cast<int>(i);
+      if (a.end - a.first > b.end - b.first) ref = static_cast<int>(i);
     }
     out.reference = ref;
     const Edge& ref_edge =
@@ -251,8 +251,8 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
       const Edge& edge = g.edges[static_cast<std::size_t>(edge_index)];
       const Motion& clip = clips[static_cast<std::size_t>(edge.clip)];
       const int local_first = edge.first - clip_first[static_cast<std::size_t>(edge.clip)];
-      const int local_last = edge.last - clip_first[static_cast<std::size_t>(edge.clip)];
-      Motion seg = slice_frames(clip, local_first, local_last + 1);
+      const int local_end = edge.end - clip_first[static_cast<std::size_t>(edge.clip)];
+      Motion seg = slice_frames(clip, local_first, local_end);
       if (ratio != 1.0) seg = resample(seg, fps);
       if (seg.frame_count < 2)
         return fail("a segment of fat edge '" + out.name + "' is shorter than two frames at " +
@@ -316,11 +316,11 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
           asset.segments[static_cast<std::size_t>(member_segments[i])].frame_count;
       TimeMap map;
       if (static_cast<int>(i) == ref) {
-        map.a = {0.0, static_cast<double>(ref_edge.last - ref_edge.first)};
+        // The identity from the first frame to the last (end - 1).
+        map.a = {0.0, static_cast<double>(ref_edge.end - 1 - ref_edge.first)};
         map.b = map.a;
       } else {
-        auto d = dtw(features, ref_edge.first, ref_edge.last + 1, edge.first, edge.last + 1,
-                     dtw_options);
+        auto d = dtw(features, ref_edge.first, ref_edge.end, edge.first, edge.end, dtw_options);
         if (!d) return d.error();
         map = std::move(d->map);
       }

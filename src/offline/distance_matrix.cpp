@@ -21,12 +21,12 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
                                const std::function<void(const DistanceBlock&)>& block,
                                const DistanceRunOptions& options) {
   const int n = pf.frame_count();
-  if (region.row_first < 0 || region.row_first > region.row_last || region.row_last > n ||
-      region.col_first < 0 || region.col_first > region.col_last || region.col_last > n)
+  if (region.row_first < 0 || region.row_first > region.row_end || region.row_end > n ||
+      region.col_first < 0 || region.col_first > region.col_end || region.col_end > n)
     return Error{"distance matrix", 0,
                  "region outside the corpus's " + std::to_string(n) + " frames"};
   if (options.block_rows < 1) return Error{"distance matrix", 0, "block_rows must be >= 1"};
-  const int rows = region.row_last - region.row_first, cols = region.col_last - region.col_first;
+  const int rows = region.row_end - region.row_first, cols = region.col_end - region.col_first;
   if (rows == 0 || cols == 0) return Ok{};
 
   // Column chunks of at most kChunk columns that follow the clips: a clip
@@ -37,9 +37,9 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
   {
     int open = -1, end = region.col_first;  // the chunk of short clips being packed
     for (int c = pf.clip_of(region.col_first);
-         c < pf.clip_count() && pf.clip_first(c) < region.col_last; ++c) {
+         c < pf.clip_count() && pf.clip_first(c) < region.col_end; ++c) {
       const int a = std::max(region.col_first, pf.clip_first(c));
-      const int e = std::min(region.col_last, pf.clip_first(c + 1));
+      const int e = std::min(region.col_end, pf.clip_first(c + 1));
       if (open >= 0 && (e - a > kChunk || e - open > kChunk)) {
         spans.emplace_back(open, a);
         open = -1;
@@ -75,7 +75,7 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
   // column chunk's windows packed (the same for every row block).
   RowFeatures rows_f;
   build_row_features(pf, pf.window_start(region.row_first),
-                     pf.window_start(region.row_last - 1) + pf.window(), rows_f);
+                     pf.window_start(region.row_end - 1) + pf.window(), rows_f);
   std::vector<ColumnChunk> column_chunks(static_cast<std::size_t>(chunks));
   for (int k = 0; k < chunks; ++k) {
     detail::build_column_chunk(pf, spans[static_cast<std::size_t>(k)].first,
@@ -94,7 +94,7 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
   auto run_tile = [&](int tile, Scratch& sc) {
     const int b = tile / chunks, k = tile % chunks;
     const int r0 = region.row_first + b * block_rows;
-    const int r1 = std::min(region.row_last, r0 + block_rows);
+    const int r1 = std::min(region.row_end, r0 + block_rows);
     compute_tile(pf, rows_f, column_chunks[static_cast<std::size_t>(k)], r0, r1,
                  buffer.data() + static_cast<std::size_t>(b % 2) * block_size +
                      static_cast<std::size_t>(column_chunks[static_cast<std::size_t>(k)].g0 -
@@ -131,7 +131,7 @@ Status for_each_distance_block(const PoseFeatures& pf, const DistanceRegion& reg
         finished.wait(d);
       }
       const int r0 = region.row_first + b * block_rows;
-      const int r1 = std::min(region.row_last, r0 + block_rows);
+      const int r1 = std::min(region.row_end, r0 + block_rows);
       block(DistanceBlock{r0, r1 - r0, region.col_first, cols,
                           buffer.data() + static_cast<std::size_t>(b % 2) * block_size,
                           static_cast<std::size_t>(cols)});

@@ -198,12 +198,12 @@ Result<DtwResult> dtw(std::span<const float> distances, int n, int m, const DtwO
   return d.finish();
 }
 
-Result<DtwResult> dtw(const PoseFeatures& features, int a_first, int a_last, int b_first,
-                      int b_last, const DtwOptions& options) {
-  const int n = a_last - a_first, m = b_last - b_first;
+Result<DtwResult> dtw(const PoseFeatures& features, int a_first, int a_end, int b_first, int b_end,
+                      const DtwOptions& options) {
+  const int n = a_end - a_first, m = b_end - b_first;
   if (n < 1 || m < 1) return Error{"dtw", 0, "segments need at least one frame each"};
-  if (a_first < 0 || b_first < 0 || a_last > features.frame_count() ||
-      b_last > features.frame_count())
+  if (a_first < 0 || b_first < 0 || a_end > features.frame_count() ||
+      b_end > features.frame_count())
     return Error{"dtw", 0, "segment outside the corpus"};
   if (options.band < 0) return Error{"dtw", 0, "band must be >= 0"};
   Dtw d(n, m, options);

@@ -44,13 +44,15 @@ Result<std::vector<FatEdgeStats>> fat_edge_stats(const std::vector<const Motion*
     return Error{"", 0, "the body height must be positive and finite"};
   std::vector<int> first(clips.size() + 1, 0);
   for (std::size_t c = 0; c < clips.size(); ++c) first[c + 1] = first[c] + clips[c]->frame_count;
-  for (const Edge& e : g.edges)
+  for (const Edge& e : g.edges) {
+    const int last = e.end - 1;  // the end hub frame, which the message names
     if (e.clip < 0 || e.clip >= static_cast<int>(clips.size()) ||
         e.first < first[static_cast<std::size_t>(e.clip)] ||
-        e.last >= first[static_cast<std::size_t>(e.clip) + 1] || e.last <= e.first)
+        last >= first[static_cast<std::size_t>(e.clip) + 1] || last <= e.first)
       return Error{"", 0,
-                   "an edge's frames " + std::to_string(e.first) + ".." + std::to_string(e.last) +
+                   "an edge's frames " + std::to_string(e.first) + ".." + std::to_string(last) +
                        " are not inside its clip " + std::to_string(e.clip)};
+  }
 
   // Tracks and floors per clip, computed once for every fat edge.
   std::vector<std::vector<Vec3>> tracks;
@@ -73,13 +75,14 @@ Result<std::vector<FatEdgeStats>> fat_edge_stats(const std::vector<const Motion*
       const Motion& m = *clips[static_cast<std::size_t>(e.clip)];
       const std::size_t sites = m.skeleton.end_sites.size();
       const double fps = 1.0 / m.frame_time;
-      const double seconds = (e.last - e.first) * m.frame_time;
+      // From the first frame to the last (end - 1): one frame time fewer than frames.
+      const double seconds = (e.end - 1 - e.first) * m.frame_time;
       st.seconds_min = std::min(st.seconds_min, seconds);
       st.seconds_max = std::max(st.seconds_max, seconds);
       const auto& track = tracks[static_cast<std::size_t>(e.clip)];
       const double floor = floors[static_cast<std::size_t>(e.clip)];
       const int a = e.first - first[static_cast<std::size_t>(e.clip)];
-      const int b = e.last - first[static_cast<std::size_t>(e.clip)];
+      const int b = e.end - 1 - first[static_cast<std::size_t>(e.clip)];  // the last frame
       auto at = [&](int f, std::size_t s) {
         return track[static_cast<std::size_t>(f) * sites + s];
       };
@@ -119,7 +122,7 @@ Result<std::vector<FatEdgeStats>> fat_edge_stats(const std::vector<const Motion*
         const std::size_t sites = mm.skeleton.end_sites.size();
         if (static_cast<std::size_t>(fastest) >= sites) continue;
         const int base = first[static_cast<std::size_t>(e.clip)];
-        for (int f = e.first - base; f <= e.last - base; ++f)
+        for (int f = e.first - base; f < e.end - base; ++f)
           top = std::max(
               top, (tracks[static_cast<std::size_t>(e.clip)]
                           [static_cast<std::size_t>(f) * sites + static_cast<std::size_t>(fastest)]

@@ -47,18 +47,18 @@ void row_match_set(const PoseFeatures& f, const float* row, int base, double thr
   scratch.clear();
   const auto thr = static_cast<float>(threshold);
   for (int c = 0; c < f.clip_count(); ++c) {
-    const int first = f.clip_first(c), last = f.clip_first(c + 1);
-    for (int t = first; t < last; ++t) {
+    const int first = f.clip_first(c), end = f.clip_first(c + 1);
+    for (int t = first; t < end; ++t) {
       // Most of a row is far above the threshold: skip it 16 at a time with
       // a branch-free test that never skips a candidate (any_below).
-      if ((t - first) % 16 == 0 && t + 16 <= last && !any_below(row + t, thr)) {
+      if ((t - first) % 16 == 0 && t + 16 <= end && !any_below(row + t, thr)) {
         t += 15;
         continue;
       }
       const float d = row[t];
       if (!(d < threshold)) continue;
       if (t > first && !(d < row[t - 1])) continue;
-      if (t + 1 < last && !(d <= row[t + 1])) continue;
+      if (t + 1 < end && !(d <= row[t + 1])) continue;
       scratch.push_back({t, d});
     }
   }
@@ -150,9 +150,9 @@ std::vector<int> apply_hand_edits(std::vector<int> matches, const Hub& previous)
   return matches;
 }
 
-int find_edge(const FatGraph& g, int clip, int first, int last) {
+int find_edge(const FatGraph& g, int clip, int first, int end) {
   for (std::size_t e = 0; e < g.edges.size(); ++e)
-    if (g.edges[e].clip == clip && g.edges[e].first == first && g.edges[e].last == last)
+    if (g.edges[e].clip == clip && g.edges[e].first == first && g.edges[e].end == end)
       return static_cast<int>(e);
   return -1;
 }
@@ -192,14 +192,14 @@ class SegmentLinks {
 
   Result<bool> linked(const Edge& a, const Edge& b) {
     // Segments more than twice as long as each other are not one action.
-    const int la = a.last - a.first + 1, lb = b.last - b.first + 1;
+    const int la = a.end - a.first, lb = b.end - b.first;
     if (la > 2 * lb || lb > 2 * la) return false;
-    const bool a_first = a.first < b.first || (a.first == b.first && a.last <= b.last);
+    const bool a_first = a.first < b.first || (a.first == b.first && a.end <= b.end);
     const Edge& x = a_first ? a : b;
     const Edge& y = a_first ? b : a;
-    const Key key{pack(x.first, x.last), pack(y.first, y.last)};
+    const Key key{pack(x.first, x.end), pack(y.first, y.end)};
     if (auto it = cache_.find(key); it != cache_.end()) return it->second;
-    auto d = dtw(f_, x.first, x.last + 1, y.first, y.last + 1, options_);
+    auto d = dtw(f_, x.first, x.end, y.first, y.end, options_);
     if (!d) return d.error();
     ++dtw_runs_;
     if (d->abandoned) ++dtw_abandoned_;
@@ -217,9 +217,9 @@ class SegmentLinks {
       return std::hash<std::uint64_t>{}(k.first * 0x9E3779B97F4A7C15ull ^ k.second);
     }
   };
-  static std::uint64_t pack(int first, int last) {
+  static std::uint64_t pack(int first, int end) {
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(first)) << 32) |
-           static_cast<std::uint32_t>(last);
+           static_cast<std::uint32_t>(end);
   }
   const PoseFeatures& f_;
   double limit_sq_;
@@ -240,7 +240,7 @@ std::vector<Edge> edges_between_hubs(const PoseFeatures& f, const std::vector<Hu
     if (next == hub_at.end()) break;
     const int clip = f.clip_of(it->first);
     if (f.clip_of(next->first) != clip) continue;
-    edges.push_back({clip, it->first, next->first, it->second, next->second});
+    edges.push_back({clip, it->first, next->first + 1, it->second, next->second});
   }
   return edges;
 }
@@ -280,8 +280,7 @@ Result<std::vector<char>> frames_in_blendable_fat_edges(const PoseFeatures& f,
   }
   std::vector<char> covered(static_cast<std::size_t>(f.frame_count()), 0);
   for (std::size_t e = 0; e < edges.size(); ++e)
-    if (linked[e])
-      std::fill(covered.begin() + edges[e].first, covered.begin() + edges[e].last + 1, 1);
+    if (linked[e]) std::fill(covered.begin() + edges[e].first, covered.begin() + edges[e].end, 1);
   return covered;
 }
 
@@ -360,13 +359,13 @@ Status group_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
   // The user's moves, in the order given.
   int next_label = e_count;
   for (const EdgeAssignment& a : g.assignments) {
-    const int e = find_edge(g, a.clip, a.first, a.last);
+    const int e = find_edge(g, a.clip, a.first, a.end);
     if (e < 0) continue;  // the edge no longer exists after the rebuild
     if (a.alone) {
       label[static_cast<std::size_t>(e)] = next_label++;
       continue;
     }
-    const int w = find_edge(g, a.with_clip, a.with_first, a.with_last);
+    const int w = find_edge(g, a.with_clip, a.with_first, a.with_end);
     if (w >= 0 &&
         g.edges[static_cast<std::size_t>(w)].from == g.edges[static_cast<std::size_t>(e)].from &&
         g.edges[static_cast<std::size_t>(w)].to == g.edges[static_cast<std::size_t>(e)].to)
@@ -402,7 +401,7 @@ Status group_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
       for (int m : old.members) {
         if (m < 0 || static_cast<std::size_t>(m) >= previous_edges.size()) continue;
         const Edge& pe = previous_edges[static_cast<std::size_t>(m)];
-        const int now = find_edge(g, pe.clip, pe.first, pe.last);
+        const int now = find_edge(g, pe.clip, pe.first, pe.end);
         if (now >= 0 && std::find(fe.members.begin(), fe.members.end(), now) != fe.members.end())
           ++overlap;
       }

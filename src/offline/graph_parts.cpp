@@ -70,8 +70,9 @@ std::vector<GraphPart> strongly_connected_parts(const FatGraph& g, long long cor
     for (int m : e.members) {
       if (m < 0 || static_cast<std::size_t>(m) >= g.edges.size()) continue;
       ++p.segments;
-      p.frames +=
-          g.edges[static_cast<std::size_t>(m)].last - g.edges[static_cast<std::size_t>(m)].first;
+      // All but the end hub frame, which the next segment of a chain starts on.
+      const Edge& edge = g.edges[static_cast<std::size_t>(m)];
+      p.frames += edge.end - 1 - edge.first;
     }
   }
   std::erase_if(parts, [](const GraphPart& p) { return p.fat_edges.empty(); });

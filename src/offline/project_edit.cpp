@@ -109,7 +109,7 @@ Result<EditOutcome> assign_edge(Project& project, const PoseFeatures& features,
   FatGraph graph = project.graph;
   // The newest decision about an edge replaces older ones.
   std::erase_if(graph.assignments, [&](const EdgeAssignment& o) {
-    return o.clip == assignment.clip && o.first == assignment.first && o.last == assignment.last;
+    return o.clip == assignment.clip && o.first == assignment.first && o.end == assignment.end;
   });
   graph.assignments.push_back(assignment);
   return commit_rebuild(project, features, std::move(graph), progress);
@@ -119,7 +119,7 @@ EdgeAssignment assignment_for(const Edge& edge) {
   EdgeAssignment a;
   a.clip = edge.clip;
   a.first = edge.first;
-  a.last = edge.last;
+  a.end = edge.end;
   return a;
 }
 
@@ -221,7 +221,7 @@ Result<EditOutcome> move_edge(Project& project, const PoseFeatures& features, in
   const Edge& with = g.edges[static_cast<std::size_t>(target.members.front())];
   a.with_clip = with.clip;
   a.with_first = with.first;
-  a.with_last = with.last;
+  a.with_end = with.end;
   return assign_edge(project, features, a, progress);
 }
 

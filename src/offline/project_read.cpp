@@ -322,7 +322,7 @@ class ProjectReader {
                                    {"clip", "first", "last", "from", "to"});
       if (!er) return er.error();
       Edge edge;
-      if (Status s = range(*er, edge.clip, edge.first, edge.last); !s) return s;
+      if (Status s = range(*er, edge.clip, edge.first, edge.end); !s) return s;
       if (Status s = er->integer("from", edge.from); !s) return s;
       if (Status s = er->integer("to", edge.to); !s) return s;
       p.graph.edges.push_back(edge);
@@ -367,7 +367,7 @@ class ProjectReader {
       if (!edge) return edge.error();
       auto e = ObjectReader::open(**edge, ar->path("edge"), {"clip", "first", "last"});
       if (!e) return e.error();
-      if (Status s = range(*e, x.clip, x.first, x.last); !s) return s;
+      if (Status s = range(*e, x.clip, x.first, x.end); !s) return s;
       if (Status s = ar->boolean("alone", x.alone); !s) return s;
       if (x.alone) {
         if (ar->has("with"))
@@ -377,7 +377,7 @@ class ProjectReader {
           return invalid(ar->path("with") + ": missing (or set \"alone\": true)");
         auto w = ObjectReader::open(**ar->at("with"), ar->path("with"), {"clip", "first", "last"});
         if (!w) return w.error();
-        if (Status s = range(*w, x.with_clip, x.with_first, x.with_last); !s) return s;
+        if (Status s = range(*w, x.with_clip, x.with_first, x.with_end); !s) return s;
       }
       p.graph.assignments.push_back(x);
     }
@@ -462,13 +462,17 @@ class ProjectReader {
     return Ok{};
   }
 
-  // {"clip": c, "first": f, "last": l} (and other keys the caller allows).
-  Status range(const ObjectReader& r, int& clip, int& first, int& last) const {
+  // {"clip": c, "first": f, "last": l} (and other keys the caller allows);
+  // the file's "last" is inclusive, the range read is [first, end).
+  Status range(const ObjectReader& r, int& clip, int& first, int& end) const {
     auto clip_json = r.at("clip");
     if (!clip_json) return clip_json.error();
     if (Status s = clip_index(**clip_json, r.path("clip"), clip); !s) return s;
     if (Status s = local_to_global(clip, r, "first", first); !s) return s;
-    return local_to_global(clip, r, "last", last);
+    int last = 0;
+    if (Status s = local_to_global(clip, r, "last", last); !s) return s;
+    end = last + 1;
+    return Ok{};
   }
 
   fs::path folder_;

@@ -46,8 +46,10 @@ Status check_sorted_unique(const std::vector<int>& v, const ClipFrames& fr,
   return Ok{};
 }
 
-Status check_clip_range(const Project& p, const ClipFrames& fr, int clip, int first, int last,
+// [first, end); messages name the inclusive last frame, as the file does.
+Status check_clip_range(const Project& p, const ClipFrames& fr, int clip, int first, int end,
                         const std::string& where) {
+  const int last = end - 1;
   if (clip < 0 || clip >= fr.clips())
     return invalid(where + ": clip " + std::to_string(clip) + " out of range (" +
                    std::to_string(fr.clips()) + " clips)");
@@ -191,9 +193,9 @@ Status check_edges(const Project& p, const ClipFrames& fr) {
   for (std::size_t e = 0; e < g.edges.size(); ++e) {
     const Edge& edge = g.edges[e];
     const std::string where = index_path("edges", e);
-    if (Status s = check_clip_range(p, fr, edge.clip, edge.first, edge.last, where); !s) return s;
+    if (Status s = check_clip_range(p, fr, edge.clip, edge.first, edge.end, where); !s) return s;
     for (const auto& [hub, frame, name] :
-         {std::tuple{edge.from, edge.first, "from"}, std::tuple{edge.to, edge.last, "to"}}) {
+         {std::tuple{edge.from, edge.first, "from"}, std::tuple{edge.to, edge.end - 1, "to"}}) {
       if (hub < 0 || hub >= hub_count)
         return invalid(join_path(where, name) + ": hub " + std::to_string(hub) + " out of range (" +
                        std::to_string(hub_count) + " hubs)");
@@ -246,11 +248,11 @@ Status check_assignments(const Project& p, const ClipFrames& fr) {
   for (std::size_t a = 0; a < p.graph.assignments.size(); ++a) {
     const EdgeAssignment& as = p.graph.assignments[a];
     const std::string where = index_path("assignments", a);
-    if (Status s = check_clip_range(p, fr, as.clip, as.first, as.last, where + ".edge"); !s)
+    if (Status s = check_clip_range(p, fr, as.clip, as.first, as.end, where + ".edge"); !s)
       return s;
     if (!as.alone)
       if (Status s =
-              check_clip_range(p, fr, as.with_clip, as.with_first, as.with_last, where + ".with");
+              check_clip_range(p, fr, as.with_clip, as.with_first, as.with_end, where + ".with");
           !s)
         return s;
   }

@@ -48,9 +48,10 @@ ordered_json frames_json(const ClipFrames& fr, const std::vector<int>& v) {
   return a;
 }
 
-ordered_json range_json(const ClipFrames& fr, int clip, int first, int last) {
+// [first, end) as the file stores it: "last" is the inclusive last frame.
+ordered_json range_json(const ClipFrames& fr, int clip, int first, int end) {
   const int base = fr.first[static_cast<std::size_t>(clip)];
-  return ordered_json{{"clip", clip}, {"first", first - base}, {"last", last - base}};
+  return ordered_json{{"clip", clip}, {"first", first - base}, {"last", end - 1 - base}};
 }
 
 ordered_json to_json(const Project& p, const fs::path& folder) {
@@ -98,7 +99,7 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
   j["hubs"] = std::move(hubs);
   ordered_json edges = ordered_json::array();
   for (const Edge& e : p.graph.edges) {
-    ordered_json ej = range_json(fr, e.clip, e.first, e.last);
+    ordered_json ej = range_json(fr, e.clip, e.first, e.end);
     ej["from"] = e.from;
     ej["to"] = e.to;
     edges.push_back(std::move(ej));
@@ -110,8 +111,8 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
   j["fat_edges"] = std::move(fats);
   ordered_json assignments = ordered_json::array();
   for (const EdgeAssignment& a : p.graph.assignments) {
-    ordered_json aj{{"edge", range_json(fr, a.clip, a.first, a.last)}, {"alone", a.alone}};
-    if (!a.alone) aj["with"] = range_json(fr, a.with_clip, a.with_first, a.with_last);
+    ordered_json aj{{"edge", range_json(fr, a.clip, a.first, a.end)}, {"alone", a.alone}};
+    if (!a.alone) aj["with"] = range_json(fr, a.with_clip, a.with_first, a.with_end);
     assignments.push_back(std::move(aj));
   }
   j["assignments"] = std::move(assignments);

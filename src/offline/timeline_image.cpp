@@ -152,8 +152,9 @@ TimelineLayout layout_timeline(const std::vector<ClipLabel>& clips, const FatGra
     int shortest = 1 << 30, longest_edge = 0;
     for (int e : fe.members) {
       const Edge& edge = g.edges[static_cast<std::size_t>(e)];
-      shortest = std::min(shortest, edge.last - edge.first);
-      longest_edge = std::max(longest_edge, edge.last - edge.first);
+      // Frame steps from the first frame to the last (end - 1): the duration.
+      shortest = std::min(shortest, edge.end - 1 - edge.first);
+      longest_edge = std::max(longest_edge, edge.end - 1 - edge.first);
     }
     entries.push_back({fat_edge_colour(g, static_cast<int>(k)), false, 0, 0,
                        "fat edge " + std::to_string(k) +
@@ -219,14 +220,14 @@ Status write_timeline(const std::string& path, const std::vector<ClipLabel>& cli
                       bar);
       cairo_fill(cr);
     }
-    // Segments, coloured by fat edge (a segment's frames [first, last]).
+    // Segments, coloured by fat edge (a segment's frames [first, end)).
     for (std::size_t k = 0; k < g.fat_edges.size(); ++k) {
       set_colour(cr, fat_edge_colour(g, static_cast<int>(k)));
       for (int e : g.fat_edges[k].members) {
         const Edge& edge = g.edges[static_cast<std::size_t>(e)];
         if (edge.clip < 0 || edge.clip >= n) continue;
         const int base = first[static_cast<std::size_t>(edge.clip)];
-        const double x0 = x_of(edge.first - base), x1 = x_of(edge.last - base + 1);
+        const double x0 = x_of(edge.first - base), x1 = x_of(edge.end - base);
         cairo_rectangle(cr, x0, l.bar_top[static_cast<std::size_t>(edge.clip)],
                         std::max(1.0, x1 - x0), bar);
       }

@@ -33,10 +33,10 @@ TEST(Compile, DropsHubsACharacterCouldNotLeave) {
   FatGraph& g = c.project.graph;
   const Edge& first = g.edges[0];
   Hub dead;
-  dead.base = first.last;
-  dead.matches = {first.last};
+  dead.base = first.end - 1;
+  dead.matches = {first.end - 1};
   g.hubs.push_back(dead);
-  g.edges.push_back({first.clip, first.first, first.last, 0, 1});
+  g.edges.push_back({first.clip, first.first, first.end, 0, 1});
   g.fat_edges.push_back({0, 1, {static_cast<int>(g.edges.size()) - 1}, "into_the_void"});
   std::vector<const Motion*> p;
   for (const Motion& m : c.clips) p.push_back(&m);

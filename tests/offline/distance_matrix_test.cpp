@@ -232,7 +232,7 @@ TEST(DistanceMatrix, LargeOffDiagonalRegionInOddBlocks) {
   const int n = pf.frame_count();
   ASSERT_GT(n, 2200);
   const DistanceRegion region{211, n - 5, 37, n - 1};
-  const int rows = region.row_last - region.row_first, cols = region.col_last - region.col_first;
+  const int rows = region.row_end - region.row_first, cols = region.col_end - region.col_first;
   auto run = [&](int threads, std::vector<float>& out) {
     WorkerPool pool(threads);  // its own, so that 3 can exceed the cores
     DistanceRunOptions o;
@@ -259,7 +259,7 @@ TEST(DistanceMatrix, LargeOffDiagonalRegionInOddBlocks) {
         },
         o);
     ASSERT_TRUE(st);
-    EXPECT_EQ(next_row, region.row_last);
+    EXPECT_EQ(next_row, region.row_end);
   };
   std::vector<float> one, three;
   run(1, one);
@@ -274,22 +274,22 @@ TEST(DistanceMatrix, LargeOffDiagonalRegionInOddBlocks) {
     worst = std::max(worst, std::abs(fast - ref) / std::max(1.0, ref));
   };
   // Around the column tile edges and the block edges, then at random.
-  for (int e = region.col_first; e < region.col_last; e += 1024)
-    for (int j = std::max(region.col_first, e - 12); j < std::min(region.col_last, e + 12); ++j)
-      for (int i = region.row_first; i < region.row_last; i += 13) check(i, j);
-  for (int e = region.row_first; e < region.row_last; e += 97)
-    for (int i = std::max(region.row_first, e - 2); i < std::min(region.row_last, e + 2); ++i)
-      for (int j = region.col_first; j < region.col_last; j += 5) check(i, j);
+  for (int e = region.col_first; e < region.col_end; e += 1024)
+    for (int j = std::max(region.col_first, e - 12); j < std::min(region.col_end, e + 12); ++j)
+      for (int i = region.row_first; i < region.row_end; i += 13) check(i, j);
+  for (int e = region.row_first; e < region.row_end; e += 97)
+    for (int i = std::max(region.row_first, e - 2); i < std::min(region.row_end, e + 2); ++i)
+      for (int j = region.col_first; j < region.col_end; j += 5) check(i, j);
   std::mt19937 rng(11);
-  std::uniform_int_distribution<int> pick_row(region.row_first, region.row_last - 1);
-  std::uniform_int_distribution<int> pick_col(region.col_first, region.col_last - 1);
+  std::uniform_int_distribution<int> pick_row(region.row_first, region.row_end - 1);
+  std::uniform_int_distribution<int> pick_col(region.col_first, region.col_end - 1);
   for (int s = 0; s < 20000; ++s) check(pick_row(rng), pick_col(rng));
   std::printf("%d frames, region %d x %d: worst |fast - ref| / max(1, ref) = %.3g\n", n, rows, cols,
               worst);
   EXPECT_LT(worst, 1e-4);
   // The diagonal inside the region is exactly 0.
   for (int i = std::max(region.row_first, region.col_first);
-       i < std::min(region.row_last, region.col_last); ++i)
+       i < std::min(region.row_end, region.col_end); ++i)
     EXPECT_EQ(one[static_cast<std::size_t>(i - region.row_first) * static_cast<std::size_t>(cols) +
                   static_cast<std::size_t>(i - region.col_first)],
               0.0f);

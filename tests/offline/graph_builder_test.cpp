@@ -66,8 +66,8 @@ TEST(GraphBuilder, SyntheticWalkGivesOneHubAndOneFatEdgeOfAllCycles) {
     const int offset = c.features.clip_first(edge.clip);
     int strikes = 0;
     for (int s : w.left_heel_strikes)
-      strikes += (s + offset >= edge.first && s + offset < edge.last) ? 1 : 0;
-    EXPECT_EQ(strikes, 1) << "edge " << e << " [" << edge.first << ", " << edge.last << "]";
+      strikes += (s + offset >= edge.first && s + offset < edge.end - 1) ? 1 : 0;
+    EXPECT_EQ(strikes, 1) << "edge " << e << " [" << edge.first << ", " << edge.end << ")";
   }
 }
 
@@ -118,7 +118,7 @@ TEST(GraphBuilder, UserBaseAndHandEditsSurviveARebuild) {
   EXPECT_EQ(again->fat_edges[0].name, "walk");
   // Moving an edge into a group of its own is kept too.
   const Edge moved = again->edges[0];
-  again->assignments.push_back({moved.clip, moved.first, moved.last, true, 0, 0, 0});
+  again->assignments.push_back({moved.clip, moved.first, moved.end, true, 0, 0, 0});
   ASSERT_TRUE(rebuild_edges(c.features, *again, again->edge_threshold));
   const int fe = fat_edge_of(*again, 0);
   ASSERT_GE(fe, 0);
@@ -248,8 +248,8 @@ TEST(GraphBuilder, BoundedDtwDecidesEveryTennisPairAsTheFullOne) {
       const Edge& ea = g->edges[a];
       const Edge& eb = g->edges[b];
       if (ea.from != eb.from || ea.to != eb.to) continue;
-      auto x = dtw(c.features, ea.first, ea.last + 1, eb.first, eb.last + 1, full);
-      auto y = dtw(c.features, ea.first, ea.last + 1, eb.first, eb.last + 1, bounded);
+      auto x = dtw(c.features, ea.first, ea.end, eb.first, eb.end, full);
+      auto y = dtw(c.features, ea.first, ea.end, eb.first, eb.end, bounded);
       ASSERT_TRUE(x && y);
       ++pairs;
       linked += x->distance < limit ? 1 : 0;

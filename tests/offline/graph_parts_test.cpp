@@ -20,11 +20,11 @@ TEST(GraphParts, PartsAreStronglyConnectedAndSortedByShare) {
   // 2 and never left (on no cycle: no part).
   FatGraph g;
   g.hubs.resize(4);
-  g.edges = {{0, 0, 30, 0, 1},
-             {0, 30, 70, 1, 0},
-             {0, 70, 100, 0, 0},
-             {1, 100, 110, 2, 2},
-             {1, 110, 130, 2, 3}};
+  g.edges = {{0, 0, 31, 0, 1},
+             {0, 30, 71, 1, 0},
+             {0, 70, 101, 0, 0},
+             {1, 100, 111, 2, 2},
+             {1, 110, 131, 2, 3}};
   g.fat_edges = {
       {0, 1, {0}, ""}, {1, 0, {1}, ""}, {0, 0, {2}, ""}, {2, 2, {3}, ""}, {2, 3, {4}, ""}};
   const std::vector<GraphPart> parts = strongly_connected_parts(g, 200);

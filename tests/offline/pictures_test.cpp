@@ -19,13 +19,13 @@ namespace {
 namespace fs = std::filesystem;
 
 // Two clips of 300 and 150 frames at 30 fps; one hub; a fat edge "walk" of
-// two segments (30 and 36 frames) and one fat edge of a single segment.
+// two segments (30 and 36 frame times long) and one fat edge of a single segment.
 FatGraph small_graph() {
   FatGraph g;
   g.hubs.push_back(Hub{310, {20, 50, 86, 310}, {}, {}, false});
-  g.edges.push_back(Edge{0, 20, 50, 0, 0});
-  g.edges.push_back(Edge{0, 50, 86, 0, 0});
-  g.edges.push_back(Edge{0, 86, 290, 0, 0});
+  g.edges.push_back(Edge{0, 20, 51, 0, 0});
+  g.edges.push_back(Edge{0, 50, 87, 0, 0});
+  g.edges.push_back(Edge{0, 86, 291, 0, 0});
   g.fat_edges.push_back(FatEdge{0, 0, {0, 1}, "walk"});
   g.fat_edges.push_back(FatEdge{0, 0, {2}, ""});
   return g;

@@ -79,7 +79,7 @@ int frame_between_matches(const Hub& hub) {
 
 bool some_edge_ends_at(const FatGraph& g, int frame) {
   return std::any_of(g.edges.begin(), g.edges.end(),
-                     [&](const Edge& e) { return e.first == frame || e.last == frame; });
+                     [&](const Edge& e) { return e.first == frame || e.end - 1 == frame; });
 }
 
 // The fat edge of two or more members, or -1.
@@ -102,7 +102,7 @@ std::string fingerprint(const FatGraph& g) {
     s += "h" + std::to_string(h.base) + ":";
     for (int m : h.matches) s += std::to_string(m) + ",";
   }
-  for (const Edge& e : g.edges) s += "e" + std::to_string(e.first) + "-" + std::to_string(e.last);
+  for (const Edge& e : g.edges) s += "e" + std::to_string(e.first) + "-" + std::to_string(e.end);
   for (const FatEdge& f : g.fat_edges) {
     s += "f" + f.name + ":";
     for (int m : f.members) s += std::to_string(m) + ",";

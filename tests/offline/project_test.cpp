@@ -93,13 +93,13 @@ Project sample_project(const TempDir& dir) {
   h1.matches = {25, 130};
   h1.user_base = true;
   p.graph.hubs = {h0, h1};
-  p.graph.edges = {{0, 10, 40, 0, 0}, {0, 40, 70, 0, 0}, {1, 110, 130, 0, 1}, {1, 130, 150, 1, 0}};
+  p.graph.edges = {{0, 10, 41, 0, 0}, {0, 40, 71, 0, 0}, {1, 110, 131, 0, 1}, {1, 130, 151, 1, 0}};
   p.graph.fat_edges = {{0, 0, {0, 1}, "walk"}, {0, 1, {2}, ""}, {1, 0, {3}, "back \"home\""}};
   EdgeAssignment alone;
-  alone.clip = 0, alone.first = 40, alone.last = 70, alone.alone = true;
+  alone.clip = 0, alone.first = 40, alone.end = 71, alone.alone = true;
   EdgeAssignment with;
-  with.clip = 1, with.first = 110, with.last = 130, with.with_clip = 0, with.with_first = 10,
-  with.with_last = 40;
+  with.clip = 1, with.first = 110, with.end = 131, with.with_clip = 0, with.with_first = 10,
+  with.with_end = 41;
   p.graph.assignments = {alone, with};
   p.graph.pose_threshold = p.pose_threshold;
   p.graph.edge_threshold = p.edge_threshold;
@@ -138,8 +138,8 @@ void expect_same(const Project& a, const Project& b) {
   ASSERT_EQ(a.graph.edges.size(), b.graph.edges.size());
   for (std::size_t i = 0; i < a.graph.edges.size(); ++i) {
     const Edge &x = a.graph.edges[i], &y = b.graph.edges[i];
-    EXPECT_EQ(std::tie(x.clip, x.first, x.last, x.from, x.to),
-              std::tie(y.clip, y.first, y.last, y.from, y.to));
+    EXPECT_EQ(std::tie(x.clip, x.first, x.end, x.from, x.to),
+              std::tie(y.clip, y.first, y.end, y.from, y.to));
   }
   ASSERT_EQ(a.graph.fat_edges.size(), b.graph.fat_edges.size());
   for (std::size_t i = 0; i < a.graph.fat_edges.size(); ++i) {
@@ -149,11 +149,10 @@ void expect_same(const Project& a, const Project& b) {
   ASSERT_EQ(a.graph.assignments.size(), b.graph.assignments.size());
   for (std::size_t i = 0; i < a.graph.assignments.size(); ++i) {
     const EdgeAssignment &x = a.graph.assignments[i], &y = b.graph.assignments[i];
-    EXPECT_EQ(std::tie(x.clip, x.first, x.last, x.alone),
-              std::tie(y.clip, y.first, y.last, y.alone));
+    EXPECT_EQ(std::tie(x.clip, x.first, x.end, x.alone), std::tie(y.clip, y.first, y.end, y.alone));
     if (!x.alone) {
-      EXPECT_EQ(std::tie(x.with_clip, x.with_first, x.with_last),
-                std::tie(y.with_clip, y.with_first, y.with_last));
+      EXPECT_EQ(std::tie(x.with_clip, x.with_first, x.with_end),
+                std::tie(y.with_clip, y.with_first, y.with_end));
     }
   }
   EXPECT_EQ(a.graph.pose_threshold, b.graph.pose_threshold);
@@ -589,7 +588,7 @@ TEST(Project, ValidateInMemory) {
   TempDir dir;
   Project p = sample_project(dir);
   EXPECT_TRUE(validate_project(p, "mem"));
-  p.graph.edges[0].last = 100;  // clip 1's first frame: crosses clips
+  p.graph.edges[0].end = 101;  // ends on clip 1's first frame: crosses clips
   auto st = validate_project(p, "mem");
   ASSERT_FALSE(st);
   EXPECT_EQ(st.error().file, "mem");

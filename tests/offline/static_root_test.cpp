@@ -100,7 +100,7 @@ void expect_same_graph(const std::string& relative, const std::string& root_valu
   for (std::size_t e = 0; e < ga.edges.size(); ++e) {
     const Edge& x = ga.edges[e];
     const Edge& y = gb.edges[e];
-    EXPECT_TRUE(x.clip == y.clip && x.first == y.first && x.last == y.last && x.from == y.from &&
+    EXPECT_TRUE(x.clip == y.clip && x.first == y.first && x.end == y.end && x.from == y.from &&
                 x.to == y.to)
         << "edge " << e;
   }

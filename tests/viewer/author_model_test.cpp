@@ -85,8 +85,8 @@ TEST_F(AuthorProject, TimelinesShowEveryHubFrameAndEdgeByFatEdge) {
     segments += l.segments.size();
     for (const TimelineSegment& s : l.segments) {
       EXPECT_EQ(s.fat_edge, fat_edge_of(p.graph, s.edge));
-      EXPECT_LT(s.first, s.last);
-      EXPECT_LT(s.last, l.frames);
+      EXPECT_LT(s.first, s.end - 1);
+      EXPECT_LT(s.end - 1, l.frames);
     }
   }
   for (const Hub& h : p.graph.hubs) matches += h.matches.size();

@@ -73,10 +73,10 @@ struct DistanceRunOptions {
   std::function<void(double)> progress;
 };
 
-// Region [row_first, row_last) × [col_first, col_last) of global frames.
+// Region [row_first, row_end) × [col_first, col_end) of global frames.
 struct DistanceRegion {
-  int row_first = 0, row_last = 0;
-  int col_first = 0, col_last = 0;
+  int row_first = 0, row_end = 0;
+  int col_first = 0, col_end = 0;
 };
 
 // Computes D over `region` and calls `block` once per block of rows, in

@@ -75,11 +75,11 @@ struct DtwResult {
 Result<DtwResult> dtw(std::span<const float> distances, int n, int m,
                       const DtwOptions& options = {});
 
-// DTW between frames [a_first, a_last) and [b_first, b_last) of one corpus
+// DTW between frames [a_first, a_end) and [b_first, b_end) of one corpus
 // (the segments' windows are the corpus's, see pose_features.h), computing
 // D in row blocks (never the whole n × m block when the path is not wanted).
-Result<DtwResult> dtw(const PoseFeatures& features, int a_first, int a_last, int b_first,
-                      int b_last, const DtwOptions& options = {});
+Result<DtwResult> dtw(const PoseFeatures& features, int a_first, int a_end, int b_first, int b_end,
+                      const DtwOptions& options = {});
 
 // The time map of a DTW path (see TimeMap). Precondition: a valid path.
 TimeMap time_map_from_path(std::span<const std::pair<int, int>> path);

@@ -7,6 +7,12 @@
 // (clips back to back, at the working rate). These are plain, editable
 // structs; the project file (project.h) stores them and the compiler will
 // turn them into the runtime asset.
+//
+// Frame ranges: every frame range in fatgraph is half-open, [first, end):
+// `first` is its first frame, `end` one past its last, its length is
+// `end - first`. A segment (an Edge) starts on a hub frame, `first`, and
+// ends on one, `end - 1`. (The project file alone writes the inclusive last
+// frame, under its key "last"; see docs/project_file.md.)
 #pragma once
 
 #include <string>
@@ -29,13 +35,13 @@ struct Hub {
   bool user_base = false;
 };
 
-// A motion segment: frames [first, last] of one clip (global frames, both
-// ends hub frames, last > first), from hub `from` to hub `to` (self-loops are
-// normal: a walk cycle leaves the hub and comes back to it).
+// A motion segment: frames [first, end) of one clip (global frames; `first`
+// and `end - 1` are hub frames, end - 1 > first), from hub `from` to hub `to`
+// (self-loops are normal: a walk cycle leaves the hub and comes back to it).
 struct Edge {
   int clip = 0;
   int first = 0;
-  int last = 0;
+  int end = 0;
   int from = 0;
   int to = 0;
 };
@@ -54,9 +60,9 @@ struct FatEdge {
 // edge that holds edge `with` (same identification), or, when `alone`, into
 // a fat edge of its own.
 struct EdgeAssignment {
-  int clip = 0, first = 0, last = 0;  // the edge moved
+  int clip = 0, first = 0, end = 0;  // the edge moved
   bool alone = false;
-  int with_clip = 0, with_first = 0, with_last = 0;  // an edge of the target group
+  int with_clip = 0, with_first = 0, with_end = 0;  // an edge of the target group
 };
 
 struct FatGraph {

@@ -21,7 +21,7 @@ struct GraphPart {
   std::vector<int> hubs;       // sorted
   std::vector<int> fat_edges;  // those with both ends in the part, sorted
   int segments = 0;            // member segments of those fat edges
-  long long frames = 0;        // frames those segments span (each edge's last - first)
+  long long frames = 0;        // frames those segments span (each edge's end - 1 - first)
   double share = 0.0;          // frames / the corpus's frames
 };
 

@@ -116,7 +116,7 @@ Result<Project> load_project(const std::string& path, FileStamp* stamp = nullptr
 // access): clip frames positive; settings finite and in range (thresholds
 // positive); every frame inside its clip; hub matches sorted, unique, holding
 // the base and the added frames and none of the removed ones; edges inside
-// one clip with first < last, hub indices in range and ends among the
+// one clip with first < end - 1, hub indices in range and ends among the
 // matches of their hubs; fat edges with hubs in range, member edges in
 // range, joining the fat edge's hubs, and no edge in two fat edges (or twice
 // in one); assignments inside their clips. `file` names the errors.
