@@ -102,9 +102,9 @@ nlohmann::json graph_summary(const PoseFeatures& f, const FatGraph& g) {
         {"from", fe.from}, {"to", fe.to}, {"members", fe.members.size()}, {"name", fe.name}};
     int shortest = 1 << 30, longest = 0;
     for (int m : fe.members) {
-      // Frame steps from the first frame to the last (end - 1), not frames.
+      // Frames, both hub frames counted, as `compile --json` reports them.
       const Edge& edge = g.edges[static_cast<std::size_t>(m)];
-      const int len = edge.end - 1 - edge.first;
+      const int len = edge.end - edge.first;
       shortest = std::min(shortest, len);
       longest = std::max(longest, len);
     }

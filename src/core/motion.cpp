@@ -39,19 +39,19 @@ Status validate_motion(const Motion& m) {
   return Ok{};
 }
 
-Motion slice_frames(const Motion& m, int first, int last) {
-  FG_ASSERT(0 <= first && first <= last && last <= m.frame_count,
-            "slice_frames: 0 <= first <= last <= frame_count");
+Motion slice_frames(const Motion& m, int first, int end) {
+  FG_ASSERT(0 <= first && first <= end && end <= m.frame_count,
+            "slice_frames: 0 <= first <= end <= frame_count");
   Motion out;
   out.skeleton = m.skeleton;
   out.frame_time = m.frame_time;
   out.source = m.source;
-  out.frame_count = last - first;
+  out.frame_count = end - first;
   const std::size_t j = static_cast<std::size_t>(m.joint_count());
   out.rotations.assign(m.rotations.begin() + static_cast<std::ptrdiff_t>(first * j),
-                       m.rotations.begin() + static_cast<std::ptrdiff_t>(last * j));
+                       m.rotations.begin() + static_cast<std::ptrdiff_t>(end * j));
   out.translations.assign(m.translations.begin() + static_cast<std::ptrdiff_t>(first * j),
-                          m.translations.begin() + static_cast<std::ptrdiff_t>(last * j));
+                          m.translations.begin() + static_cast<std::ptrdiff_t>(end * j));
   return out;
 }
 

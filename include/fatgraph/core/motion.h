@@ -63,9 +63,9 @@ struct Motion {
 // read.
 Status validate_motion(const Motion& motion);
 
-// Frames [first, last) of `motion` as a new clip. Precondition:
-// 0 <= first <= last <= frame_count.
-Motion slice_frames(const Motion& motion, int first, int last);
+// Frames [first, end) of `motion` as a new clip. Precondition:
+// 0 <= first <= end <= frame_count.
+Motion slice_frames(const Motion& motion, int first, int end);
 
 // Multiplies every offset and translation by `factor` (unit conversion),
 // in double precision so that e.g. 10 cm becomes exactly the float 0.1 m.
