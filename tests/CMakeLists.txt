@@ -47,8 +47,10 @@ add_executable(fatgraph_offline_tests
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).
 target_include_directories(fatgraph_offline_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/runtime ${PROJECT_SOURCE_DIR}/src/offline)
-target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline fatgraph_distance_reference Threads::Threads GTest::gtest GTest::gtest_main
-  fatgraph_warnings)
+# nlohmann_json: the tests write project files and read reports themselves.
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline fatgraph_distance_reference Threads::Threads
+  nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main fatgraph_warnings)
 target_compile_definitions(fatgraph_offline_tests PRIVATE
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -92,6 +94,10 @@ add_subdirectory(header_check)
 # only `bench distance` opens it at run time (apps/fatgraph/openblas_loader.h).
 add_test(NAME fatgraph_cli_links_no_blas
   COMMAND sh -c "ldd '$<TARGET_FILE:fatgraph>' | grep -qi openblas && exit 1 || exit 0")
+# No public header names the JSON library or a BLAS (issue 12): the
+# installed package carries neither as a dependency.
+add_test(NAME fatgraph_public_headers_name_no_json_or_blas
+  COMMAND sh -c "grep -rniE 'nlohmann|cblas|openblas' '${PROJECT_SOURCE_DIR}/include' '${PROJECT_BINARY_DIR}/include' && exit 1 || exit 0")
 add_test(NAME fatgraph_cli_version COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:fatgraph>
   -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/version_test.cmake)
 

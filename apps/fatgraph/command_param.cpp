@@ -125,12 +125,7 @@ Command add_param_command(CLI::App& root) {
 
         // Keep the choices in the project (explicit ones only: automatic
         // stays automatic, so the choice follows later edits).
-        ParameterSettings settings;
-        if (std::string m = parse_parameter_settings(
-                project->parameterization, static_cast<int>(project->graph.fat_edges.size()),
-                settings);
-            !m.empty())
-          return fail(args->project + ": " + m);
+        ParameterSettings& settings = project->parameterization;
         EdgeParameterSettings s;
         s.fat_edge = project_edge;
         s.joint = args->joint;
@@ -143,7 +138,6 @@ Command add_param_command(CLI::App& root) {
         std::erase_if(settings.edges,
                       [&](const EdgeParameterSettings& x) { return x.fat_edge == project_edge; });
         settings.edges.push_back(s);
-        project->parameterization = parameter_settings_json(settings);
         if (Status st = save_project(args->project, *project, &stamp); !st) return fail(st.error());
 
         ParameterPictureOptions picture;

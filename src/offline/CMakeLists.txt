@@ -42,13 +42,15 @@ add_library(fatgraph_offline
 )
 add_library(fatgraph::offline ALIAS fatgraph_offline)
 target_include_directories(fatgraph_offline PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
-# Public: what the headers need (nlohmann/json.hpp: Project::parameterization
-# in fatgraph/offline/project.h is a nlohmann::json, and parameter_settings.h
-# reads and writes one). The engine uses no BLAS (only the benchmarks compare
-# against one) and keeps its threads inside.
+# Public: only our own layers; no header names a third-party library (the
+# project file's JSON stays in src/offline). nlohmann_json is header-only, so
+# BUILD_INTERFACE keeps it out of the exported link interface too and the
+# installed package need not find it. The engine uses no BLAS (only the
+# benchmarks compare against one) and keeps its threads inside.
 target_link_libraries(fatgraph_offline
-  PUBLIC fatgraph::core fatgraph::runtime nlohmann_json::nlohmann_json
-  PRIVATE Threads::Threads PNG::PNG Eigen3::Eigen CGAL::CGAL PkgConfig::CAIRO $<BUILD_INTERFACE:fatgraph_warnings>)
+  PUBLIC fatgraph::core fatgraph::runtime
+  PRIVATE Threads::Threads PNG::PNG Eigen3::Eigen CGAL::CGAL PkgConfig::CAIRO
+  $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:fatgraph_warnings>)
 # sqrt without errno lets the per-pair loops vectorise; results are unchanged
 # (no fast-math: the arguments are never negative).
 set_source_files_properties(distance_matrix.cpp distance_tile.cpp distance_prefix.cpp distance_refine.cpp

@@ -97,11 +97,11 @@ std::vector<float> dense_time_map(const TimeMap& map, int ref_frames, int member
 // two members or more), installed into the asset.
 Status build_parameter_spaces(const Project& project, double ratio, CompileReport& rep,
                               rt::Asset& asset) {
-  ParameterSettings settings;
-  if (std::string m = parse_parameter_settings(
-          project.parameterization, static_cast<int>(project.graph.fat_edges.size()), settings);
-      !m.empty())
-    return Error{"", 0, m};
+  const ParameterSettings& settings = project.parameterization;
+  if (Status s =
+          validate_parameter_settings(settings, static_cast<int>(project.graph.fat_edges.size()));
+      !s)
+    return s;
   for (std::size_t k = 0; k < project.graph.fat_edges.size(); ++k) {
     const int a = rep.fat_edge_index[k];
     if (a < 0 || asset.fat_edges[static_cast<std::size_t>(a)].member_count < 2) continue;

@@ -1,5 +1,6 @@
 #include "fatgraph/offline/parameter_settings.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -11,6 +12,7 @@
 
 #include "fatgraph/core/error.h"
 #include "fatgraph/runtime/parameter_space.h"
+#include "parameter_settings_json.h"
 
 namespace fg {
 
@@ -19,6 +21,33 @@ namespace {
 using json = nlohmann::json;
 
 Error bad(std::string message) { return Error{"", 0, std::move(message)}; }
+
+// The ranges, shared by the file's reader and validate_parameter_settings so
+// that both say the same thing about the same value.
+constexpr long long kMinSamples = 3, kMaxSamples = 100000;
+constexpr long long kMaxSeed = std::numeric_limits<long long>::max();
+constexpr double kMaxTime = 1e7;
+
+bool valid_time(double t) { return std::isfinite(t) && t >= 0.0 && t <= kMaxTime; }
+bool valid_bound(double b) { return b > 0.0 && b <= 1.0; }
+
+Status in_range(long long v, const std::string& where, long long lo, long long hi) {
+  if (v < lo || v > hi)
+    return bad(where + ": expected " + std::to_string(lo) + " to " + std::to_string(hi));
+  return Ok{};
+}
+
+// `where` names the entry; `seen` marks the fat edges already listed.
+Status check_fat_edge(long long v, const std::string& where, std::vector<char>& seen) {
+  if (Status k = in_range(v, where + ".fat_edge", 0, static_cast<long long>(seen.size()) - 1); !k)
+    return k;
+  if (seen[static_cast<std::size_t>(v)]++)
+    return bad(where + ".fat_edge: fat edge " + std::to_string(v) + " is listed twice");
+  return Ok{};
+}
+
+const char* const kTimeExpected = ".time: expected a reference frame (a number >= 0)";
+const char* const kBoundExpected = ".extrapolation_bound: expected a number in (0, 1]";
 
 Status only_keys(const json& j, const std::string& where, std::initializer_list<const char*> keys) {
   for (auto it = j.begin(); it != j.end(); ++it) {
@@ -35,8 +64,7 @@ Status whole(const json& j, const std::string& where, long long lo, long long hi
   if (j.is_number_unsigned() && j.get<unsigned long long>() > static_cast<unsigned long long>(hi))
     return bad(where + ": expected " + std::to_string(lo) + " to " + std::to_string(hi));
   const long long v = j.get<long long>();
-  if (v < lo || v > hi)
-    return bad(where + ": expected " + std::to_string(lo) + " to " + std::to_string(hi));
+  if (Status k = in_range(v, where, lo, hi); !k) return k;
   out = v;
   return Ok{};
 }
@@ -54,9 +82,8 @@ Status parse_edge(const json& e, const std::string& where, int fat_edges, std::v
   if (fat_edges == 0) return bad(where + ".fat_edge: the project has no fat edge");
   long long v = 0;
   if (Status k = whole(e["fat_edge"], where + ".fat_edge", 0, fat_edges - 1, v); !k) return k;
+  if (Status k = check_fat_edge(v, where, seen); !k) return k;
   s.fat_edge = static_cast<int>(v);
-  if (seen[static_cast<std::size_t>(s.fat_edge)]++)
-    return bad(where + ".fat_edge: fat edge " + std::to_string(s.fat_edge) + " is listed twice");
   if (e.contains("enabled")) {
     if (!e["enabled"].is_boolean()) return bad(where + ".enabled: expected true or false");
     s.enabled = e["enabled"].get<bool>();
@@ -66,9 +93,8 @@ Status parse_edge(const json& e, const std::string& where, int fat_edges, std::v
     s.joint = e["joint"].get<std::string>();
   }
   if (e.contains("time")) {
-    if (!e["time"].is_number() || !std::isfinite(e["time"].get<double>()) ||
-        e["time"].get<double>() < 0.0 || e["time"].get<double>() > 1e7)
-      return bad(where + ".time: expected a reference frame (a number >= 0)");
+    if (!e["time"].is_number() || !valid_time(e["time"].get<double>()))
+      return bad(where + kTimeExpected);
     s.time = e["time"].get<double>();
   }
   if (e.contains("extrapolate")) {
@@ -77,12 +103,12 @@ Status parse_edge(const json& e, const std::string& where, int fat_edges, std::v
   }
   if (e.contains("extrapolation_bound")) {
     const json& b = e["extrapolation_bound"];
-    if (!b.is_number() || !(b.get<double>() > 0.0 && b.get<double>() <= 1.0))
-      return bad(where + ".extrapolation_bound: expected a number in (0, 1]");
+    if (!b.is_number() || !valid_bound(b.get<double>())) return bad(where + kBoundExpected);
     s.extrapolation_bound = b.get<double>();
   }
   if (e.contains("samples")) {
-    if (Status k = whole(e["samples"], where + ".samples", 3, 100000, v); !k) return k;
+    if (Status k = whole(e["samples"], where + ".samples", kMinSamples, kMaxSamples, v); !k)
+      return k;
     s.samples = static_cast<int>(v);
   }
   if (e.contains("grid")) {
@@ -90,9 +116,7 @@ Status parse_edge(const json& e, const std::string& where, int fat_edges, std::v
     s.grid = static_cast<int>(v);
   }
   if (e.contains("seed")) {
-    if (Status k = whole(e["seed"], where + ".seed", 0, std::numeric_limits<long long>::max(), v);
-        !k)
-      return k;
+    if (Status k = whole(e["seed"], where + ".seed", 0, kMaxSeed, v); !k) return k;
     s.seed = static_cast<std::uint64_t>(v);
   }
   return Ok{};
@@ -124,11 +148,29 @@ Status parse(const json& j, int fat_edges, ParameterSettings& out) {
 
 }  // namespace
 
-std::string parse_parameter_settings(const nlohmann::json& settings_json, int fat_edges,
-                                     ParameterSettings& out) {
+Status parse_parameter_settings(const nlohmann::json& settings_json, int fat_edges,
+                                ParameterSettings& out) {
   out = {};
-  if (Status s = parse(settings_json, fat_edges, out); !s) return s.error().message;
-  return {};
+  return parse(settings_json, fat_edges, out);
+}
+
+// The reader's checks in the reader's order, on values already typed.
+Status validate_parameter_settings(const ParameterSettings& settings, int fat_edges) {
+  std::vector<char> seen(static_cast<std::size_t>(std::max(fat_edges, 0)), 0);
+  for (std::size_t i = 0; i < settings.edges.size(); ++i) {
+    const EdgeParameterSettings& s = settings.edges[i];
+    const std::string where = "parameterization.edges[" + std::to_string(i) + "]";
+    if (fat_edges <= 0) return bad(where + ".fat_edge: the project has no fat edge");
+    if (Status k = check_fat_edge(s.fat_edge, where, seen); !k) return k;
+    // A negative time (NaN too: neither is written) means automatic.
+    if (s.time >= 0.0 && !valid_time(s.time)) return bad(where + kTimeExpected);
+    if (!valid_bound(s.extrapolation_bound)) return bad(where + kBoundExpected);
+    if (Status k = in_range(s.samples, where + ".samples", kMinSamples, kMaxSamples); !k) return k;
+    if (Status k = in_range(s.grid, where + ".grid", rt::kMinGrid, rt::kMaxGrid); !k) return k;
+    if (s.seed > static_cast<std::uint64_t>(kMaxSeed))
+      return bad(where + ".seed: expected 0 to " + std::to_string(kMaxSeed));
+  }
+  return Ok{};
 }
 
 nlohmann::json parameter_settings_json(const ParameterSettings& settings) {

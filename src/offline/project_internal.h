@@ -47,7 +47,10 @@ struct ClipFrames {
 };
 
 // The checks of validate_project(), the error naming no file.
-Status check_project(const Project& p);
+// `parameterization_read`: the file reader's verdict on the
+// "parameterization" object, reported in place of the settings' own check
+// (the typed settings cannot hold what a bad file said).
+Status check_project(const Project& p, const Status& parameterization_read = Ok{});
 
 // The folder clip paths are relative to: that of the real file, so that a
 // project reached through a symlink finds its clips beside its target.

@@ -17,6 +17,7 @@
 
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/offline/project.h"
+#include "parameter_settings_json.h"
 #include "project_internal.h"
 #include "strict_json.h"
 #include "utf8_text.h"
@@ -166,13 +167,26 @@ class ProjectReader {
     if (Status s = read_fat_edges(*r, p); !s) return s.error();
     if (r->has("assignments"))
       if (Status s = read_assignments(*r, p); !s) return s.error();
-    if (r->has("parameterization")) p.parameterization = **r->at("parameterization");
+    if (r->has("parameterization"))
+      parameterization_ = read_parameterization(**r->at("parameterization"), p);
     p.graph.pose_threshold = p.pose_threshold;
     p.graph.edge_threshold = p.edge_threshold;
     return p;
   }
 
+  // What reading "parameterization" found: its error is reported where
+  // validate_project checks the settings (check_project), not before the
+  // checks that come first there.
+  const Status& parameterization() const { return parameterization_; }
+
  private:
+  static Status read_parameterization(const json& j, Project& p) {
+    if (!j.is_object())
+      return invalid(std::string("parameterization: expected an object, got ") + j.type_name());
+    return parse_parameter_settings(j, static_cast<int>(p.graph.fat_edges.size()),
+                                    p.parameterization);
+  }
+
   // "format" and "version": a fatgraph project this build can read.
   static Status read_format(const ObjectReader& r) {
     auto format = r.at("format");
@@ -473,6 +487,7 @@ class ProjectReader {
 
   fs::path folder_;
   ClipFrames fr_;
+  Status parameterization_ = Ok{};
 };
 
 }  // namespace
@@ -500,9 +515,10 @@ Result<Project> load_project(const std::string& path, FileStamp* stamp) {
   try {
     auto root = parse_strict_json(*read, kMaxJsonDepth);
     if (!root) return with_file(root.error());
-    auto p = ProjectReader(project_folder(path)).read(*root);
+    ProjectReader reader(project_folder(path));
+    auto p = reader.read(*root);
     if (!p) return with_file(p.error());
-    if (Status s = check_project(*p); !s) return with_file(s.error());
+    if (Status s = check_project(*p, reader.parameterization()); !s) return with_file(s.error());
     return p;
   } catch (const std::exception& e) {
     return Error{path, 0, e.what()};

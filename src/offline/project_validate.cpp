@@ -114,7 +114,7 @@ Status check_character(const Project& p) {
 }
 
 // The metric and build settings, fat edge names and the parameterization.
-Status check_settings(const Project& p) {
+Status check_settings(const Project& p, const Status& parameterization_read) {
   if (!in_rate_range(p.fps)) return invalid("metric.fps: expected a frame rate in (0, 10000]");
   if (p.window < 0 || p.window > kMaxWindowFrames)
     return invalid("metric.window: expected 0 (automatic) or a frame count up to " +
@@ -141,15 +141,9 @@ Status check_settings(const Project& p) {
   for (std::size_t f = 0; f < p.graph.fat_edges.size(); ++f)
     if (Status s = check_text(p.graph.fat_edges[f].name, index_path("fat_edges", f) + ".name"); !s)
       return s;
-  if (!p.parameterization.is_object())
-    return invalid(std::string("parameterization: expected an object, got ") +
-                   p.parameterization.type_name());
-  ParameterSettings settings;
-  if (std::string m = parse_parameter_settings(
-          p.parameterization, static_cast<int>(p.graph.fat_edges.size()), settings);
-      !m.empty())
-    return invalid(m);
-  return Ok{};
+  if (!parameterization_read) return parameterization_read;
+  return validate_parameter_settings(p.parameterization,
+                                     static_cast<int>(p.graph.fat_edges.size()));
 }
 
 // Hub frames and matches: sorted, inside the corpus, holding the base and
@@ -259,10 +253,10 @@ Status check_assignments(const Project& p, const ClipFrames& fr) {
 
 }  // namespace
 
-Status check_project(const Project& p) {
+Status check_project(const Project& p, const Status& parameterization_read) {
   if (Status s = check_clips(p); !s) return s;
   if (Status s = check_character(p); !s) return s;
-  if (Status s = check_settings(p); !s) return s;
+  if (Status s = check_settings(p, parameterization_read); !s) return s;
   const ClipFrames fr{clip_first_frames(p)};
   if (Status s = check_hubs(p, fr); !s) return s;
   if (Status s = check_edges(p, fr); !s) return s;

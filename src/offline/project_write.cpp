@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <exception>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 #include <system_error>
@@ -12,6 +13,7 @@
 
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/offline/project.h"
+#include "parameter_settings_json.h"
 #include "project_internal.h"
 
 namespace fg {
@@ -115,7 +117,12 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
     assignments.push_back(std::move(aj));
   }
   j["assignments"] = std::move(assignments);
-  j["parameterization"] = ordered_json::parse(p.parameterization.dump());
+  // The default settings stay {}, as a new project has always written them;
+  // otherwise keys in parameter_settings_json's (sorted) order.
+  const ParameterSettings& settings = p.parameterization;
+  j["parameterization"] = settings.automatic && settings.edges.empty()
+                              ? ordered_json::object()
+                              : ordered_json::parse(parameter_settings_json(settings).dump());
   return j;
 }
 

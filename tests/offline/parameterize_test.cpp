@@ -7,8 +7,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include "fatgraph/core/bvh_reader.h"
 #include "fatgraph/core/bvh_writer.h"
@@ -17,6 +22,7 @@
 #include "fatgraph/offline/parameter_settings.h"
 #include "fatgraph/offline/random.h"
 #include "fatgraph/offline/synthesize.h"
+#include "parameter_settings_json.h"  // src/offline
 #include "runtime_fixtures.h"
 #include "test_import.h"
 #include "test_paths.h"
@@ -383,14 +389,12 @@ TEST(ParameterSettings, ReadBackAndBadFieldsNamed) {
   e.grid = 16;
   s.edges.push_back(e);
   ParameterSettings back;
-  ASSERT_EQ(parse_parameter_settings(parameter_settings_json(s), 2, back), "");
-  EXPECT_FALSE(back.automatic);
-  ASSERT_EQ(back.edges.size(), 1u);
-  EXPECT_EQ(back.edges[0].joint, "LeftFoot");
-  EXPECT_EQ(back.edges[0].grid, 16);
-  auto message = [](const char* text, int edges) {
+  ASSERT_TRUE(parse_parameter_settings(parameter_settings_json(s), 2, back));
+  EXPECT_EQ(back, s);
+  auto message = [](const char* text, int edges) -> std::string {
     ParameterSettings out;
-    return parse_parameter_settings(nlohmann::json::parse(text), edges, out);
+    const Status st = parse_parameter_settings(nlohmann::json::parse(text), edges, out);
+    return st ? std::string() : st.error().message;
   };
   EXPECT_NE(message(R"({"edges":[{"fat_edge":0,"grid":1}]})", 1).find("edges[0].grid"),
             std::string::npos);
@@ -398,6 +402,53 @@ TEST(ParameterSettings, ReadBackAndBadFieldsNamed) {
   EXPECT_NE(message(R"({"colour":1})", 1).find("unknown key"), std::string::npos);
   EXPECT_NE(message(R"({"edges":[{"fat_edge":0},{"fat_edge":0}]})", 1).find("twice"),
             std::string::npos);
+}
+
+// validate_parameter_settings on typed values says what the file's reader
+// says about the same values written out.
+TEST(ParameterSettings, ValidateAgreesWithTheReader) {
+  ParameterSettings good;
+  good.edges.resize(2);
+  good.edges[0].fat_edge = 0;
+  good.edges[1].fat_edge = 2;
+  good.edges[1].time = 40.0;
+  EXPECT_TRUE(validate_parameter_settings(good, 3));
+  struct Case {
+    const char* what;
+    std::function<void(EdgeParameterSettings&)> edit;
+    int fat_edges;
+    const char* expected;
+  };
+  const std::vector<Case> cases = {
+      {"grid", [](EdgeParameterSettings& e) { e.grid = 1; }, 3,
+       "parameterization.edges[1].grid: expected 2 to 256"},
+      {"samples", [](EdgeParameterSettings& e) { e.samples = 100001; }, 3,
+       "parameterization.edges[1].samples: expected 3 to 100000"},
+      {"fat edge", [](EdgeParameterSettings& e) { e.fat_edge = 3; }, 3,
+       "parameterization.edges[1].fat_edge: expected 0 to 2"},
+      {"twice", [](EdgeParameterSettings& e) { e.fat_edge = 0; }, 3,
+       "parameterization.edges[1].fat_edge: fat edge 0 is listed twice"},
+      {"no fat edge", [](EdgeParameterSettings&) {}, 0,
+       "parameterization.edges[0].fat_edge: the project has no fat edge"},
+      {"time", [](EdgeParameterSettings& e) { e.time = 2e7; }, 3,
+       "parameterization.edges[1].time: expected a reference frame (a number >= 0)"},
+      {"bound", [](EdgeParameterSettings& e) { e.extrapolation_bound = 0.0; }, 3,
+       "parameterization.edges[1].extrapolation_bound: expected a number in (0, 1]"},
+      {"seed", [](EdgeParameterSettings& e) { e.seed = std::numeric_limits<std::uint64_t>::max(); },
+       3, "parameterization.edges[1].seed: expected 0 to 9223372036854775807"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    ParameterSettings s = good;
+    c.edit(s.edges[1]);
+    const Status typed = validate_parameter_settings(s, c.fat_edges);
+    ASSERT_FALSE(typed);
+    EXPECT_EQ(typed.error().message, c.expected);
+    ParameterSettings out;
+    const Status read = parse_parameter_settings(parameter_settings_json(s), c.fat_edges, out);
+    ASSERT_FALSE(read);
+    EXPECT_EQ(read.error().message, c.expected);
+  }
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -103,9 +104,11 @@ Project sample_project(const TempDir& dir) {
   p.graph.assignments = {alone, with};
   p.graph.pose_threshold = p.pose_threshold;
   p.graph.edge_threshold = p.edge_threshold;
-  p.parameterization = json{
-      {"automatic", true},
-      {"edges", json::array({json{{"fat_edge", 0}, {"joint", "LeftFoot"}, {"samples", 120}}})}};
+  EdgeParameterSettings foot;
+  foot.fat_edge = 0;
+  foot.joint = "LeftFoot";
+  foot.samples = 120;
+  p.parameterization.edges = {foot};
   return p;
 }
 
@@ -238,8 +241,7 @@ TEST(Project, MinimalHandWrittenFile) {
   auto p = load_project(path);
   ASSERT_TRUE(p) << p.error().to_string();
   EXPECT_EQ(p->graph.hubs[0].matches, (std::vector<int>{5, 30}));
-  EXPECT_TRUE(p->parameterization.is_object());
-  EXPECT_TRUE(p->parameterization.empty());
+  EXPECT_EQ(p->parameterization, ParameterSettings{});
   EXPECT_TRUE(p->joint_weights.empty());
 }
 
@@ -395,6 +397,25 @@ TEST(Project, ValidationErrors) {
          j["parameterization"] = json{{"edges", json::array({json{{"fat_edge", 0}, {"grid", 1}}})}};
        },
        "parameterization.edges[0].grid: expected 2 to 256"},
+      {"parameterization fat edge out of range",
+       [](json& j) {
+         j["parameterization"] = json{{"edges", json::array({json{{"fat_edge", 4}}})}};
+       },
+       "parameterization.edges[0].fat_edge: expected 0 to 2"},
+      // The file's settings are checked where validate_project checks them:
+      // after the metric, before the hubs.
+      {"metric before parameterization",
+       [](json& j) {
+         j["metric"]["fps"] = -1.0;
+         j["parameterization"] = 3;
+       },
+       "metric.fps: expected a frame rate in (0, 10000]"},
+      {"parameterization before hubs",
+       [](json& j) {
+         j["hubs"][1]["matches"].erase(1);
+         j["parameterization"] = json{{"automatic", 1}};
+       },
+       "parameterization.automatic: expected true or false"},
       {"no clips", [](json& j) { j["clips"] = json::array(); },
        "clips: a project needs at least one clip"},
   };
@@ -465,6 +486,52 @@ TEST(Project, DuplicateKeysAreRefused) {
   ASSERT_FALSE(p);
   EXPECT_NE(p.error().message.find("the key 'window' appears twice"), std::string::npos)
       << p.error().message;
+}
+
+// The typed settings of an in-memory project get the file reader's checks
+// and messages before a save, and are written as the file keeps them.
+TEST(Project, ParameterizationInMemory) {
+  TempDir dir;
+  Project p = sample_project(dir);
+  p.parameterization.edges[0].grid = 1;
+  Status st = validate_project(p, "mem");
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().file, "mem");
+  EXPECT_EQ(st.error().message, "parameterization.edges[0].grid: expected 2 to 256");
+  p.parameterization.edges[0].grid = 32;
+  p.parameterization.edges.push_back(p.parameterization.edges[0]);
+  st = validate_project(p, "mem");
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().message, "parameterization.edges[1].fat_edge: fat edge 0 is listed twice");
+  p.parameterization.edges[1].fat_edge = 3;
+  st = save_project(dir.file("p.fgproj"), p);
+  ASSERT_FALSE(st);
+  EXPECT_EQ(st.error().message, "parameterization.edges[1].fat_edge: expected 0 to 2");
+  EXPECT_FALSE(fs::exists(dir.file("p.fgproj")));
+
+  p.parameterization.edges[1].fat_edge = 2;
+  p.parameterization.edges[1].time = 12.5;
+  p.parameterization.automatic = false;
+  ASSERT_TRUE(save_project(dir.file("p.fgproj"), p));
+  const json j = json::parse(read_text(dir.file("p.fgproj")));
+  EXPECT_EQ(j["parameterization"]["automatic"], false);
+  EXPECT_EQ(j["parameterization"]["edges"][0], (json{{"fat_edge", 0},
+                                                     {"enabled", true},
+                                                     {"joint", "LeftFoot"},
+                                                     {"samples", 120},
+                                                     {"grid", 32},
+                                                     {"seed", 1},
+                                                     {"extrapolate", false},
+                                                     {"extrapolation_bound", 0.3}}));
+  EXPECT_EQ(j["parameterization"]["edges"][1]["time"], 12.5);
+  auto back = load_project(dir.file("p.fgproj"));
+  ASSERT_TRUE(back) << back.error().to_string();
+  EXPECT_EQ(back->parameterization, p.parameterization);
+
+  // The default settings are written as a new project always wrote them.
+  p.parameterization = {};
+  ASSERT_TRUE(save_project(dir.file("p.fgproj"), p));
+  EXPECT_NE(read_text(dir.file("p.fgproj")).find("\"parameterization\": {}"), std::string::npos);
 }
 
 TEST(Project, OnlyRegularFilesAreRead) {

@@ -6,9 +6,10 @@
 #pragma once
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "fatgraph/core/error.h"
 
 namespace fg {
 
@@ -23,6 +24,8 @@ struct EdgeParameterSettings {
   // Extrapolation beyond convex blends, weights down to -extrapolation_bound.
   bool extrapolate = false;
   double extrapolation_bound = 0.3;
+
+  friend bool operator==(const EdgeParameterSettings&, const EdgeParameterSettings&) = default;
 };
 
 struct ParameterSettings {
@@ -30,14 +33,15 @@ struct ParameterSettings {
   // parameter space with the automatic choices.
   bool automatic = true;
   std::vector<EdgeParameterSettings> edges;  // at most one per fat edge
+
+  friend bool operator==(const ParameterSettings&, const ParameterSettings&) = default;
 };
 
-// Reads the object; an error message naming the field
-// ("parameterization.edges[1].grid: expected ...") or empty when valid.
-// `fat_edges`: how many the project has.
-std::string parse_parameter_settings(const nlohmann::json& json, int fat_edges,
-                                     ParameterSettings& out);
-nlohmann::json parameter_settings_json(const ParameterSettings& settings);
+// Every entry names a fat edge of the project (`fat_edges`: how many it
+// has) at most once, and its choices are in range. The error names the field
+// as the project file spells it ("parameterization.edges[1].grid: expected
+// ..."); the file's reader applies the same checks.
+[[nodiscard]] Status validate_parameter_settings(const ParameterSettings& settings, int fat_edges);
 
 // The entry for project fat edge k, or null.
 const EdgeParameterSettings* find_edge_settings(const ParameterSettings& settings, int k);

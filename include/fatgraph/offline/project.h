@@ -3,7 +3,7 @@
 //
 // A project holds the source clips with their import settings, the pose
 // metric settings, the thresholds actually used for the last build, the
-// authored FatGraph and, opaque for now, the parameterization settings.
+// authored FatGraph and the parameterization settings.
 //
 // Frames. In memory every frame is global, numbered as PoseFeatures numbers
 // them: clip 0's frames at the working rate, then clip 1's, and so on, with
@@ -14,7 +14,6 @@
 #pragma once
 
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +26,7 @@
 #include "fatgraph/offline/fat_graph.h"
 #include "fatgraph/offline/frame_ref.h"  // clip_first_frames, CLIP:FRAME text
 #include "fatgraph/offline/graph_builder.h"
+#include "fatgraph/offline/parameter_settings.h"
 #include "fatgraph/offline/pose_features.h"
 
 namespace fg {
@@ -87,9 +87,9 @@ struct Project {
   // The authored graph (global frames). Its pose_threshold / edge_threshold
   // mirror the fields above after load_project().
   FatGraph graph;
-  // Parameterization settings (parameter_settings.h reads them; checked by
-  // validate_project), kept in the file as found; default {}.
-  nlohmann::json parameterization = nlohmann::json::object();
+  // Parameterization settings (checked by validate_project through
+  // validate_parameter_settings); the default is the file's {}.
+  ParameterSettings parameterization;
 };
 
 // Writes the project atomically (write_file_atomically: through symlinks,
