@@ -22,6 +22,15 @@ if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYP
 endif()
 include(GNUInstallDirs)
 
+# ccache when present (scripts/setup installs it): CI builds the same
+# sources again in a fresh clone, and scripts/setup and scripts/test set
+# CCACHE_BASEDIR and CCACHE_NOHASHDIR so that another checkout's folder
+# still hits the cache.
+find_program(FATGRAPH_CCACHE ccache)
+if(FATGRAPH_CCACHE AND PROJECT_IS_TOP_LEVEL AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${FATGRAPH_CCACHE})
+endif()
+
 # Warnings for our own targets only; third-party headers come in as SYSTEM.
 add_library(fatgraph_warnings INTERFACE)
 target_compile_options(fatgraph_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow

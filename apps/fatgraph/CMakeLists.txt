@@ -21,8 +21,16 @@ add_executable(fatgraph
   command_param.cpp
   command_bench_runtime.cpp
   command_demo.cpp
+  command_bench_quality.cpp
+  runtime_cost.cpp
   openblas_loader.cpp
 )
+# `bench quality`'s corpus table, compiled in so the binary runs from anywhere.
+set(FATGRAPH_QUALITY_TABLE ${PROJECT_SOURCE_DIR}/bench/quality_corpora.txt)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FATGRAPH_QUALITY_TABLE})
+file(READ ${FATGRAPH_QUALITY_TABLE} FATGRAPH_QUALITY_CORPORA)
+configure_file(quality_corpora.h.in ${CMAKE_CURRENT_BINARY_DIR}/quality_corpora.h @ONLY)
+target_include_directories(fatgraph PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(fatgraph PRIVATE fatgraph::core fatgraph::runtime fatgraph::offline
   fatgraph_distance_reference CLI11::CLI11 nlohmann_json::nlohmann_json
   fatgraph_warnings)

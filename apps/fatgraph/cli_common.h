@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/import.h"
@@ -93,6 +94,14 @@ struct Command {
   CLI::App* app = nullptr;
   std::function<int()> run;
 };
+// The inputs with every folder replaced by the motion files (.bvh, .amc in
+// any case) directly inside it, sorted; files are kept as given.
+std::vector<std::string> expand_motion_inputs(const std::vector<std::string>& inputs);
+
+// The CPU's model name (/proc/cpuinfo), or "unknown": printed beside every
+// timing, since absolute times do not carry over between machines.
+std::string cpu_model_name();
+
 Command add_info_command(CLI::App& root);
 Command add_convert_command(CLI::App& root);
 Command add_positions_command(CLI::App& root);
@@ -103,5 +112,6 @@ Command add_bench_parse_command(CLI::App& bench);
 Command add_distance_command(CLI::App& root);
 Command add_bench_distance_command(CLI::App& bench);
 Command add_bench_build_command(CLI::App& bench);
+Command add_bench_quality_command(CLI::App& bench);
 
 }  // namespace fg::cli

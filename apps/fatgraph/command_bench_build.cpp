@@ -48,17 +48,6 @@ double peak_rss_mib() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos) return line.substr(line.find_first_not_of(' ', colon + 1));
-    }
-  return "unknown";
-}
-
 // Joint names and parents: what "one skeleton" means for a build today.
 std::string topology(const Skeleton& s) {
   std::string key;
@@ -265,7 +254,7 @@ Command add_bench_build_command(CLI::App& bench) {
         j["fat_edges"] = built->graph.fat_edges.size();
         j["fat_edges_blendable"] = blendable;
         j["threads"] = pool.size();
-        j["cpu"] = cpu_model();
+        j["cpu"] = cpu_model_name();
         if (!args->no_baseline) {
           j["baseline_matrix_seconds"] = baseline_s;
           j["ratio_to_baseline"] = build_s / baseline_s;

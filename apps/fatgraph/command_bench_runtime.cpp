@@ -10,96 +10,11 @@
 
 #include "cli_common.h"
 #include "command_runtime.h"
-#include "fatgraph/offline/synthesize.h"
+#include "runtime_cost.h"
 #include "fatgraph/runtime/asset_file.h"
-#include "fatgraph/runtime/crowd.h"
 
 namespace fg::cli {
 
-namespace {
-
-struct Run {
-  double seconds = 0.0;
-  long char_frames = 0;
-  double mean_weights = 0.0;
-};
-
-// Sets every fat edge's weights of every character: `k` non-zero (0 = all).
-void set_weights(std::span<rt::Character> chars, const rt::Asset& asset, int k,
-                 std::uint64_t seed) {
-  std::uint64_t rng = seed;
-  for (rt::Character& c : chars)
-    for (int e = 0; e < static_cast<int>(asset.fat_edges.size()); ++e) {
-      const int n = asset.fat_edges[static_cast<std::size_t>(e)].member_count;
-      std::vector<float> w(static_cast<std::size_t>(n), 0.0f);
-      const int nonzero = k <= 0 ? n : std::min(k, n);
-      // A random start, then `nonzero` consecutive members (wrapping).
-      rng = rng * 6364136223846793005ull + 1442695040888963407ull;
-      const int start = static_cast<int>((rng >> 33) % static_cast<std::uint64_t>(n));
-      for (int i = 0; i < nonzero; ++i) {
-        rng = rng * 6364136223846793005ull + 1442695040888963407ull;
-        w[static_cast<std::size_t>((start + i) % n)] =
-            0.1f + static_cast<float>((rng >> 40) & 0xffff) / 65536.0f;
-      }
-      (void)c.set_weights(e, w);
-    }
-}
-
-Result<Run> run_crowd(const rt::Asset& asset, int characters, int threads, double seconds, int k) {
-  std::vector<rt::Character> chars;
-  chars.reserve(static_cast<std::size_t>(characters));
-  for (int i = 0; i < characters; ++i) {
-    rt::CharacterOptions o;
-    o.start_heading = static_cast<float>(i) * 0.7f;
-    o.start_position = {static_cast<float>(i % 100), 0.0f, static_cast<float>(i / 100)};
-    auto c = rt::Character::create(asset, o);
-    if (!c) return c.error();
-    chars.push_back(std::move(*c));
-  }
-  set_weights(chars, asset, k, 12345);
-  rt::Crowd crowd(std::move(chars), threads);
-  const float dt = static_cast<float>(1.0 / asset.fps);
-  // Desynchronise: each character a different distance into its edge.
-  for (int i = 0; i < 7; ++i) crowd.update(dt * static_cast<float>(i + 1));
-  const int frames = std::max(1, static_cast<int>(seconds * asset.fps));
-  double weights = 0.0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int f = 0; f < frames; ++f) crowd.update(dt, true);
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  for (const rt::Character& c : crowd.characters()) weights += c.active_members();
-  return Run{elapsed, static_cast<long>(frames) * characters, weights / characters};
-}
-
-// Baseline: per character-frame, copy one stored frame's rotations and run FK.
-double run_baseline(const rt::Asset& asset, int characters, double seconds) {
-  const int joints = asset.joint_count();
-  std::vector<Quat> rot(static_cast<std::size_t>(joints));
-  std::vector<Transform> out(static_cast<std::size_t>(joints));
-  const int frames = std::max(1, static_cast<int>(seconds * asset.fps));
-  double sink = 0.0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int f = 0; f < frames; ++f)
-    for (int c = 0; c < characters; ++c) {
-      const int frame = (f + c * 7) % asset.frame_count();
-      for (int j = 0; j < joints; ++j) rot[static_cast<std::size_t>(j)] = asset.rotation(frame, j);
-      out[0] = {rot[0], Vec3{}};
-      for (int j = 1; j < joints; ++j) {
-        const Transform& p =
-            out[static_cast<std::size_t>(asset.skeleton.parents[static_cast<std::size_t>(j)])];
-        out[static_cast<std::size_t>(j)] = {
-            p.rotation * rot[static_cast<std::size_t>(j)],
-            transform_point(p, asset.skeleton.offsets[static_cast<std::size_t>(j)])};
-      }
-      sink += out[static_cast<std::size_t>(joints - 1)].translation.x;
-    }
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (sink == 12345.678) std::cout << "";  // keeps the loop from being optimised away
-  return elapsed;
-}
-
-}  // namespace
 
 Command add_bench_runtime_command(CLI::App& bench) {
   struct Args {
@@ -144,7 +59,7 @@ Command add_bench_runtime_command(CLI::App& bench) {
             if (!all) return fail(all.error());
             auto one = run_crowd(*asset, args->characters, 1, args->seconds, k);
             if (!one) return fail(one.error());
-            const double base = run_baseline(*asset, args->characters, args->seconds);
+            const double base = run_copy_fk_baseline(*asset, args->characters, args->seconds);
             const double per_s = static_cast<double>(all->char_frames) / all->seconds;
             const double per_s_1 = static_cast<double>(one->char_frames) / one->seconds;
             const double base_ns = base * 1e9 / static_cast<double>(one->char_frames);

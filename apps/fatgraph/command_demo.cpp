@@ -47,28 +47,6 @@ bool has_display() {
   return false;
 }
 
-// The inputs with folders replaced by their motion files (sorted).
-std::vector<std::string> expand_inputs(const std::vector<std::string>& inputs) {
-  std::vector<std::string> files;
-  for (const std::string& in : inputs) {
-    std::error_code ec;
-    if (!fs::is_directory(in, ec)) {
-      files.push_back(in);
-      continue;
-    }
-    std::vector<std::string> found;
-    for (const fs::directory_entry& e : fs::directory_iterator(in, ec)) {
-      std::string ext = e.path().extension().string();
-      std::transform(ext.begin(), ext.end(), ext.begin(),
-                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-      if (e.is_regular_file() && (ext == ".bvh" || ext == ".amc")) found.push_back(e.path());
-    }
-    std::sort(found.begin(), found.end());
-    files.insert(files.end(), found.begin(), found.end());
-  }
-  return files;
-}
-
 // fatgraph-viewer beside this binary (an install), in the build tree's
 // apps/viewer, or on PATH; empty when none.
 std::string find_viewer() {
@@ -163,7 +141,7 @@ Command add_demo_command(CLI::App& root) {
             files.push_back(file.string());
           }
         } else {
-          files = expand_inputs(args->inputs);
+          files = expand_motion_inputs(args->inputs);
           if (files.empty()) return fail("demo: no .bvh or .amc files in the inputs");
         }
 

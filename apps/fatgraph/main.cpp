@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
       fg::cli::add_evaluate_command(app),      fg::cli::add_bench_runtime_command(bench),
       fg::cli::add_param_command(app),         fg::cli::add_evaluate_param_command(app),
       fg::cli::add_demo_command(app),          fg::cli::add_bench_build_command(bench),
+      fg::cli::add_bench_quality_command(bench),
   };
   try {
     app.parse(argc, argv);

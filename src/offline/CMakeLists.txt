@@ -29,9 +29,11 @@ add_library(fatgraph_offline
   timeline_image.cpp
   cairo_picture.cpp
   compile.cpp
+  registration_curve.cpp
   synthesize.cpp
   script_lines.cpp
   motion_quality.cpp
+  corpus_quality.cpp
   parameterize.cpp
   parameter_settings.cpp
   parameter_figure.cpp

@@ -182,6 +182,15 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
     if (ch.edges_started() != seen) {
       seen = ch.edges_started();
       PlayedEdge played{ch.edge_start_time(), ch.fat_edge(), ch.active_members()};
+      played.shortest_member_s = 1e300;
+      for (const std::int32_t m : ch.active_member_indices()) {
+        const rt::Segment& seg = asset.segments[static_cast<std::size_t>(
+            asset.members[static_cast<std::size_t>(m)].segment)];
+        const double d = (seg.frame_count - 1) / asset.fps;
+        played.shortest_member_s = std::min(played.shortest_member_s, d);
+        played.longest_member_s = std::max(played.longest_member_s, d);
+      }
+      if (played.longest_member_s == 0.0) played.shortest_member_s = 0.0;
       if (const rt::ParameterSpace* space = rt::find_parameter_space(asset, ch.fat_edge())) {
         played.joint = space->joint;
         played.time = space->time;

@@ -61,6 +61,9 @@ struct PlayedEdge {
   bool has_target = false, has_expected = false;
   Vec3 target{}, expected{};
   float time = 0.0f;  // the space's time instance, reference frames
+  // Durations (seconds, (frames - 1) / fps) of the shortest and longest
+  // member it played with non-zero weight at its start.
+  double shortest_member_s = 0.0, longest_member_s = 0.0;
 };
 
 struct Synthesis {

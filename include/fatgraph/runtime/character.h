@@ -147,6 +147,10 @@ class Character {
   // root's floor position (y = 0) and heading.
   void predicted_edge_end(Vec3& position, float& heading) const;
   int active_members() const { return static_cast<int>(active_.size()); }
+  // The current edge's members with non-zero weight (asset-wide member
+  // indices) and their weights, in the edge's member order.
+  std::span<const std::int32_t> active_member_indices() const { return active_; }
+  std::span<const float> active_member_weights() const { return active_weight_; }
   Transform root() const { return {rotations_[0], root_position_}; }
   float heading() const { return heading_; }
   // Local rotations of every joint; element 0 is the root's world rotation.
