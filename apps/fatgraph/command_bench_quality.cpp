@@ -216,6 +216,8 @@ Command add_bench_quality_command(CLI::App& bench) {
     std::string mocap;
     bool json = false, quiet = false;
     int threads = 0;
+    float halflife = rt::CharacterOptions{}.inertialization_halflife;
+    std::string timing = "durations";
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = bench.add_subcommand(
@@ -231,6 +233,13 @@ Command add_bench_quality_command(CLI::App& bench) {
   app->add_option("--out", args->out, "Folder for the pictures (default out/quality)");
   app->add_option("--mocap", args->mocap,
                   "Capture folder (default: FATGRAPH_MOCAP_DIR, else ../shared/mocap)");
+  app->add_option("--halflife", args->halflife,
+                  "Inertialization half-life in seconds at hubs (default 0.035; 0 = off)")
+      ->check(CLI::Range(0.0, 10.0));
+  app->add_option("--timing", args->timing,
+                  "How blends advance: 'durations' (the default: the members' mean duration) or "
+                  "'paper' (Eq. (2) as printed), to compare them")
+      ->check(CLI::IsMember({"durations", "paper"}));
   add_threads_option(*app, args->threads);
   app->add_flag("--json", args->json, "Print JSON");
   app->add_flag("--quiet", args->quiet, "No progress lines");
@@ -317,6 +326,9 @@ Command add_bench_quality_command(CLI::App& bench) {
         CorpusQualityOptions qo;
         qo.seconds = args->seconds;
         qo.seeds = args->seeds;
+        qo.character.inertialization_halflife = args->halflife;
+        qo.character.timing = args->timing == "paper" ? rt::BlendTiming::kPaperEq2
+                                                      : rt::BlendTiming::kMemberDurations;
         auto q = measure_corpus_quality(*asset, *takes, qo, scratch.string(),
                                         terminal_progress("measure", args->quiet || args->json));
         if (!q) return q.error();
@@ -354,6 +366,8 @@ Command add_bench_quality_command(CLI::App& bench) {
     for (const CorpusResult& r : results) all_ok = all_ok && r.ok;
     if (args->json) {
       nlohmann::json j{{"cpu", cpu_model_name()},
+                       {"halflife_s", args->halflife},
+                       {"timing", args->timing},
                        {"seconds_per_seed", args->seconds},
                        {"seeds", args->seeds},
                        {"corpora", nlohmann::json::array()}};
@@ -361,7 +375,8 @@ Command add_bench_quality_command(CLI::App& bench) {
       print_json(j);
     } else {
       std::cout << "CPU: " << cpu_model_name() << "; " << args->seeds << " seeds x "
-                << args->seconds << " s per corpus\n\n";
+                << args->seconds << " s per corpus; half-life " << args->halflife
+                << " s; timing " << args->timing << "\n\n";
       print_table(results, reference_cost);
     }
     return all_ok ? 0 : 1;

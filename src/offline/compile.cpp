@@ -7,11 +7,14 @@
 #include <numeric>
 
 #include "fatgraph/core/body_scale.h"
+#include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/core/resample.h"
 #include "fatgraph/core/transform.h"
 #include "fatgraph/offline/dtw.h"
+#include "fatgraph/offline/feet.h"
 #include "fatgraph/offline/parameter_settings.h"
 #include "fatgraph/offline/parameterize.h"
+#include "fatgraph/offline/registration_curve.h"
 
 namespace fg {
 
@@ -45,9 +48,26 @@ Quat yaw_rotation(float angle) {
   return {std::cos(0.5f * angle), 0.0f, std::sin(0.5f * angle), 0.0f};
 }
 
-// The root axis perpendicular to the root's mean up direction (in its own
-// frame) that lies closest to its local Z (else X): its floor projection is
-// the heading, well defined in every frame where the body is not lying down.
+// The joints from a foot end site's joint up to, not including, `stop`.
+std::vector<int> chain_up(const Skeleton& s, int joint, int stop) {
+  std::vector<int> chain;
+  for (int j = joint; j >= 0 && j != stop; j = s.parents[static_cast<std::size_t>(j)])
+    chain.push_back(j);
+  return chain;
+}
+
+// The heading axis in the root's own frame: the direction the body faces,
+// perpendicular to the root's mean up direction. Its floor projection in
+// the world is the heading (+Z of every segment's start frame), so a walk
+// goes along +Z and "forward" on a stick is forward on every skeleton.
+//
+// The facing is found from the legs: the mean line from the right leg's
+// joints to the left leg's, in the root's frame over the clips' frames,
+// turned about the up direction (left to right across the body, facing =
+// left-right line x up). A root's local axes say nothing about facing (the
+// SNU skeletons' rest pose lies along X, so their root Z points to the
+// side). Without two named feet: the root axis closest to its local Z
+// (else X), perpendicular to up.
 Vec3 heading_axis(const std::vector<Motion>& clips) {
   double ux = 0.0, uy = 0.0, uz = 0.0;
   for (const Motion& m : clips)
@@ -59,6 +79,43 @@ Vec3 heading_axis(const std::vector<Motion>& clips) {
     }
   const Vec3 up =
       normalize(Vec3{static_cast<float>(ux), static_cast<float>(uy), static_cast<float>(uz)});
+  const Skeleton& skel = clips.front().skeleton;
+  const FeetEndSites feet = find_feet(skel);
+  if (!feet.left.empty() && !feet.right.empty()) {
+    const int left_foot = skel.end_sites[static_cast<std::size_t>(feet.left.front())].joint;
+    const int right_foot = skel.end_sites[static_cast<std::size_t>(feet.right.front())].joint;
+    // The legs below their last common joint, paired from the top.
+    std::vector<int> to_root = chain_up(skel, left_foot, -1);
+    int common = -1;
+    for (int j = right_foot; j >= 0 && common < 0; j = skel.parents[static_cast<std::size_t>(j)])
+      if (std::find(to_root.begin(), to_root.end(), j) != to_root.end()) common = j;
+    std::vector<int> left = chain_up(skel, left_foot, common);
+    std::vector<int> right = chain_up(skel, right_foot, common);
+    std::reverse(left.begin(), left.end());
+    std::reverse(right.begin(), right.end());
+    const std::size_t pairs = std::min(left.size(), right.size());
+    double lx = 0.0, ly = 0.0, lz = 0.0;
+    std::vector<Transform> globals(static_cast<std::size_t>(skel.joint_count()));
+    for (const Motion& m : clips) {
+      if (m.skeleton.joint_count() != skel.joint_count()) continue;
+      const int step = std::max(1, m.frame_count / 200);  // a few hundred frames a clip
+      for (int f = 0; f < m.frame_count; f += step) {
+        forward_kinematics(m, f, globals);
+        const Transform& root = globals[0];
+        for (std::size_t k = 0; k < pairs; ++k) {
+          const Vec3 d = globals[static_cast<std::size_t>(left[k])].translation -
+                         globals[static_cast<std::size_t>(right[k])].translation;
+          const Vec3 local = rotate(conjugate(root.rotation), d);
+          lx += local.x;
+          ly += local.y;
+          lz += local.z;
+        }
+      }
+    }
+    Vec3 lateral{static_cast<float>(lx), static_cast<float>(ly), static_cast<float>(lz)};
+    lateral = lateral - up * dot(lateral, up);
+    if (pairs > 0 && length(lateral) > 1e-6f) return normalize(cross(lateral, up));
+  }
   for (Vec3 axis : {Vec3{0.0f, 0.0f, 1.0f}, Vec3{1.0f, 0.0f, 0.0f}}) {
     const Vec3 a = axis - up * dot(axis, up);
     if (length(a) > 0.3f) return normalize(a);
@@ -69,28 +126,6 @@ Vec3 heading_axis(const std::vector<Motion>& clips) {
 float heading_of(Quat root, Vec3 axis) {
   const Vec3 f = rotate(root, axis);
   return std::atan2(f.x, f.z);
-}
-
-// Dense time map at the asset's rate from the reference's frames to the
-// member's, strictly increasing with a small minimum slope (so the Eq. (2)
-// rate stays bounded), from 0 to the member's last frame.
-std::vector<float> dense_time_map(const TimeMap& map, int ref_frames, int member_frames,
-                                  double ratio) {
-  std::vector<float> out(static_cast<std::size_t>(ref_frames));
-  const float last = static_cast<float>(member_frames - 1);
-  for (int r = 0; r < ref_frames; ++r) {
-    const double t = static_cast<double>(r) / ratio;  // reference frame at the project's rate
-    out[static_cast<std::size_t>(r)] =
-        static_cast<float>(std::clamp(map(t) * ratio, 0.0, static_cast<double>(last)));
-  }
-  out.front() = 0.0f;
-  out.back() = last;
-  const float min_slope =
-      std::min(1e-2f, 0.5f * last / static_cast<float>(std::max(1, ref_frames - 1)));
-  for (std::size_t r = 1; r < out.size(); ++r) out[r] = std::max(out[r], out[r - 1] + min_slope);
-  out.back() = last;
-  for (std::size_t r = out.size() - 1; r-- > 1;) out[r] = std::min(out[r], out[r + 1] - min_slope);
-  return out;
 }
 
 // The parameter spaces the project's settings ask for (asset fat edges of
@@ -327,7 +362,10 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
       rt::Member m;
       m.segment = member_segments[i];
       m.time_map_first = static_cast<std::int32_t>(asset.time_maps.size());
-      const std::vector<float> dense = dense_time_map(map, ref_frames, seg_frames, ratio);
+      // Smooth, monotone and slope-limited (registration_curve.h): the
+      // DTW staircase itself would make blends run faster than their members.
+      const std::vector<float> dense =
+          fit_registration_curve(map, ref_frames, seg_frames, ratio, fps);
       asset.time_maps.insert(asset.time_maps.end(), dense.begin(), dense.end());
       asset.members.push_back(m);
       if (options.progress)

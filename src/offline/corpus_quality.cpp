@@ -145,10 +145,11 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
     e.weights = {static_cast<float>(r - r * std::cos(a)), 0.0f, static_cast<float>(r * std::sin(a))};
     script.push_back(std::move(e));
   }
-  ScriptEvent action;
-  action.kind = ScriptEvent::Kind::kAction;
-  action.action = std::to_string(edge);
-  script.insert(script.begin(), action);
+  // The locomotion edge plays throughout: it is its hub's default.
+  ScriptEvent walk;
+  walk.kind = ScriptEvent::Kind::kDefault;
+  walk.action = std::to_string(edge);
+  script.insert(script.begin(), walk);
   SynthesisOptions so;
   so.seconds = o.seconds;
   so.seed = o.first_seed;

@@ -172,6 +172,12 @@ bool positive_finite(double x) { return std::isfinite(x) && x > 0.0; }
 // the loop the automatic hub search protects (see build_fat_graph).
 constexpr double kMainPartShare = 0.5;
 
+// Whether segments lasting `shortest` and `longest` frame steps (from one
+// hub frame to the next) may share a fat edge: kMaxFatEdgeLengthRatio.
+bool within_length_ratio(int shortest, int longest) {
+  return longest <= kMaxFatEdgeLengthRatio * shortest;
+}
+
 // Whether two edges' segments are linked (segment distance under the edge
 // threshold), remembered per pair of segments: the automatic hub search asks
 // the same pairs again after every hub, and the final grouping asks them
@@ -190,10 +196,13 @@ class SegmentLinks {
     options_.abandon_at = limit_sq_;
   }
 
-  Result<bool> linked(const Edge& a, const Edge& b) {
-    // Segments more than twice as long as each other are not one action.
-    const int la = a.end - a.first, lb = b.end - b.first;
-    if (la > 2 * lb || lb > 2 * la) return false;
+  // The segment distance of two edges when they are linked (under the edge
+  // threshold, lengths within kMaxFatEdgeLengthRatio), else +infinity.
+  Result<double> distance(const Edge& a, const Edge& b) {
+    // Durations in frames: the last frame is the next edge's first.
+    const int la = a.end - a.first - 1, lb = b.end - b.first - 1;
+    if (!within_length_ratio(std::min(la, lb), std::max(la, lb)))
+      return std::numeric_limits<double>::infinity();
     const bool a_first = a.first < b.first || (a.first == b.first && a.end <= b.end);
     const Edge& x = a_first ? a : b;
     const Edge& y = a_first ? b : a;
@@ -203,9 +212,15 @@ class SegmentLinks {
     if (!d) return d.error();
     ++dtw_runs_;
     if (d->abandoned) ++dtw_abandoned_;
-    const bool link = d->distance < limit_sq_;
-    cache_.emplace(key, link);
-    return link;
+    const double value =
+        d->distance < limit_sq_ ? d->distance : std::numeric_limits<double>::infinity();
+    cache_.emplace(key, value);
+    return value;
+  }
+  Result<bool> linked(const Edge& a, const Edge& b) {
+    auto d = distance(a, b);
+    if (!d) return d.error();
+    return std::isfinite(*d);
   }
   std::size_t dtw_runs() const { return dtw_runs_; }
   std::size_t dtw_abandoned() const { return dtw_abandoned_; }
@@ -224,7 +239,7 @@ class SegmentLinks {
   const PoseFeatures& f_;
   double limit_sq_;
   DtwOptions options_;
-  std::unordered_map<Key, bool, KeyHash> cache_;
+  std::unordered_map<Key, double, KeyHash> cache_;
   std::size_t dtw_runs_ = 0, dtw_abandoned_ = 0;
 };
 
@@ -327,31 +342,58 @@ Status group_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
   g.edges = edges_between_hubs(f, g.hubs);
   if (stage) stage(kStageGrouping, 0.0);
 
-  // Single linkage among edges that join the same ordered pair of hubs.
+  // Single linkage among edges that join the same ordered pair of hubs,
+  // with a bound on the group: links are taken from the closest pair up
+  // (Kruskal's order, so the result does not depend on the edges' order),
+  // and a link that would make a group's longest member more than
+  // kMaxFatEdgeLengthRatio times its shortest is skipped.
   const int e_count = static_cast<int>(g.edges.size());
   std::vector<int> parent(static_cast<std::size_t>(e_count));
   std::iota(parent.begin(), parent.end(), 0);
+  std::vector<int> shortest(static_cast<std::size_t>(e_count)), longest(shortest.size());
+  for (int e = 0; e < e_count; ++e) {
+    const Edge& edge = g.edges[static_cast<std::size_t>(e)];
+    shortest[static_cast<std::size_t>(e)] = longest[static_cast<std::size_t>(e)] =
+        edge.end - edge.first - 1;
+  }
   const auto by_hubs = edges_by_hubs(g.edges);
   std::size_t pairs_total = 0, pairs_done = 0;
   for (const auto& [key, members] : by_hubs)
     pairs_total += members.size() * (members.size() - 1) / 2;
+  struct Link {
+    double distance;
+    int a, b;
+  };
+  std::vector<Link> candidates;
   for (const auto& [key, members] : by_hubs) {
+    candidates.clear();
     for (std::size_t a = 0; a < members.size(); ++a) {
       for (std::size_t b = a + 1; b < members.size(); ++b) {
         ++pairs_done;
-        if (find_root(parent, members[a]) == find_root(parent, members[b])) continue;
-        auto l = links.linked(g.edges[static_cast<std::size_t>(members[a])],
-                              g.edges[static_cast<std::size_t>(members[b])]);
-        if (!l) return l.error();
-        if (*l)
-          parent[static_cast<std::size_t>(find_root(parent, members[a]))] =
-              find_root(parent, members[b]);
+        auto d = links.distance(g.edges[static_cast<std::size_t>(members[a])],
+                                g.edges[static_cast<std::size_t>(members[b])]);
+        if (!d) return d.error();
+        if (std::isfinite(*d)) candidates.push_back({*d, members[a], members[b]});
         if (pairs_done % 64 == 0) {
           const double x = static_cast<double>(pairs_done) / static_cast<double>(pairs_total);
           if (progress) progress(0.7 + 0.3 * x);
           if (stage) stage(kStageGrouping, x);
         }
       }
+    }
+    std::sort(candidates.begin(), candidates.end(), [](const Link& x, const Link& y) {
+      return x.distance != y.distance ? x.distance < y.distance
+                                      : std::pair(x.a, x.b) < std::pair(y.a, y.b);
+    });
+    for (const Link& l : candidates) {
+      const int ra = find_root(parent, l.a), rb = find_root(parent, l.b);
+      if (ra == rb) continue;
+      const auto ua = static_cast<std::size_t>(ra), ub = static_cast<std::size_t>(rb);
+      const int lo = std::min(shortest[ua], shortest[ub]), hi = std::max(longest[ua], longest[ub]);
+      if (!within_length_ratio(lo, hi)) continue;
+      parent[ua] = rb;
+      shortest[ub] = lo;
+      longest[ub] = hi;
     }
   }
   std::vector<int> label(static_cast<std::size_t>(e_count));

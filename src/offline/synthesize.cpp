@@ -45,15 +45,15 @@ Result<std::vector<ScriptEvent>> parse_script(std::string_view text, const std::
       return Error{file, line_no, std::move(m)};
     };
     if (words.size() < 3 || words[0] != "at")
-      return fail("expected 'at SECONDS action|weights|random-weights ...'");
+      return fail("expected 'at SECONDS action|default|weights|random-weights|control|target ...'");
     ScriptEvent e;
     e.line = line_no;
     if (!parse_double(words[1], e.time) || e.time < 0.0 || e.time > 86400.0)
       return fail("expected a time in seconds (0 to 86400) after 'at', got '" +
                   words[1].substr(0, 40) + "'");
-    if (words[2] == "action") {
-      if (words.size() != 4) return fail("expected 'at T action NAME|INDEX'");
-      e.kind = ScriptEvent::Kind::kAction;
+    if (words[2] == "action" || words[2] == "default") {
+      if (words.size() != 4) return fail("expected 'at T " + words[2] + " NAME|INDEX'");
+      e.kind = words[2] == "action" ? ScriptEvent::Kind::kAction : ScriptEvent::Kind::kDefault;
       e.action = words[3];
     } else if (words[2] == "weights") {
       if (words.size() < 4)
@@ -86,7 +86,7 @@ Result<std::vector<ScriptEvent>> parse_script(std::string_view text, const std::
       }
     } else {
       return fail("unknown event '" + words[2].substr(0, 40) +
-                  "' (expected action, weights, random-weights, control or target)");
+                  "' (expected action, default, weights, random-weights, control or target)");
     }
     events.push_back(std::move(e));
   }
@@ -139,14 +139,19 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
     while (next_event < script.size() && script[next_event].time <= now + 1e-9) {
       const ScriptEvent& e = script[next_event++];
       switch (e.kind) {
-        case ScriptEvent::Kind::kAction: {
+        case ScriptEvent::Kind::kAction:
+        case ScriptEvent::Kind::kDefault: {
           const int k = asset.find_fat_edge(e.action);
           if (k < 0)
             return Error{script_file, e.line,
                          "no fat edge named '" + e.action.substr(0, 60) +
                              "' (give a name or an index 0.." +
                              std::to_string(asset.fat_edges.size() - 1) + ")"};
-          (void)ch.queue_action(k);
+          if (e.kind == ScriptEvent::Kind::kAction)
+            (void)ch.queue_action(k);
+          else
+            (void)ch.set_default_action(asset.fat_edges[static_cast<std::size_t>(k)].from_hub,
+                                        k);  // the edge leaves that hub
           break;
         }
         case ScriptEvent::Kind::kWeights:
@@ -169,7 +174,7 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
                   asset.fat_edges[static_cast<std::size_t>(ch.fat_edge())].member_count, rng));
           break;
       }
-      if (f > 0 || e.kind != ScriptEvent::Kind::kAction)
+      if (f > 0 || (e.kind != ScriptEvent::Kind::kAction && e.kind != ScriptEvent::Kind::kDefault))
         ch.update(0.0f);  // the frame shows the change
     }
     // One target per edge, in order: the first edge takes one given at its

@@ -112,6 +112,20 @@ inline void set3(std::vector<float>& b, std::size_t stride, std::size_t j, Vec3 
 // crosses about 30; only an absurd asset (slopes near 0) comes near this.
 constexpr int kMaxPiecesPerUpdate = 1 << 16;
 
+// The plane point straight above or below floor position (x, z) on a
+// plane that is not upright; `fallback` when the plane is too steep.
+PlanePoint floor_to_plane(const ParameterSpace& space, Vec3 position, PlanePoint fallback) {
+  const Vec3 u = space.axis_u, v = space.axis_v;
+  const float det = u.x * v.z - v.x * u.z;
+  if (std::fabs(det) < 0.2f) return fallback;
+  const float dx = position.x - space.origin.x, dz = position.z - space.origin.z;
+  return {(dx * v.z - v.x * dz) / det, (u.x * dz - dx * u.z) / det};
+}
+
+// Plays of the root's path a target resolution may take to correct its aim
+// (each costs the edge's reference frames times its non-zero members).
+constexpr int kTargetRefinements = 6;
+
 }  // namespace
 
 Result<Character> Character::create(const Asset& asset, const CharacterOptions& options) {
@@ -163,6 +177,7 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.heading_ = options.start_heading;
   c.control_goal_.assign(members, 0.0f);
   c.weight_speed_.assign(members, 0.0f);
+  c.aim_weights_.assign(members, 0.0f);
   c.spaces_.resize(asset.fat_edges.size());
   for (std::size_t k = 0; k < asset.fat_edges.size(); ++k)
     c.spaces_[k] = find_parameter_space(asset, static_cast<int>(k));
@@ -263,13 +278,16 @@ Status Character::set_control(float u, float v) {
 }
 
 TargetReport Character::resolve_target(int fat_edge, Vec3 world, Vec3 frame_position,
-                                       float frame_heading) const {
+                                       float frame_heading) {
   // World to the edge's start frame: undo the position, then the heading
   // (the inverse of the turn advance_root applies).
   const ParameterSpace& space = *spaces_[static_cast<std::size_t>(fat_edge)];
   const float c = std::cos(frame_heading), s = std::sin(frame_heading);
   const Vec3 d = world - frame_position;
   const Vec3 local{c * d.x - s * d.z, d.y, s * d.x + c * d.z};
+  auto to_world = [&](Vec3 e) {
+    return frame_position + Vec3{c * e.x + s * e.z, e.y, -s * e.x + c * e.z};
+  };
   TargetReport r;
   r.fat_edge = fat_edge;
   r.resolved = true;
@@ -278,8 +296,63 @@ TargetReport Character::resolve_target(int fat_edge, Vec3 world, Vec3 frame_posi
   const PlanePoint p = position_to_plane(space, local, &r.off_plane);
   PlanePoint q;
   aim(*asset_, space, p, r.u, r.v, q, r.outside);
-  const Vec3 e = plane_to_position(space, q);
-  r.expected = frame_position + Vec3{c * e.x + s * e.z, e.y, -s * e.x + c * e.z};
+  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
+  const int last = asset_->reference_segment(fat_edge).frame_count - 1;
+  if (space.joint != 0 || std::fabs(space.time - static_cast<float>(last)) > 0.5f) {
+    r.expected = to_world(plane_to_position(space, q));
+    return r;
+  }
+  // A locomotion space (the root at the edge's end): the grid's weights
+  // land near, not on, their plane point (blending is not linear in the
+  // weights), so the aim is corrected by playing the root's path: from the
+  // grid's aim, fixed-point steps move the aimed point by the landing's
+  // error from the target's plane point (p, not its clamp q: a control the
+  // grid marks unreachable may still land nearer), and the control that
+  // lands nearest is kept. `expected` is where that control's blend lands,
+  // which is where the played root ends.
+  // Root positions are compared on the floor: a target's height (often 0)
+  // and the plane's slight tilt must not move its plane point.
+  const PlanePoint goal = floor_to_plane(space, local, p);
+  const std::span<float> w(aim_weights_.data(), static_cast<std::size_t>(e.member_count));
+  PlanePoint aimed = q;
+  float best_error = INFINITY;
+  Vec3 best_landing{};
+  float best_u = r.u, best_v = r.v;
+  for (int step = 0; step < kTargetRefinements; ++step) {
+    float u = 0.0f, v = 0.0f;
+    if (step == 0) {
+      u = r.u;
+      v = r.v;
+    } else {
+      plane_to_control(space, aimed, u, v);
+      u = std::clamp(u, -1.0f, 1.0f);
+      v = std::clamp(v, -1.0f, 1.0f);
+    }
+    control_weights(*asset_, space, u, v, w);
+    const Vec3 landing = edge_root_landing(fat_edge, w);
+    const PlanePoint l = floor_to_plane(space, landing, position_to_plane(space, landing));
+    const float ea = goal.a - l.a, eb = goal.b - l.b;
+    const float error = std::sqrt(ea * ea + eb * eb);
+    if (error < best_error) {
+      best_error = error;
+      best_landing = landing;
+      best_u = u;
+      best_v = v;
+    }
+    if (error < 1e-3f * asset_->height) break;
+    // From the control actually used (a clamped one does not wander off).
+    const PlanePoint used = control_to_plane(space, u, v);
+    aimed = {used.a + ea, used.b + eb};
+  }
+  r.outside = best_error;
+  r.u = best_u;
+  r.v = best_v;
+  // The landing's height is the plane's at that point (the root's height at
+  // the edge's end is not steered).
+  const PlanePoint lp =
+      floor_to_plane(space, best_landing, position_to_plane(space, best_landing));
+  const Vec3 on_plane = plane_to_position(space, lp);
+  r.expected = to_world({best_landing.x, on_plane.y, best_landing.z});
   return r;
 }
 
@@ -392,26 +465,35 @@ float Character::reference_rate() const {
 }
 
 float Character::rate_on_piece(int r) const {
-  // Eq. (2): dT = Σ wᵢ (dT/dFᵢ) dt, with dFᵢ/dT the slope of member i's
-  // time map on piece r.
-  float rate = 0.0f;
-  for (std::size_t k = 0; k < active_.size(); ++k) {
-    const float* map = asset_->time_maps.data() +
-                       asset_->members[static_cast<std::size_t>(active_[k])].time_map_first;
-    rate += active_weight_[k] / (map[r + 1] - map[r]);
-  }
-  if (extrapolating_) {
-    // Negative weights could stop or reverse time: keep a tenth of the
-    // slowest member's rate.
-    float slowest = INFINITY;
+  // Reference frames per output frame on piece [r, r + 1], where member i's
+  // time map has slope sᵢ = dFᵢ/dT (its frames per reference frame).
+  const float* maps = asset_->time_maps.data();
+  if (options_.timing == BlendTiming::kPaperEq2) {
+    // Eq. (2): dT = Σ wᵢ (dT/dFᵢ) dt.
+    float rate = 0.0f, slowest = INFINITY;
     for (std::size_t k = 0; k < active_.size(); ++k) {
-      const float* map = asset_->time_maps.data() +
-                         asset_->members[static_cast<std::size_t>(active_[k])].time_map_first;
+      const float* map =
+          maps + asset_->members[static_cast<std::size_t>(active_[k])].time_map_first;
+      rate += active_weight_[k] / (map[r + 1] - map[r]);
       slowest = std::min(slowest, 1.0f / (map[r + 1] - map[r]));
     }
-    rate = std::max(rate, 0.1f * slowest);
+    // Negative weights could stop or reverse time: keep a tenth of the
+    // slowest member's rate.
+    return extrapolating_ ? std::max(rate, 0.1f * slowest) : rate;
   }
-  return rate;
+  // The blend's frames per reference frame are the weighted mean of the
+  // members' (BlendTiming::kMemberDurations).
+  float frames = 0.0f, shortest = INFINITY;
+  for (std::size_t k = 0; k < active_.size(); ++k) {
+    const float* map = maps + asset_->members[static_cast<std::size_t>(active_[k])].time_map_first;
+    const float s = map[r + 1] - map[r];
+    frames += active_weight_[k] * s;
+    shortest = std::min(shortest, s);
+  }
+  // Negative weights could make the mean 0 or less: at least half the
+  // shortest member's (convex weights never come near it).
+  if (extrapolating_) frames = std::max(frames, 0.5f * shortest);
+  return 1.0f / frames;
 }
 
 namespace {
@@ -448,23 +530,64 @@ inline RootAt root_at(const Asset& a, std::int32_t frame, float b) {
 
 }  // namespace
 
+namespace {
+
+// Member `m`'s root displacement from reference frame t0 to t1, in its own
+// heading frame at t0 (x, z), and its heading change.
+inline void member_root_delta(const Asset& a, int m, float t0, float t1, int ref_last, float& dx,
+                              float& dz, float& dh) {
+  std::int32_t f0, f1;
+  float b0, b1;
+  locate(a, m, t0, ref_last, f0, b0);
+  locate(a, m, t1, ref_last, f1, b1);
+  const RootAt p = root_at(a, f0, b0);
+  const RootAt q = root_at(a, f1, b1);
+  const float wx = q.x - p.x, wz = q.z - p.z;
+  dx = p.cos_h * wx - p.sin_h * wz;
+  dz = p.sin_h * wx + p.cos_h * wz;
+  dh = q.heading - p.heading;
+}
+
+}  // namespace
+
 void Character::root_delta(float t0, float t1, float& dx, float& dz, float& dh) const {
   // Each member's displacement from t0 to t1 in its own heading frame at t0,
   // blended.
   dx = dz = dh = 0.0f;
   for (std::size_t k = 0; k < active_.size(); ++k) {
-    std::int32_t f0, f1;
-    float b0, b1;
-    locate(*asset_, active_[k], t0, ref_last_, f0, b0);
-    locate(*asset_, active_[k], t1, ref_last_, f1, b1);
-    const RootAt p = root_at(*asset_, f0, b0);
-    const RootAt q = root_at(*asset_, f1, b1);
-    const float wx = q.x - p.x, wz = q.z - p.z;
+    float mx, mz, mh;
+    member_root_delta(*asset_, active_[k], t0, t1, ref_last_, mx, mz, mh);
     const float w = active_weight_[k];
-    dx += w * (p.cos_h * wx - p.sin_h * wz);
-    dz += w * (p.sin_h * wx + p.cos_h * wz);
-    dh += w * (q.heading - p.heading);
+    dx += w * mx;
+    dz += w * mz;
+    dh += w * mh;
   }
+}
+
+Vec3 Character::edge_root_landing(int fat_edge, std::span<const float> weights) const {
+  // Integrated as update() integrates: reference piece by piece, each
+  // piece's blended displacement turned by the heading reached so far.
+  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
+  const int last = asset_->reference_segment(fat_edge).frame_count - 1;
+  float x = 0.0f, z = 0.0f, heading = 0.0f;
+  for (int r = 0; r < last; ++r) {
+    float dx = 0.0f, dz = 0.0f, dh = 0.0f;
+    for (int i = 0; i < e.member_count; ++i) {
+      const float w = weights[static_cast<std::size_t>(i)];
+      if (w == 0.0f) continue;
+      float mx, mz, mh;
+      member_root_delta(*asset_, e.first_member + i, static_cast<float>(r),
+                        static_cast<float>(r + 1), last, mx, mz, mh);
+      dx += w * mx;
+      dz += w * mz;
+      dh += w * mh;
+    }
+    const float c = std::cos(heading), s = std::sin(heading);
+    x += c * dx + s * dz;
+    z += -s * dx + c * dz;
+    heading += dh;
+  }
+  return {x, 0.0f, z};
 }
 
 void Character::advance_root(float t0, float t1) {
@@ -609,7 +732,6 @@ void Character::update(float dt) {
   // piece by piece (a lone member then plays exactly at its own rate).
   if (dt > 0.0f) follow_control(dt);
   for (int pieces = 0; frames_left > 0.0f && pieces < kMaxPiecesPerUpdate;) {
-    const float t_start = time_;
     float used = 0.0f;
     while (frames_left > 0.0f && time_ < static_cast<float>(ref_last_) &&
            pieces < kMaxPiecesPerUpdate) {
@@ -618,6 +740,7 @@ void Character::update(float dt) {
       const float rate = rate_on_piece(r);
       const float piece_end = static_cast<float>(r + 1);
       const float need = (piece_end - time_) / rate;
+      const float t0 = time_;
       if (frames_left < need) {
         time_ = std::min(time_ + rate * frames_left, piece_end);
         used += frames_left;
@@ -627,8 +750,10 @@ void Character::update(float dt) {
         frames_left -= need;
         used += need;
       }
+      // The root moves piece by piece, as predicted_edge_end() and the
+      // target resolution integrate it, so predictions are what plays.
+      advance_root(t0, time_);
     }
-    advance_root(t_start, time_);
     decay_offsets(used / fps);
     if (time_ >= static_cast<float>(ref_last_)) {
       transition();

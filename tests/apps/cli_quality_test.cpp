@@ -28,7 +28,8 @@ TEST(CliQuality, RefusesBadOptions) {
   for (const std::string bad : {"--seeds 0", "--seconds nan", "--seconds 0", "--frobnicate"}) {
     const auto r = run_cli("bench quality " + bad);
     EXPECT_EQ(r.status, 2) << bad;
-    EXPECT_NE(r.err.find("fatgraph"), std::string::npos) << r.err;
+    EXPECT_FALSE(r.err.empty()) << bad;  // one line saying what was wrong
+    EXPECT_TRUE(r.out.empty()) << r.out;
   }
 }
 

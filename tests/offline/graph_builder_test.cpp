@@ -187,7 +187,13 @@ TEST(GraphBuilder, RealFigureEightWalkIsOneHubOneFatEdge) {
   EXPECT_GE(static_cast<double>(biggest), 0.8 * cycles);
 }
 
-TEST(GraphBuilder, RealRetargetedWalksAreOneHubOneFatEdge) {
+// CMU 69 walks and turns: one hub, and one main fat edge of single gait
+// cycles. Before the group bound (kMaxFatEdgeLengthRatio, issue 17) single
+// linkage chained 304 segments of 10 to 104 frames into one fat edge; now
+// the main one holds the single cycles of every tempo within 1.75x, and the
+// segments that span two or more cycles (the hub missed while turning) or a
+// half cycle form fat edges of their own.
+TEST(GraphBuilder, RealRetargetedWalksAreOneHubAndOneMainFatEdgeOfSingleCycles) {
   FG_REQUIRE_MOCAP();
   const ImportOptions io = test::import_at_fps(30.0);
   std::vector<Motion> clips;
@@ -208,7 +214,17 @@ TEST(GraphBuilder, RealRetargetedWalksAreOneHubOneFatEdge) {
   std::printf(
       "cmu69_snu_retarget: %d left steps counted, %zu hubs, %zu fat edges, biggest %zu segments\n",
       cycles, g->hubs.size(), g->fat_edges.size(), biggest);
-  EXPECT_GE(static_cast<double>(biggest), 0.8 * cycles);
+  EXPECT_GE(static_cast<double>(biggest), 0.6 * cycles);
+  int shortest = 1 << 30, longest = 0;
+  for (int e : g->fat_edges[0].members) {
+    const Edge& edge = g->edges[static_cast<std::size_t>(e)];
+    shortest = std::min(shortest, edge.end - edge.first - 1);
+    longest = std::max(longest, edge.end - edge.first - 1);
+  }
+  EXPECT_LE(longest, kMaxFatEdgeLengthRatio * shortest);
+  // One cycle at 30 fps lasts about a second: never a half or two cycles.
+  EXPECT_GE(shortest, 22);
+  EXPECT_LE(longest, 50);
 }
 
 }  // namespace

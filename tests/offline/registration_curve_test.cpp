@@ -4,23 +4,24 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace fg {
 namespace {
 
-// A staircase like a DTW path's: runs where the member stands still (the
-// reference moves on) and runs where it catches up, around the diagonal
-// from (0, 0) to (n - 1, m - 1).
+// A staircase like a DTW path's: the member wobbles around the straight
+// line (1.5 frames either way, a period of 7 reference frames), so the path
+// is runs of steps in one direction, held and caught up.
 TimeMap staircase(int n, int m) {
-  TimeMap map;
   std::vector<std::pair<int, int>> path{{0, 0}};
-  int i = 0, j = 0;
-  int phase = 0;
-  while (i < n - 1 || j < m - 1) {
-    const bool hold = (phase++ / 3) % 2 == 0;  // three steps one way, three the other
-    if (i < n - 1 && (j == m - 1 || hold)) ++i;
-    if (j < m - 1 && (i == n - 1 || !hold || (j + 1) * (n - 1) < i * (m - 1))) ++j;
+  int j = 0;
+  for (int i = 1; i < n; ++i) {
+    const double line = (m - 1.0) * i / (n - 1.0) + 1.5 * std::sin(0.9 * i);
+    const int want = i == n - 1 ? m - 1 : std::clamp(static_cast<int>(std::lround(line)), j, m - 1);
+    // Catch up along the column first, then step diagonally into the row.
+    while (j + 1 < want) path.emplace_back(i - 1, ++j);
+    if (want > j) ++j;
     path.emplace_back(i, j);
   }
   return time_map_from_path(path);
@@ -48,17 +49,24 @@ TEST(RegistrationCurve, TheReferenceOwnMapStaysTheIdentity) {
 TEST(RegistrationCurve, AStaircaseBecomesSmoothWithinTheSlopeLimitAndNearThePath) {
   for (const auto& [n, m] : {std::pair{40, 40}, std::pair{40, 28}, std::pair{30, 55}}) {
     const TimeMap raw = staircase(n, m);
-    // The raw map's slopes jump far outside any limit.
+    // The raw map's slopes jump.
     double raw_min = 1e9, raw_max = 0.0;
     for (int r = 0; r + 1 < n; ++r) {
       raw_min = std::min(raw_min, raw.derivative(r + 0.5));
       raw_max = std::max(raw_max, raw.derivative(r + 0.5));
     }
-    EXPECT_GT(raw_max / raw_min, 4.0);
+    EXPECT_GE(raw_max / raw_min, 3.0);  // the staircase: held, then caught up
     const std::vector<float> f = fit_registration_curve(raw, n, m, 1.0, 30.0);
     expect_sound(f, n, m, 2.0);
-    for (int r = 0; r < n; ++r)
-      EXPECT_NEAR(f[static_cast<std::size_t>(r)], raw(r), 2.5) << n << "x" << m << " at " << r;
+    // The fit follows the path: nowhere more than the wobble (and the
+    // staircase's runs) away, and about a frame on average.
+    double sum = 0.0;
+    for (int r = 0; r < n; ++r) {
+      const double off = std::fabs(f[static_cast<std::size_t>(r)] - raw(r));
+      EXPECT_LT(off, 2.5) << n << "x" << m << " at " << r;
+      sum += off;
+    }
+    EXPECT_LT(sum / n, 1.2) << n << "x" << m;
   }
 }
 

@@ -23,6 +23,14 @@ inline constexpr double kDefaultPoseThreshold = 0.05;
 // scale as the pose threshold.
 inline constexpr double kDefaultEdgeThreshold = 0.07;
 inline constexpr double kDefaultMinGapSeconds = 0.3;
+// A fat edge's longest member is at most this many times its shortest
+// (durations between hub frames). Blending time-warps every member onto one
+// reference, so members must be one action at one tempo: a step and two
+// steps, or a short wait and a wait three times as long, are not. Single
+// linkage alone chains them (10 -> 20 -> 40 frames through members each
+// within a factor 2 of the next); the bound holds for the whole group.
+// docs/graph.md has the measurements that chose 1.75.
+inline constexpr double kMaxFatEdgeLengthRatio = 1.75;
 // Longest minimum gap accepted (seconds): keeps the gap in frames an int.
 inline constexpr double kMaxMinGapSeconds = 3600.0;
 // Most automatic hubs a build may ask for.

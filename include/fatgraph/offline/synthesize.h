@@ -6,6 +6,8 @@
 // seconds from the start, events applied in time order before the frame at
 // or after their time):
 //   at T action NAME|INDEX    queue a fat edge; it starts at the next hub it leaves
+//   at T default NAME|INDEX   make a fat edge its hub's default continuation
+//                             (what plays there when nothing is queued)
 //   at T weights W0 W1 ...    weights over the members of the fat edge playing at T
 //   at T random-weights       a new random convex mix for the fat edge playing at T
 //   at T control U V          2D control in [-1, 1]^2 from T on (Character::set_control)
@@ -27,10 +29,10 @@
 namespace fg {
 
 struct ScriptEvent {
-  enum class Kind { kAction, kWeights, kRandomWeights, kControl, kTarget };
+  enum class Kind { kAction, kDefault, kWeights, kRandomWeights, kControl, kTarget };
   double time = 0.0;
   Kind kind = Kind::kAction;
-  std::string action;          // kAction: a fat edge's name or index
+  std::string action;          // kAction, kDefault: a fat edge's name or index
   std::vector<float> weights;  // kWeights; kControl: u, v; kTarget: x, y, z
   int line = 0;                // in the script, for messages
 };

@@ -20,6 +20,21 @@
 
 namespace fg::rt {
 
+// How a blend's reference time advances (see Character::update).
+enum class BlendTiming : std::uint8_t {
+  // Each output frame advances the reference by 1 / Σ wᵢ sᵢ, sᵢ = dFᵢ/dT
+  // the members' frames per reference frame: the blend's frames per
+  // reference frame are the weighted mean of its members', so its duration
+  // is the weighted mean of theirs and its root speed lies between theirs
+  // (registration-curve timing, Kovar & Gleicher 2003). The default.
+  kMemberDurations,
+  // Shin & Oh's Eq. (2) as printed: ΔT = Σ wᵢ (dT/dFᵢ) Δt, the weighted
+  // mean of the inverse slopes. Its duration is the weighted harmonic mean
+  // of the members' on each piece, shorter than every member's where their
+  // slopes differ (kept for comparison: docs/runtime.md has the figures).
+  kPaperEq2,
+};
+
 struct CharacterOptions {
   // Hub to start at; its default continuation plays first.
   int start_hub = 0;
@@ -45,9 +60,11 @@ struct CharacterOptions {
   // Most negative weight set_weights() accepts (0 = none: convex blends
   // only). Negative weights extrapolate beyond the members (a parameter
   // space built with extrapolation stores some; its grid applies them
-  // whatever this says). The time-warp rate of Eq. (2) is kept at or above
-  // a tenth of the slowest member's so that such a blend always moves on.
+  // whatever this says). The blended frames per reference frame are kept at
+  // or above half the shortest member's so that such a blend always moves
+  // on, at most twice as fast as its fastest member.
   float max_negative_weight = 0.0f;
+  BlendTiming timing = BlendTiming::kMemberDurations;
   // World placement of the start: floor position (y ignored) and heading
   // (radians about +Y; 0 faces +Z).
   Vec3 start_position{};
@@ -59,7 +76,7 @@ struct TargetReport {
   int fat_edge = -1;         // the edge aimed (-1: none yet)
   bool resolved = false;     // false: a prediction, made before the edge started
   float u = 0.0f, v = 0.0f;  // the control it maps to, in [-1, 1]^2
-  float outside = 0.0f;      // metres from the target's plane point to the reachable region
+  float outside = 0.0f;      // metres from the target's plane point to the expected landing's (0: reached)
   float off_plane = 0.0f;    // metres from the target to the edge's plane (signed)
   Vec3 target{};             // world
   Vec3 expected{};           // world position the joint is expected to reach
@@ -184,8 +201,13 @@ class Character {
   // Weights of control (u, v) or of a target for the current edge, written
   // in place; false when the edge has no parameter space.
   bool apply_control(float u, float v);
+  // Resolves a target for `fat_edge` starting at the given floor position
+  // and heading; uses aim_weights_ as scratch.
   TargetReport resolve_target(int fat_edge, Vec3 world, Vec3 frame_position,
-                              float frame_heading) const;
+                              float frame_heading);
+  // Where the root lands (start-frame floor position) when `fat_edge` plays
+  // from its start to its end with `weights` (its members' count).
+  Vec3 edge_root_landing(int fat_edge, std::span<const float> weights) const;
   // The blend of the current edge at reference frame t; `start` (may alias
   // `out`) seeds the power iteration.
   // Buffers are structures of arrays like one frame of Asset::rotations.
@@ -242,6 +264,7 @@ class Character {
   bool control_settled_ = true;                // the current edge's weights are the control's
   std::vector<float> control_goal_;            // the control's weights for the current edge
   std::vector<float> weight_speed_;            // the weights' spring velocities
+  std::vector<float> aim_weights_;             // scratch of resolve_target
   bool target_pending_ = false;
   Vec3 target_{};
   TargetReport target_report_;
