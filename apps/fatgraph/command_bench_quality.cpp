@@ -17,8 +17,8 @@
 #include "command_build.h"
 #include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/compile.h"
-#include "fatgraph/offline/project.h"
 #include "fatgraph/offline/corpus_quality.h"
+#include "fatgraph/offline/project.h"
 #include "fatgraph/offline/script_lines.h"
 #include "quality_corpora.h"
 #include "runtime_cost.h"
@@ -121,17 +121,17 @@ nlohmann::json result_json(const CorpusResult& r) {
                 {"angular_acceleration_p99", t.angular_acceleration_p99},
                 {"foot_skating", t.foot_skating}};
   const SynthesisRanges& s = q.synthesis;
-  j["synthesis"] = {{"seconds", s.seconds},
-                    {"segments", s.segments},
-                    {"segments_within_bounds", s.within_bounds},
-                    {"share_within_bounds",
-                     s.segments ? static_cast<double>(s.within_bounds) / s.segments : 0.0},
-                    {"shortest_duration_over_shortest_member", s.shortest_ratio},
-                    {"longest_duration_over_longest_member", s.longest_ratio},
-                    {"root_speed_mean", s.root_speed_mean},
-                    {"rotation_step_max", s.rotation_step_max},
-                    {"hub_angular_acceleration", s.hub_angular_acceleration},
-                    {"foot_skating", s.foot_skating}};
+  j["synthesis"] = {
+      {"seconds", s.seconds},
+      {"segments", s.segments},
+      {"segments_within_bounds", s.within_bounds},
+      {"share_within_bounds", s.segments ? static_cast<double>(s.within_bounds) / s.segments : 0.0},
+      {"shortest_duration_over_shortest_member", s.shortest_ratio},
+      {"longest_duration_over_longest_member", s.longest_ratio},
+      {"root_speed_mean", s.root_speed_mean},
+      {"rotation_step_max", s.rotation_step_max},
+      {"hub_angular_acceleration", s.hub_angular_acceleration},
+      {"foot_skating", s.foot_skating}};
   const TargetFollowing& f = q.targets;
   j["targets"] = {{"measured", f.measured}};
   if (f.measured)
@@ -168,8 +168,7 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
                "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CorpusResult& r : results) {
     if (!r.ok) {
-      std::cout << "| " << r.name << " | failed: " << r.error
-                << " | | | | | | | | | | |\n";
+      std::cout << "| " << r.name << " | failed: " << r.error << " | | | | | | | | | | |\n";
       continue;
     }
     const CorpusQuality& q = r.quality;
@@ -183,13 +182,12 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
     const TakeRanges& t = q.takes;
     std::cout << "| " << r.name << " | " << r.hubs << " / " << q.fat_edges.size() << " | "
               << q.fat_edges[largest].members << ", "
-              << fixed(q.fat_edges[largest].length_ratio(), 2) << " | " << fixed(worst, 2)
-              << " | "
+              << fixed(q.fat_edges[largest].length_ratio(), 2) << " | " << fixed(worst, 2) << " | "
               << fixed(s.segments ? 100.0 * s.within_bounds / s.segments : 0.0, 1) << "% of "
               << s.segments << " | " << fixed(s.root_speed_mean / t.root_speed_mean, 2) << ", "
               << fixed(s.root_speed_mean / t.root_speed_fastest, 2) << " | "
-              << fixed(s.rotation_step_max, 2) << " vs " << fixed(t.rotation_step_p999, 2)
-              << ", " << fixed(t.rotation_step_max, 2) << " | "
+              << fixed(s.rotation_step_max, 2) << " vs " << fixed(t.rotation_step_p999, 2) << ", "
+              << fixed(t.rotation_step_max, 2) << " | "
               << fixed(s.hub_angular_acceleration / t.angular_acceleration_p99, 2) << " | "
               << fixed(t.foot_skating > 0.0 ? s.foot_skating / t.foot_skating : 0.0, 2) << " | ";
     if (q.targets.measured)
@@ -200,8 +198,7 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
     else
       std::cout << "n/a | n/a | ";
     std::cout << fixed(r.cost_ratio(), 2) << " ("
-              << fixed(reference_cost > 0.0 ? r.cost_ratio() / reference_cost : 0.0, 2)
-              << ") |\n";
+              << fixed(reference_cost > 0.0 ? r.cost_ratio() / reference_cost : 0.0, 2) << ") |\n";
   }
 }
 
@@ -243,144 +240,144 @@ Command add_bench_quality_command(CLI::App& bench) {
   add_threads_option(*app, args->threads);
   app->add_flag("--json", args->json, "Print JSON");
   app->add_flag("--quiet", args->quiet, "No progress lines");
-  return {app, [args]() -> int {
-    auto table = corpus_table();
-    if (!table) return fail(table.error());
-    const char* env = std::getenv("FATGRAPH_MOCAP_DIR");
-    const fs::path mocap = !args->mocap.empty() ? fs::path(args->mocap)
-                           : env                ? fs::path(env)
-                                                : fs::path("../shared/mocap");
-    std::vector<CorpusRow> rows;
-    if (args->folders.empty()) {
-      std::error_code ec;
-      if (!fs::is_directory(mocap, ec))
-        return fail(mocap.string() +
-                    ": no capture folder (give corpus folders, --mocap or FATGRAPH_MOCAP_DIR)");
-      for (CorpusRow row : *table) {
-        row.folder = (mocap / row.folder).string();
-        rows.push_back(row);
-      }
-    } else {
-      for (const std::string& f : args->folders) {
-        CorpusRow row;
-        for (const CorpusRow& t : *table) {
-          const std::string trimmed = f.substr(0, f.find_last_not_of('/') + 1);
-          const std::size_t n = t.folder.size();
-          if (trimmed.size() >= n && trimmed.compare(trimmed.size() - n, n, t.folder) == 0 &&
-              (trimmed.size() == n || trimmed[trimmed.size() - n - 1] == '/'))
-            row = t;
+  return {
+      app, [args]() -> int {
+        auto table = corpus_table();
+        if (!table) return fail(table.error());
+        const char* env = std::getenv("FATGRAPH_MOCAP_DIR");
+        const fs::path mocap = !args->mocap.empty() ? fs::path(args->mocap)
+                               : env                ? fs::path(env)
+                                                    : fs::path("../shared/mocap");
+        std::vector<CorpusRow> rows;
+        if (args->folders.empty()) {
+          std::error_code ec;
+          if (!fs::is_directory(mocap, ec))
+            return fail(mocap.string() +
+                        ": no capture folder (give corpus folders, --mocap or FATGRAPH_MOCAP_DIR)");
+          for (CorpusRow row : *table) {
+            row.folder = (mocap / row.folder).string();
+            rows.push_back(row);
+          }
+        } else {
+          for (const std::string& f : args->folders) {
+            CorpusRow row;
+            for (const CorpusRow& t : *table) {
+              const std::string trimmed = f.substr(0, f.find_last_not_of('/') + 1);
+              const std::size_t n = t.folder.size();
+              if (trimmed.size() >= n && trimmed.compare(trimmed.size() - n, n, t.folder) == 0 &&
+                  (trimmed.size() == n || trimmed[trimmed.size() - n - 1] == '/'))
+                row = t;
+            }
+            if (row.name.empty()) row.name = f;
+            row.folder = f;
+            rows.push_back(row);
+          }
         }
-        if (row.name.empty()) row.name = f;
-        row.folder = f;
-        rows.push_back(row);
-      }
-    }
-    std::error_code ec;
-    fs::create_directories(args->out, ec);
-    if (ec || !fs::is_directory(args->out))
-      return fail(args->out + ": cannot create the folder" +
-                  (ec ? ": " + ec.message() : std::string()));
-    const fs::path scratch = fs::path(args->out) / ".scratch";
-    fs::create_directories(scratch, ec);
-    if (ec) return fail(scratch.string() + ": cannot create the folder: " + ec.message());
-    WorkerPool pool(args->threads);
-    auto say = [&](const std::string& line) {
-      if (!args->quiet && !args->json) std::cerr << "bench quality: " << line << std::endl;
-    };
-    std::vector<CorpusResult> results;
-    for (const CorpusRow& row : rows) {
-      CorpusResult r;
-      r.name = row.name;
-      if (row.profile != "general") r.name += " (" + row.profile + ")";
-      say(r.name + ": building");
-      const auto t0 = std::chrono::steady_clock::now();
-      BuildRequest request;
-      request.files = expand_motion_inputs({row.folder});
-      request.import.fps = 30.0;
-      request.profile = row.profile;
-      request.graph.pose_threshold = row.pose_threshold;
-      request.graph.edge_threshold = row.edge_threshold;
-      request.graph.pool = &pool;
-      auto run = [&]() -> Status {
-        if (request.files.empty()) return Error{row.folder, 0, "no .bvh or .amc files"};
-        StageReporter reporter(args->quiet || args->json);
-        auto built = run_build(request, reporter);
-        if (!built) return built.error();
-        r.clips = static_cast<int>(built->clips.size());
-        const std::string project_path = (scratch / "corpus.fgproj").string();
-        if (Status s = save_build_run(project_path, request, *built); !s) return s;
-        auto project = load_project(project_path);
-        if (!project) return project.error();
-        auto takes = import_project_clips(*project);
-        if (!takes) return takes.error();
-        auto features = build_project_features(*project, *takes);
-        if (!features) return features.error();
-        CompileOptions co;
-        co.progress = terminal_progress("compile", args->quiet || args->json);
-        auto asset = compile_project(*project, *takes, *features, co);
-        if (!asset) return asset.error();
-        r.hubs = static_cast<int>(asset->hubs.size());
-        r.build_s = seconds_since(t0);
-        say(r.name + ": measuring");
-        const auto t1 = std::chrono::steady_clock::now();
-        CorpusQualityOptions qo;
-        qo.seconds = args->seconds;
-        qo.seeds = args->seeds;
-        qo.character.inertialization_halflife = args->halflife;
-        qo.character.timing = args->timing == "paper" ? rt::BlendTiming::kPaperEq2
-                                                      : rt::BlendTiming::kMemberDurations;
-        auto q = measure_corpus_quality(*asset, *takes, qo, scratch.string(),
-                                        terminal_progress("measure", args->quiet || args->json));
-        if (!q) return q.error();
-        r.quality = std::move(*q);
-        // The cost at 8 weights on one thread, against the same run's copy+FK.
-        auto crowd = run_crowd(*asset, 200, 1, 2.0, 8);
-        if (!crowd) return crowd.error();
-        r.ns_per_char_frame = crowd->seconds * 1e9 / static_cast<double>(crowd->char_frames);
-        r.mean_weights = crowd->mean_weights;
-        r.baseline_ns = run_copy_fk_baseline(*asset, 200, 2.0) * 1e9 /
-                        static_cast<double>(crowd->char_frames);
-        r.measure_s = seconds_since(t1);
-        const std::string png = (fs::path(args->out) / (slug(r.name) + "_root_speed.png")).string();
-        if (Status s = write_root_speed_picture(png, r.quality, r.name); !s) return s;
-        say(r.name + ": " + png);
-        return Ok{};
-      };
-      if (Status s = run(); !s) {
-        r.error = s.error().message;
-        if (!s.error().file.empty()) r.error = s.error().file + ": " + r.error;
-        say(r.name + ": failed: " + r.error);
-      } else {
-        r.ok = true;
-      }
-      results.push_back(std::move(r));
-    }
-    fs::remove_all(scratch, ec);
-    double reference_cost = 0.0;
-    for (const CorpusResult& r : results)
-      if (r.ok) {
-        reference_cost = r.cost_ratio();
-        break;
-      }
-    bool all_ok = true;
-    for (const CorpusResult& r : results) all_ok = all_ok && r.ok;
-    if (args->json) {
-      nlohmann::json j{{"cpu", cpu_model_name()},
-                       {"halflife_s", args->halflife},
-                       {"timing", args->timing},
-                       {"seconds_per_seed", args->seconds},
-                       {"seeds", args->seeds},
-                       {"corpora", nlohmann::json::array()}};
-      for (const CorpusResult& r : results) j["corpora"].push_back(result_json(r));
-      print_json(j);
-    } else {
-      std::cout << "CPU: " << cpu_model_name() << "; " << args->seeds << " seeds x "
-                << args->seconds << " s per corpus; half-life " << args->halflife
-                << " s; timing " << args->timing << "\n\n";
-      print_table(results, reference_cost);
-    }
-    return all_ok ? 0 : 1;
-  }};
+        std::error_code ec;
+        fs::create_directories(args->out, ec);
+        if (ec || !fs::is_directory(args->out))
+          return fail(args->out + ": cannot create the folder" +
+                      (ec ? ": " + ec.message() : std::string()));
+        const fs::path scratch = fs::path(args->out) / ".scratch";
+        fs::create_directories(scratch, ec);
+        if (ec) return fail(scratch.string() + ": cannot create the folder: " + ec.message());
+        WorkerPool pool(args->threads);
+        auto say = [&](const std::string& line) {
+          if (!args->quiet && !args->json) std::cerr << "bench quality: " << line << std::endl;
+        };
+        std::vector<CorpusResult> results;
+        for (const CorpusRow& row : rows) {
+          CorpusResult r;
+          r.name = row.name;
+          if (row.profile != "general") r.name += " (" + row.profile + ")";
+          say(r.name + ": building");
+          const auto t0 = std::chrono::steady_clock::now();
+          BuildRequest request;
+          request.files = expand_motion_inputs({row.folder});
+          request.import.fps = 30.0;
+          request.profile = row.profile;
+          request.graph.pose_threshold = row.pose_threshold;
+          request.graph.edge_threshold = row.edge_threshold;
+          request.graph.pool = &pool;
+          auto run = [&]() -> Status {
+            if (request.files.empty()) return Error{row.folder, 0, "no .bvh or .amc files"};
+            StageReporter reporter(args->quiet || args->json);
+            auto built = run_build(request, reporter);
+            if (!built) return built.error();
+            r.clips = static_cast<int>(built->clips.size());
+            const std::string project_path = (scratch / "corpus.fgproj").string();
+            if (Status s = save_build_run(project_path, request, *built); !s) return s;
+            auto project = load_project(project_path);
+            if (!project) return project.error();
+            auto takes = import_project_clips(*project);
+            if (!takes) return takes.error();
+            auto features = build_project_features(*project, *takes);
+            if (!features) return features.error();
+            CompileOptions co;
+            co.progress = terminal_progress("compile", args->quiet || args->json);
+            auto asset = compile_project(*project, *takes, *features, co);
+            if (!asset) return asset.error();
+            r.hubs = static_cast<int>(asset->hubs.size());
+            r.build_s = seconds_since(t0);
+            say(r.name + ": measuring");
+            const auto t1 = std::chrono::steady_clock::now();
+            CorpusQualityOptions qo;
+            qo.seconds = args->seconds;
+            qo.seeds = args->seeds;
+            qo.character.inertialization_halflife = args->halflife;
+            qo.character.timing = args->timing == "paper" ? rt::BlendTiming::kPaperEq2
+                                                          : rt::BlendTiming::kMemberDurations;
+            auto q =
+                measure_corpus_quality(*asset, *takes, qo, scratch.string(),
+                                       terminal_progress("measure", args->quiet || args->json));
+            if (!q) return q.error();
+            r.quality = std::move(*q);
+            // The cost at 8 weights on one thread, against the same run's copy+FK.
+            auto crowd = run_crowd(*asset, 200, 1, 2.0, 8);
+            if (!crowd) return crowd.error();
+            r.ns_per_char_frame = crowd->seconds * 1e9 / static_cast<double>(crowd->char_frames);
+            r.mean_weights = crowd->mean_weights;
+            r.baseline_ns = run_copy_fk_baseline(*asset, 200, 2.0) * 1e9 /
+                            static_cast<double>(crowd->char_frames);
+            r.measure_s = seconds_since(t1);
+            const std::string png =
+                (fs::path(args->out) / (slug(r.name) + "_root_speed.png")).string();
+            if (Status s = write_root_speed_picture(png, r.quality, r.name); !s) return s;
+            say(r.name + ": " + png);
+            return Ok{};
+          };
+          if (Status s = run(); !s) {
+            r.error = s.error().message;
+            if (!s.error().file.empty()) r.error = s.error().file + ": " + r.error;
+            say(r.name + ": failed: " + r.error);
+          } else {
+            r.ok = true;
+          }
+          results.push_back(std::move(r));
+        }
+        fs::remove_all(scratch, ec);
+        double reference_cost = 0.0;
+        for (const CorpusResult& r : results)
+          if (r.ok) {
+            reference_cost = r.cost_ratio();
+            break;
+          }
+        bool all_ok = true;
+        for (const CorpusResult& r : results) all_ok = all_ok && r.ok;
+        if (args->json) {
+          nlohmann::json j{{"cpu", cpu_model_name()}, {"halflife_s", args->halflife},
+                           {"timing", args->timing},  {"seconds_per_seed", args->seconds},
+                           {"seeds", args->seeds},    {"corpora", nlohmann::json::array()}};
+          for (const CorpusResult& r : results) j["corpora"].push_back(result_json(r));
+          print_json(j);
+        } else {
+          std::cout << "CPU: " << cpu_model_name() << "; " << args->seeds << " seeds x "
+                    << args->seconds << " s per corpus; half-life " << args->halflife
+                    << " s; timing " << args->timing << "\n\n";
+          print_table(results, reference_cost);
+        }
+        return all_ok ? 0 : 1;
+      }};
 }
 
 }  // namespace fg::cli

@@ -10,11 +10,10 @@
 
 #include "cli_common.h"
 #include "command_runtime.h"
-#include "runtime_cost.h"
 #include "fatgraph/runtime/asset_file.h"
+#include "runtime_cost.h"
 
 namespace fg::cli {
-
 
 Command add_bench_runtime_command(CLI::App& bench) {
   struct Args {

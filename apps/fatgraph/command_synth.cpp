@@ -95,9 +95,18 @@ Command add_synth_command(CLI::App& root) {
                   {"clip_p99_angular_acceleration", quantile(profile.acceleration, 0.99)},
                   {"clip_max_angular_acceleration", quantile(profile.acceleration, 1.0)}};
               j["segments"] = nlohmann::json::array();
-              for (const PlayedEdge& e : s->edges) {
+              for (std::size_t k = 0; k < s->edges.size(); ++k) {
+                const PlayedEdge& e = s->edges[k];
+                // The last segment is cut off by the end of the motion.
+                const bool complete = k + 1 < s->edges.size();
+                const double end = complete ? s->edges[k + 1].start
+                                            : (s->motion.frame_count - 1) * s->motion.frame_time;
                 nlohmann::json seg = {
                     {"start", e.start},
+                    {"duration", end - e.start},
+                    {"complete", complete},
+                    {"shortest_member_s", e.shortest_member_s},
+                    {"longest_member_s", e.longest_member_s},
                     {"fat_edge", e.fat_edge},
                     {"name", asset->fat_edges[static_cast<std::size_t>(e.fat_edge)].name},
                     {"nonzero_weights", e.nonzero_weights}};

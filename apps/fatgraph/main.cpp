@@ -19,15 +19,24 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "fatgraph " FG_VERSION_STRING);
   CLI::App& bench = fg::cli::add_bench_group(app);
   std::vector<fg::cli::Command> commands{
-      fg::cli::add_info_command(app),          fg::cli::add_convert_command(app),
-      fg::cli::add_positions_command(app),     fg::cli::add_bench_parse_command(bench),
-      fg::cli::add_distance_command(app),      fg::cli::add_bench_distance_command(bench),
-      fg::cli::add_generate_walk_command(app), fg::cli::add_build_command(app),
-      fg::cli::add_report_command(app),        fg::cli::add_edit_command(app),
-      fg::cli::add_compile_command(app),       fg::cli::add_synth_command(app),
-      fg::cli::add_evaluate_command(app),      fg::cli::add_bench_runtime_command(bench),
-      fg::cli::add_param_command(app),         fg::cli::add_evaluate_param_command(app),
-      fg::cli::add_demo_command(app),          fg::cli::add_bench_build_command(bench),
+      fg::cli::add_info_command(app),
+      fg::cli::add_convert_command(app),
+      fg::cli::add_positions_command(app),
+      fg::cli::add_bench_parse_command(bench),
+      fg::cli::add_distance_command(app),
+      fg::cli::add_bench_distance_command(bench),
+      fg::cli::add_generate_walk_command(app),
+      fg::cli::add_build_command(app),
+      fg::cli::add_report_command(app),
+      fg::cli::add_edit_command(app),
+      fg::cli::add_compile_command(app),
+      fg::cli::add_synth_command(app),
+      fg::cli::add_evaluate_command(app),
+      fg::cli::add_bench_runtime_command(bench),
+      fg::cli::add_param_command(app),
+      fg::cli::add_evaluate_param_command(app),
+      fg::cli::add_demo_command(app),
+      fg::cli::add_bench_build_command(bench),
       fg::cli::add_bench_quality_command(bench),
   };
   try {

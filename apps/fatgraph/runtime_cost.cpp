@@ -33,7 +33,8 @@ void set_weights(std::span<rt::Character> chars, const rt::Asset& asset, int k,
 
 }  // namespace
 
-Result<CrowdRun> run_crowd(const rt::Asset& asset, int characters, int threads, double seconds, int k) {
+Result<CrowdRun> run_crowd(const rt::Asset& asset, int characters, int threads, double seconds,
+                           int k) {
   std::vector<rt::Character> chars;
   chars.reserve(static_cast<std::size_t>(characters));
   for (int i = 0; i < characters; ++i) {
@@ -85,6 +86,5 @@ double run_copy_fk_baseline(const rt::Asset& asset, int characters, double secon
   if (sink == 12345.678) std::cout << "";  // keeps the loop from being optimised away
   return elapsed;
 }
-
 
 }  // namespace fg::cli

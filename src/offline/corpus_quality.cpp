@@ -142,7 +142,8 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
     ScriptEvent e;
     e.kind = ScriptEvent::Kind::kTarget;
     e.time = 0.0;
-    e.weights = {static_cast<float>(r - r * std::cos(a)), 0.0f, static_cast<float>(r * std::sin(a))};
+    e.weights = {static_cast<float>(r - r * std::cos(a)), 0.0f,
+                 static_cast<float>(r * std::sin(a))};
     script.push_back(std::move(e));
   }
   // The locomotion edge plays throughout: it is its hub's default.
@@ -248,8 +249,10 @@ Result<CorpusQuality> measure_corpus_quality(const rt::Asset& asset,
       const double d = s->edges[i + 1].start - e.start;
       ++r.segments;
       if (d >= 0.9 * e.shortest_member_s && d <= 1.1 * e.longest_member_s) ++r.within_bounds;
-      if (e.shortest_member_s > 0.0) r.shortest_ratio = std::min(r.shortest_ratio, d / e.shortest_member_s);
-      if (e.longest_member_s > 0.0) r.longest_ratio = std::max(r.longest_ratio, d / e.longest_member_s);
+      if (e.shortest_member_s > 0.0)
+        r.shortest_ratio = std::min(r.shortest_ratio, d / e.shortest_member_s);
+      if (e.longest_member_s > 0.0)
+        r.longest_ratio = std::max(r.longest_ratio, d / e.longest_member_s);
     }
     const MotionQuality mq = measure_quality(m);
     const double frames = std::max(0, m.frame_count - 1);
@@ -289,8 +292,7 @@ Status write_root_speed_picture(const std::string& path, const CorpusQuality& q,
   top *= 1.1;
   const double left = 60.0, right = 20.0, upper = 40.0, lower = 40.0;
   const double plot_w = width - left - right, plot_h = height - upper - lower;
-  const double seconds =
-      curve.empty() ? 1.0 : static_cast<double>(curve.size()) / q.synthesis.fps;
+  const double seconds = curve.empty() ? 1.0 : static_cast<double>(curve.size()) / q.synthesis.fps;
   auto x_of = [&](double s) { return left + plot_w * s / seconds; };
   auto y_of = [&](double v) { return upper + plot_h * (1.0 - v / top); };
   return picture::write_by_extension(path, width, height, [&](cairo_t* cr) {

@@ -30,8 +30,10 @@ std::vector<float> fit_registration_curve(const TimeMap& map, int ref_frames, in
       // a wide kernel on a short segment needs.
       double sign = 1.0;
       for (int guard = 0; guard < 64 && (i < 0 || i > n - 1); ++guard) {
-        if (i < 0) i = -i;
-        else i = 2 * (n - 1) - i;
+        if (i < 0)
+          i = -i;
+        else
+          i = 2 * (n - 1) - i;
         sign = -sign;
       }
       return sign * departure[static_cast<std::size_t>(std::clamp(i, 0, n - 1))];

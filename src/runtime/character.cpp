@@ -349,8 +349,7 @@ TargetReport Character::resolve_target(int fat_edge, Vec3 world, Vec3 frame_posi
   r.v = best_v;
   // The landing's height is the plane's at that point (the root's height at
   // the edge's end is not steered).
-  const PlanePoint lp =
-      floor_to_plane(space, best_landing, position_to_plane(space, best_landing));
+  const PlanePoint lp = floor_to_plane(space, best_landing, position_to_plane(space, best_landing));
   const Vec3 on_plane = plane_to_position(space, lp);
   r.expected = to_world({best_landing.x, on_plane.y, best_landing.z});
   return r;

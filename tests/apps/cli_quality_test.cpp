@@ -17,8 +17,8 @@ using test::run_cli;
 using test::shq;
 
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("fatgraph_quality_" + name + "_" +
-                                                  std::to_string(::getpid()));
+  const fs::path p =
+      fs::temp_directory_path() / ("fatgraph_quality_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -35,8 +35,8 @@ TEST(CliQuality, RefusesBadOptions) {
 
 TEST(CliQuality, ACorpusThatCannotBeBuiltIsAFailedRowAndExitOne) {
   const fs::path out = scratch("missing");
-  const auto r = run_cli("bench quality /nonexistent/corpus --json --quiet --out " +
-                         shq(out.string()));
+  const auto r =
+      run_cli("bench quality /nonexistent/corpus --json --quiet --out " + shq(out.string()));
   EXPECT_EQ(r.status, 1) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["corpora"].size(), 1u);

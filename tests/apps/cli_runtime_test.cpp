@@ -57,8 +57,17 @@ TEST_F(CliRuntime, CompileSynthEvaluateEndToEnd) {
   EXPECT_EQ(sj["frames"], 241);
   EXPECT_EQ(sj["nan_frames"], 0);
   EXPECT_GE(sj["segments"].size(), 4u);
-  for (const char* key : {"start", "fat_edge", "name", "nonzero_weights"})
+  for (const char* key : {"start", "duration", "complete", "shortest_member_s", "longest_member_s",
+                          "fat_edge", "name", "nonzero_weights"})
     EXPECT_TRUE(sj["segments"][0].contains(key)) << key;
+  // Every complete segment lasts as long as the members it blended.
+  for (const auto& seg : sj["segments"]) {
+    if (!seg["complete"].get<bool>()) continue;
+    EXPECT_GE(seg["duration"].get<double>(), 0.9 * seg["shortest_member_s"].get<double>())
+        << seg.dump();
+    EXPECT_LE(seg["duration"].get<double>(), 1.1 * seg["longest_member_s"].get<double>())
+        << seg.dump();
+  }
 
   // The written BVH opens like any other motion file.
   const CliRun info = run_cli("info --json " + shq(path("out.bvh")));

@@ -242,9 +242,9 @@ TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {
   // Reachable: the corrected aim lands on the target (a millimetre per
   // metre of height), and `expected` is that landing.
   EXPECT_LT(report->outside, 1e-3f * a.height);
-  EXPECT_LT(length(Vec3{report->expected.x, 0.0f, report->expected.z} -
-                   Vec3{target.x, 0.0f, target.z}),
-            2e-3f * a.height);
+  EXPECT_LT(
+      length(Vec3{report->expected.x, 0.0f, report->expected.z} - Vec3{target.x, 0.0f, target.z}),
+      2e-3f * a.height);
   for (int f = 0; f < 1000 && fresh->edges_started() == 1; ++f) {
     const Vec3 before = fresh->root().translation;
     fresh->update(1.0f / 30.0f);
@@ -256,9 +256,9 @@ TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {
   // Where the step really ended: on the target, and where the run time said.
   EXPECT_LT(length(fresh->edge_start_position() - Vec3{target.x, 0.0f, target.z}),
             3e-3f * a.height);
-  EXPECT_LT(length(fresh->edge_start_position() -
-                   Vec3{report->expected.x, 0.0f, report->expected.z}),
-            1e-3f * a.height);
+  EXPECT_LT(
+      length(fresh->edge_start_position() - Vec3{report->expected.x, 0.0f, report->expected.z}),
+      1e-3f * a.height);
 }
 
 TEST(Character, NegativeWeightsOnlyWhenAllowedAndTimeStillMoves) {

@@ -62,13 +62,13 @@ struct FatEdgeShape {
 struct TakeRanges {
   int takes = 0;
   double seconds = 0.0;
-  double height = 0.0;                // metres: the asset's
-  double root_speed_mean = 0.0;       // m/s, frame-weighted
-  double root_speed_fastest = 0.0;    // m/s, the fastest take's mean
-  double rotation_step_p999 = 0.0;    // rad per frame
-  double rotation_step_max = 0.0;     // rad per frame
+  double height = 0.0;                    // metres: the asset's
+  double root_speed_mean = 0.0;           // m/s, frame-weighted
+  double root_speed_fastest = 0.0;        // m/s, the fastest take's mean
+  double rotation_step_p999 = 0.0;        // rad per frame
+  double rotation_step_max = 0.0;         // rad per frame
   double angular_acceleration_p99 = 0.0;  // rad/s²
-  double foot_skating = 0.0;          // body heights per second
+  double foot_skating = 0.0;              // body heights per second
   // Root speed smoothed over half a second, pooled over every take's frames:
   // the 5th and 95th percentiles (the picture's band).
   double speed_p05 = 0.0, speed_p95 = 0.0;
@@ -77,15 +77,15 @@ struct TakeRanges {
 // The synthesized runs, pooled over the seeds.
 struct SynthesisRanges {
   double seconds = 0.0;
-  int segments = 0;              // counted (complete) played segments
-  int within_bounds = 0;         // of them, within their members' bounds
-  double shortest_ratio = 0.0;   // min over segments of duration / shortest member
-  double longest_ratio = 0.0;    // max over segments of duration / longest member
-  double root_speed_mean = 0.0;  // m/s
-  double rotation_step_max = 0.0;           // rad per frame
-  double hub_angular_acceleration = 0.0;    // rad/s², the largest near a hub
-  double foot_skating = 0.0;                // body heights per second
-  std::vector<double> speed_curve;  // the first seed's smoothed root speed per frame
+  int segments = 0;                       // counted (complete) played segments
+  int within_bounds = 0;                  // of them, within their members' bounds
+  double shortest_ratio = 0.0;            // min over segments of duration / shortest member
+  double longest_ratio = 0.0;             // max over segments of duration / longest member
+  double root_speed_mean = 0.0;           // m/s
+  double rotation_step_max = 0.0;         // rad per frame
+  double hub_angular_acceleration = 0.0;  // rad/s², the largest near a hub
+  double foot_skating = 0.0;              // body heights per second
+  std::vector<double> speed_curve;        // the first seed's smoothed root speed per frame
   double fps = 30.0;
 };
 

@@ -76,10 +76,11 @@ struct TargetReport {
   int fat_edge = -1;         // the edge aimed (-1: none yet)
   bool resolved = false;     // false: a prediction, made before the edge started
   float u = 0.0f, v = 0.0f;  // the control it maps to, in [-1, 1]^2
-  float outside = 0.0f;      // metres from the target's plane point to the expected landing's (0: reached)
-  float off_plane = 0.0f;    // metres from the target to the edge's plane (signed)
-  Vec3 target{};             // world
-  Vec3 expected{};           // world position the joint is expected to reach
+  float outside =
+      0.0f;  // metres from the target's plane point to the expected landing's (0: reached)
+  float off_plane = 0.0f;  // metres from the target to the edge's plane (signed)
+  Vec3 target{};           // world
+  Vec3 expected{};         // world position the joint is expected to reach
   // Character::edges_started() of the edge it was resolved for.
   std::uint64_t edge_serial = 0;
 };
@@ -203,8 +204,7 @@ class Character {
   bool apply_control(float u, float v);
   // Resolves a target for `fat_edge` starting at the given floor position
   // and heading; uses aim_weights_ as scratch.
-  TargetReport resolve_target(int fat_edge, Vec3 world, Vec3 frame_position,
-                              float frame_heading);
+  TargetReport resolve_target(int fat_edge, Vec3 world, Vec3 frame_position, float frame_heading);
   // Where the root lands (start-frame floor position) when `fat_edge` plays
   // from its start to its end with `weights` (its members' count).
   Vec3 edge_root_landing(int fat_edge, std::span<const float> weights) const;
