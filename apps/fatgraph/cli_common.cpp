@@ -216,11 +216,15 @@ std::vector<std::string> expand_motion_inputs(const std::vector<std::string>& in
       continue;
     }
     std::vector<std::string> found;
-    for (const std::filesystem::directory_entry& e : std::filesystem::directory_iterator(in, ec)) {
-      std::string ext = e.path().extension().string();
+    // Error codes throughout: an unreadable entry is skipped, never thrown.
+    for (auto it = std::filesystem::directory_iterator(in, ec);
+         !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+      std::string ext = it->path().extension().string();
       std::transform(ext.begin(), ext.end(), ext.begin(),
                      [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-      if (e.is_regular_file() && (ext == ".bvh" || ext == ".amc")) found.push_back(e.path());
+      std::error_code file_ec;
+      if (it->is_regular_file(file_ec) && (ext == ".bvh" || ext == ".amc"))
+        found.push_back(it->path().string());
     }
     std::sort(found.begin(), found.end());
     files.insert(files.end(), found.begin(), found.end());

@@ -5,6 +5,8 @@
 // (corpus_quality.h has every definition) and by the run-time cost at 8
 // weights against a same-run copy+FK baseline. One table row per corpus,
 // one picture per corpus, and --json.
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -152,6 +154,9 @@ nlohmann::json result_json(const CorpusResult& r) {
   return j;
 }
 
+// a / b, or 0 when b is not positive (takes that stand still, no contacts).
+double ratio(double a, double b) { return b > 0.0 ? a / b : 0.0; }
+
 std::string fixed(double v, int digits) {
   std::ostringstream o;
   o << std::fixed << std::setprecision(digits) << v;
@@ -184,12 +189,12 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
               << q.fat_edges[largest].members << ", "
               << fixed(q.fat_edges[largest].length_ratio(), 2) << " | " << fixed(worst, 2) << " | "
               << fixed(s.segments ? 100.0 * s.within_bounds / s.segments : 0.0, 1) << "% of "
-              << s.segments << " | " << fixed(s.root_speed_mean / t.root_speed_mean, 2) << ", "
-              << fixed(s.root_speed_mean / t.root_speed_fastest, 2) << " | "
+              << s.segments << " | " << fixed(ratio(s.root_speed_mean, t.root_speed_mean), 2)
+              << ", " << fixed(ratio(s.root_speed_mean, t.root_speed_fastest), 2) << " | "
               << fixed(s.rotation_step_max, 2) << " vs " << fixed(t.rotation_step_p999, 2) << ", "
               << fixed(t.rotation_step_max, 2) << " | "
-              << fixed(s.hub_angular_acceleration / t.angular_acceleration_p99, 2) << " | "
-              << fixed(t.foot_skating > 0.0 ? s.foot_skating / t.foot_skating : 0.0, 2) << " | ";
+              << fixed(ratio(s.hub_angular_acceleration, t.angular_acceleration_p99), 2) << " | "
+              << fixed(ratio(s.foot_skating, t.foot_skating), 2) << " | ";
     if (q.targets.measured)
       std::cout << fixed(100.0 * q.targets.target_mean, 1) << ", "
                 << fixed(100.0 * q.targets.target_p95, 1) << " (" << q.targets.targets << ") | "
@@ -197,8 +202,8 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
                 << fixed(100.0 * q.targets.prediction_p95, 2) << " | ";
     else
       std::cout << "n/a | n/a | ";
-    std::cout << fixed(r.cost_ratio(), 2) << " ("
-              << fixed(reference_cost > 0.0 ? r.cost_ratio() / reference_cost : 0.0, 2) << ") |\n";
+    std::cout << fixed(r.cost_ratio(), 2) << " (" << fixed(ratio(r.cost_ratio(), reference_cost), 2)
+              << ") |\n";
   }
 }
 
@@ -278,7 +283,9 @@ Command add_bench_quality_command(CLI::App& bench) {
         if (ec || !fs::is_directory(args->out))
           return fail(args->out + ": cannot create the folder" +
                       (ec ? ": " + ec.message() : std::string()));
-        const fs::path scratch = fs::path(args->out) / ".scratch";
+        // A folder of this run's own (a user's folder of any name is never removed).
+        const fs::path scratch =
+            fs::path(args->out) / (".bench_quality_scratch_" + std::to_string(::getpid()));
         fs::create_directories(scratch, ec);
         if (ec) return fail(scratch.string() + ": cannot create the folder: " + ec.message());
         WorkerPool pool(args->threads);
@@ -333,7 +340,7 @@ Command add_bench_quality_command(CLI::App& bench) {
             if (!q) return q.error();
             r.quality = std::move(*q);
             // The cost at 8 weights on one thread, against the same run's copy+FK.
-            auto crowd = run_crowd(*asset, 200, 1, 2.0, 8);
+            auto crowd = run_crowd(*asset, 200, 1, 2.0, 8, qo.character);
             if (!crowd) return crowd.error();
             r.ns_per_char_frame = crowd->seconds * 1e9 / static_cast<double>(crowd->char_frames);
             r.mean_weights = crowd->mean_weights;

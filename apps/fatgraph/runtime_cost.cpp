@@ -34,11 +34,11 @@ void set_weights(std::span<rt::Character> chars, const rt::Asset& asset, int k,
 }  // namespace
 
 Result<CrowdRun> run_crowd(const rt::Asset& asset, int characters, int threads, double seconds,
-                           int k) {
+                           int k, const rt::CharacterOptions& options) {
   std::vector<rt::Character> chars;
   chars.reserve(static_cast<std::size_t>(characters));
   for (int i = 0; i < characters; ++i) {
-    rt::CharacterOptions o;
+    rt::CharacterOptions o = options;
     o.start_heading = static_cast<float>(i) * 0.7f;
     o.start_position = {static_cast<float>(i % 100), 0.0f, static_cast<float>(i / 100)};
     auto c = rt::Character::create(asset, o);

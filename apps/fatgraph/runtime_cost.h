@@ -4,6 +4,7 @@
 
 #include "fatgraph/core/error.h"
 #include "fatgraph/runtime/asset.h"
+#include "fatgraph/runtime/character.h"
 
 namespace fg::cli {
 
@@ -16,9 +17,10 @@ struct CrowdRun {
 // `characters` characters on `threads` threads play `seconds` of simulated
 // time with every fat edge's weights set to `weights` non-zero members
 // (0 = all), seeded; the full update (blend, time warp, root motion, hub
-// transitions, forward kinematics) is timed.
+// transitions, forward kinematics) is timed. `options` are every
+// character's (their start placement is spread out).
 Result<CrowdRun> run_crowd(const rt::Asset& asset, int characters, int threads, double seconds,
-                           int weights);
+                           int weights, const rt::CharacterOptions& options = {});
 
 // Baseline, seconds for the same character-frames: per character-frame,
 // copy one stored frame's rotations and run forward kinematics on them
