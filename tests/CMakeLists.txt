@@ -44,6 +44,7 @@ add_executable(fatgraph_offline_tests
   offline/kicks_test.cpp
   offline/graph_parts_test.cpp
   offline/registration_curve_test.cpp
+  offline/foot_contacts_test.cpp
   offline/performers_test.cpp
   test_paths.cpp
 )
@@ -64,6 +65,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_executable(fatgraph_runtime_tests
   runtime/asset_file_test.cpp
   runtime/character_test.cpp
+  runtime/two_bone_ik_test.cpp
   runtime/allocation_counter.cpp
   test_paths.cpp
 )

@@ -121,7 +121,8 @@ nlohmann::json result_json(const CorpusResult& r) {
                 {"rotation_step_p999", t.rotation_step_p999},
                 {"rotation_step_max", t.rotation_step_max},
                 {"angular_acceleration_p99", t.angular_acceleration_p99},
-                {"foot_skating", t.foot_skating}};
+                {"foot_skating", t.foot_skating},
+                {"knee_step_p999", t.knee_step_p999}};
   const SynthesisRanges& s = q.synthesis;
   j["synthesis"] = {
       {"seconds", s.seconds},
@@ -133,7 +134,10 @@ nlohmann::json result_json(const CorpusResult& r) {
       {"root_speed_mean", s.root_speed_mean},
       {"rotation_step_max", s.rotation_step_max},
       {"hub_angular_acceleration", s.hub_angular_acceleration},
-      {"foot_skating", s.foot_skating}};
+      {"foot_skating", s.foot_skating},
+      {"foot_skating_locking_switched", s.foot_skating_other},
+      {"knee_step_max", s.knee_step_max},
+      {"knee_step_max_locking_switched", s.knee_step_max_other}};
   const TargetFollowing& f = q.targets;
   j["targets"] = {{"measured", f.measured}};
   if (f.measured)
@@ -168,12 +172,13 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
   std::cout << "| corpus | hubs / fat edges | largest: members, longest/shortest | worst "
                "longest/shortest | segments in bounds | root speed / takes' mean, / fastest | "
                "rotation step: synth vs takes' p99.9, max (rad) | hub ang. acc. / takes' p99 | "
-               "skating / takes' | targets: mean, p95 (% height) | prediction: mean, p95 | cost / "
+               "skating / takes': as run, locking switched | knee step: synth vs takes' p99.9 "
+               "(rad) | targets: mean, p95 (% height) | prediction: mean, p95 | cost / "
                "copy+FK (vs first row) |\n"
-               "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+               "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CorpusResult& r : results) {
     if (!r.ok) {
-      std::cout << "| " << r.name << " | failed: " << r.error << " | | | | | | | | | | |\n";
+      std::cout << "| " << r.name << " | failed: " << r.error << " | | | | | | | | | | | |\n";
       continue;
     }
     const CorpusQuality& q = r.quality;
@@ -194,7 +199,9 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
               << fixed(s.rotation_step_max, 2) << " vs " << fixed(t.rotation_step_p999, 2) << ", "
               << fixed(t.rotation_step_max, 2) << " | "
               << fixed(ratio(s.hub_angular_acceleration, t.angular_acceleration_p99), 2) << " | "
-              << fixed(ratio(s.foot_skating, t.foot_skating), 2) << " | ";
+              << fixed(ratio(s.foot_skating, t.foot_skating), 2) << ", "
+              << fixed(ratio(s.foot_skating_other, t.foot_skating), 2) << " | "
+              << fixed(s.knee_step_max, 3) << " vs " << fixed(t.knee_step_p999, 3) << " | ";
     if (q.targets.measured)
       std::cout << fixed(100.0 * q.targets.target_mean, 1) << ", "
                 << fixed(100.0 * q.targets.target_p95, 1) << " (" << q.targets.targets << ") | "
@@ -220,6 +227,7 @@ Command add_bench_quality_command(CLI::App& bench) {
     int threads = 0;
     float halflife = rt::CharacterOptions{}.inertialization_halflife;
     std::string timing = "durations";
+    bool no_foot_locking = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = bench.add_subcommand(
@@ -236,12 +244,15 @@ Command add_bench_quality_command(CLI::App& bench) {
   app->add_option("--mocap", args->mocap,
                   "Capture folder (default: FATGRAPH_MOCAP_DIR, else ../shared/mocap)");
   app->add_option("--halflife", args->halflife,
-                  "Inertialization half-life in seconds at hubs (default 0.035; 0 = off)")
+                  "Inertialization half-life in seconds at hubs (default 0.07; 0 = off)")
       ->check(CLI::Range(0.0, 10.0));
   app->add_option("--timing", args->timing,
                   "How blends advance: 'durations' (the default: the members' mean duration) or "
                   "'paper' (Eq. (2) as printed), to compare them")
       ->check(CLI::IsMember({"durations", "paper"}));
+  app->add_flag("--no-foot-locking", args->no_foot_locking,
+                "Play with foot locking off (the skating column's second figure is then with it "
+                "on)");
   add_threads_option(*app, args->threads);
   app->add_flag("--json", args->json, "Print JSON");
   app->add_flag("--quiet", args->quiet, "No progress lines");
@@ -334,6 +345,7 @@ Command add_bench_quality_command(CLI::App& bench) {
             qo.character.inertialization_halflife = args->halflife;
             qo.character.timing = args->timing == "paper" ? rt::BlendTiming::kPaperEq2
                                                           : rt::BlendTiming::kMemberDurations;
+            qo.character.foot_locking = !args->no_foot_locking;
             auto q =
                 measure_corpus_quality(*asset, *takes, qo, scratch.string(),
                                        terminal_progress("measure", args->quiet || args->json));
@@ -372,15 +384,20 @@ Command add_bench_quality_command(CLI::App& bench) {
         bool all_ok = true;
         for (const CorpusResult& r : results) all_ok = all_ok && r.ok;
         if (args->json) {
-          nlohmann::json j{{"cpu", cpu_model_name()}, {"halflife_s", args->halflife},
-                           {"timing", args->timing},  {"seconds_per_seed", args->seconds},
-                           {"seeds", args->seeds},    {"corpora", nlohmann::json::array()}};
+          nlohmann::json j{{"cpu", cpu_model_name()},
+                           {"halflife_s", args->halflife},
+                           {"timing", args->timing},
+                           {"seconds_per_seed", args->seconds},
+                           {"foot_locking", !args->no_foot_locking},
+                           {"seeds", args->seeds},
+                           {"corpora", nlohmann::json::array()}};
           for (const CorpusResult& r : results) j["corpora"].push_back(result_json(r));
           print_json(j);
         } else {
           std::cout << "CPU: " << cpu_model_name() << "; " << args->seeds << " seeds x "
                     << args->seconds << " s per corpus; half-life " << args->halflife
-                    << " s; timing " << args->timing << "\n\n";
+                    << " s; timing " << args->timing << "; foot locking "
+                    << (args->no_foot_locking ? "off" : "on") << "\n\n";
           print_table(results, reference_cost);
         }
         return all_ok ? 0 : 1;

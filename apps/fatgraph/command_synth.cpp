@@ -43,6 +43,7 @@ Command add_synth_command(CLI::App& root) {
     std::uint64_t seed = 1;
     float halflife = rt::CharacterOptions{}.inertialization_halflife;
     bool json = false;
+    bool no_foot_locking = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("synth", "Play a compiled asset and write the motion as BVH");
@@ -53,8 +54,10 @@ Command add_synth_command(CLI::App& root) {
   app->add_option("--script", args->script, "Event script (see docs/runtime.md)");
   app->add_option("--seed", args->seed, "Seed of the random weights (default 1)");
   app->add_option("--halflife", args->halflife,
-                  "Inertialization half-life in seconds at hubs (default 0.035; 0 = off)")
+                  "Inertialization half-life in seconds at hubs (default 0.07; 0 = off)")
       ->check(CLI::Range(0.0, 10.0));
+  app->add_flag("--no-foot-locking", args->no_foot_locking,
+                "Leave the blend's feet as they are (planted feet are locked by default)");
   app->add_flag("--json", args->json, "Print the played segments as JSON");
   return {app, [args]() -> int {
             auto asset = rt::load_asset(args->asset);
@@ -71,6 +74,7 @@ Command add_synth_command(CLI::App& root) {
             o.seconds = args->seconds;
             o.seed = args->seed;
             o.character.inertialization_halflife = args->halflife;
+            o.character.foot_locking = !args->no_foot_locking;
             auto s = synthesize(*asset, events, o, args->script);
             if (!s) return fail(s.error());
             if (Status saved = save_bvh(args->output, s->motion); !saved)

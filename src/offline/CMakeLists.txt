@@ -40,6 +40,7 @@ add_library(fatgraph_offline
   parameter_picture.cpp
   fat_edge_stats.cpp
   feet.cpp
+  foot_contacts.cpp
   build_profile.cpp
   graph_parts.cpp
 )

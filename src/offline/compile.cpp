@@ -12,6 +12,7 @@
 #include "fatgraph/core/transform.h"
 #include "fatgraph/offline/dtw.h"
 #include "fatgraph/offline/feet.h"
+#include "fatgraph/offline/foot_contacts.h"
 #include "fatgraph/offline/parameter_settings.h"
 #include "fatgraph/offline/parameterize.h"
 #include "fatgraph/offline/registration_curve.h"
@@ -163,6 +164,40 @@ Status build_parameter_spaces(const Project& project, double ratio, CompileRepor
         {a, p->space.joint, p->space.time, p->locomotion, p->space.residual / asset.height});
   }
   return rt::validate_asset(asset, "compile");
+}
+
+// The asset's legs and, per frame, their contact labels
+// (offline/foot_contacts.h), labelled on each whole take at the project's
+// rate and read at each segment frame's source time.
+void label_asset_contacts(const std::vector<Motion>& clips, double ratio, rt::Asset& asset) {
+  asset.legs = find_legs(clips, asset.height);
+  const std::size_t legs = asset.legs.size();
+  asset.contacts.assign(static_cast<std::size_t>(asset.frame_count()) * legs, 0);
+  if (legs == 0) return;
+  std::vector<std::vector<std::uint8_t>> labels(clips.size() * legs);
+  std::vector<Vec3> positions;
+  std::vector<Transform> scratch;
+  for (std::size_t c = 0; c < clips.size(); ++c) {
+    const Motion& m = clips[c];
+    positions.resize(static_cast<std::size_t>(m.frame_count) *
+                     static_cast<std::size_t>(m.joint_count()));
+    scratch.resize(static_cast<std::size_t>(m.joint_count()));
+    global_positions(m, positions, scratch);
+    for (std::size_t l = 0; l < legs; ++l)
+      labels[c * legs + l] = label_contacts(m, positions, asset.legs[l], asset.height);
+  }
+  for (const rt::Segment& seg : asset.segments)
+    for (int f = 0; f < seg.frame_count; ++f) {
+      const auto c = static_cast<std::size_t>(seg.clip);
+      for (std::size_t l = 0; l < legs; ++l) {
+        const std::vector<std::uint8_t>& label = labels[c * legs + l];
+        if (label.empty()) continue;
+        const long source = std::clamp<long>(std::lround((seg.source_first + f) / ratio), 0,
+                                             static_cast<long>(label.size()) - 1);
+        asset.contacts[static_cast<std::size_t>(seg.first_frame + f) * legs + l] =
+            label[static_cast<std::size_t>(source)];
+      }
+    }
 }
 
 }  // namespace
@@ -386,6 +421,7 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
   rep.frames = asset.frame_count();
   asset.height =
       static_cast<float>(project.height > 0.0 ? project.height : measure_height(clips[0]));
+  label_asset_contacts(clips, ratio, asset);
   if (Status s = rt::validate_asset(asset, file); !s) return s.error();
   if (options.parameterize)
     if (Status s = build_parameter_spaces(project, ratio, rep, asset); !s) return s.error();

@@ -49,9 +49,11 @@ TakeRanges measure_takes(const rt::Asset& asset, const std::vector<Motion>& take
   TakeRanges r;
   r.takes = static_cast<int>(takes.size());
   r.height = asset.height;
-  std::vector<double> steps, accelerations, speeds;
+  std::vector<double> steps, accelerations, speeds, knee_steps;
   double speed_frames = 0.0, skate_weight = 0.0;
   for (const Motion& m : takes) {
+    const std::vector<double> k = knee_angle_steps(m);
+    knee_steps.insert(knee_steps.end(), k.begin(), k.end());
     r.seconds += m.duration();
     const MotionQuality q = measure_quality(m);
     const double frames = std::max(0, m.frame_count - 1);
@@ -71,6 +73,7 @@ TakeRanges measure_takes(const rt::Asset& asset, const std::vector<Motion>& take
   if (speed_frames > 0.0) r.root_speed_mean /= speed_frames;
   if (skate_weight > 0.0) r.foot_skating /= skate_weight;
   r.rotation_step_p999 = quantile(steps, 0.999);
+  r.knee_step_p999 = quantile(knee_steps, 0.999);
   r.rotation_step_max = quantile(steps, 1.0);
   r.angular_acceleration_p99 = quantile(accelerations, 0.99);
   r.speed_p05 = quantile(speeds, 0.05);
@@ -269,7 +272,17 @@ Result<CorpusQuality> measure_corpus_quality(const rt::Asset& asset,
       hub_frames.push_back(static_cast<int>(std::lround(s->edges[i].start * m.fps())));
     r.hub_angular_acceleration =
         std::max(r.hub_angular_acceleration, largest_near(p, hub_frames, 2).max_acceleration);
-    if (k == 0) r.speed_curve = smoothed_root_speed(m, static_cast<int>(m.fps() / 2));
+    for (double step : knee_angle_steps(m)) r.knee_step_max = std::max(r.knee_step_max, step);
+    if (k == 0) {
+      r.speed_curve = smoothed_root_speed(m, static_cast<int>(m.fps() / 2));
+      // The same seed with foot locking the other way.
+      so.character.foot_locking = !o.character.foot_locking;
+      auto other = synthesize(asset, {}, so);
+      if (!other) return other.error();
+      r.foot_skating_other = measure_quality(other->motion).foot_skating;
+      for (double step : knee_angle_steps(other->motion))
+        r.knee_step_max_other = std::max(r.knee_step_max_other, step);
+    }
     tick(0.1 + 0.7 * (k + 1) / o.seeds);
   }
   if (speed_frames > 0.0) r.root_speed_mean /= speed_frames;

@@ -5,6 +5,7 @@
 
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/forward_kinematics.h"
+#include "fatgraph/offline/foot_contacts.h"
 
 namespace fg {
 
@@ -160,5 +161,36 @@ NearFrames largest_near(const AngularProfile& profile, const std::vector<int>& f
 }
 
 double quantile(std::vector<double> values, double p) { return percentile(std::move(values), p); }
+
+std::vector<double> knee_angle_steps(const Motion& m) {
+  std::vector<double> steps;
+  const int joints = m.joint_count();
+  if (m.frame_count < 2 || joints < 2) return steps;
+  const double h = measure_height(m);
+  std::vector<Vec3> pos(static_cast<std::size_t>(m.frame_count) * static_cast<std::size_t>(joints));
+  std::vector<Transform> scratch(static_cast<std::size_t>(joints));
+  global_positions(m, pos, scratch);
+  auto at = [&](int f, int j) {
+    return pos[static_cast<std::size_t>(f) * static_cast<std::size_t>(joints) +
+               static_cast<std::size_t>(j)];
+  };
+  std::vector<double> mean_y(static_cast<std::size_t>(joints), 0.0);
+  for (int f = 0; f < m.frame_count; ++f)
+    for (int j = 0; j < joints; ++j) mean_y[static_cast<std::size_t>(j)] += at(f, j).y;
+  for (double& v : mean_y) v /= m.frame_count;
+  const std::vector<rt::Leg> legs = find_legs(m.skeleton, mean_y, h);
+  if (legs.empty()) return steps;
+  auto angle = [&](int f, const rt::Leg& l) {
+    const Vec3 a = at(f, l.hip) - at(f, l.knee), b = at(f, l.ankle) - at(f, l.knee);
+    const double c = dot(a, b) / std::max(1e-12, static_cast<double>(length(a)) * length(b));
+    return std::acos(std::clamp(c, -1.0, 1.0));
+  };
+  for (int f = 0; f + 1 < m.frame_count; ++f) {
+    double worst = 0.0;
+    for (const rt::Leg& l : legs) worst = std::max(worst, std::fabs(angle(f + 1, l) - angle(f, l)));
+    steps.push_back(worst);
+  }
+  return steps;
+}
 
 }  // namespace fg

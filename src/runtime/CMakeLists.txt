@@ -7,6 +7,7 @@ add_library(fatgraph_runtime
   character.cpp
   crowd.cpp
   parameter_space.cpp
+  two_bone_ik.cpp
 )
 add_library(fatgraph::runtime ALIAS fatgraph_runtime)
 target_include_directories(fatgraph_runtime PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)

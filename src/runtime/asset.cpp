@@ -95,6 +95,40 @@ Status validate_parameter_spaces(const Asset& a, const std::string& file) {
   return Ok{};
 }
 
+// Legs and their contact bytes (see Leg).
+Status validate_legs(const Asset& a, const std::string& file) {
+  auto fail = [&](std::string message) -> Status { return Error{file, 0, std::move(message)}; };
+  if (a.legs.size() > static_cast<std::size_t>(kMaxLegs))
+    return fail("more than " + std::to_string(kMaxLegs) + " legs");
+  const int joints = a.joint_count();
+  // Whether `above` is a strict ancestor of `below` (the parent chain is
+  // acyclic: validate_skeleton checked it).
+  auto descends = [&](int above, int below) {
+    for (int j = a.skeleton.parents[static_cast<std::size_t>(below)]; j >= 0;
+         j = a.skeleton.parents[static_cast<std::size_t>(j)])
+      if (j == above) return true;
+    return false;
+  };
+  for (std::size_t l = 0; l < a.legs.size(); ++l) {
+    const Leg& g = a.legs[l];
+    for (int j : {g.hip, g.knee, g.ankle, g.contact})
+      if (j < 0 || j >= joints) return fail("leg " + std::to_string(l) + " names no joint");
+    if (!descends(g.hip, g.knee) || !descends(g.knee, g.ankle) ||
+        (g.contact != g.ankle && !descends(g.ankle, g.contact)))
+      return fail("leg " + std::to_string(l) +
+                  ": its hip, knee, ankle and contact joints do not descend from each other");
+    if (!unit_vector(g.hinge))
+      return fail("leg " + std::to_string(l) + ": its knee hinge is not a unit vector");
+  }
+  const auto expected = a.roots.size() * a.legs.size();
+  if (a.contacts.size() != expected)
+    return fail("contacts hold " + std::to_string(a.contacts.size()) + " bytes, expected " +
+                std::to_string(expected) + " (frames times legs)");
+  for (std::uint8_t c : a.contacts)
+    if (c > 1) return fail("a foot contact is neither 0 nor 1");
+  return Ok{};
+}
+
 }  // namespace
 
 Status validate_asset(const Asset& a, const std::string& file) {
@@ -183,6 +217,7 @@ Status validate_asset(const Asset& a, const std::string& file) {
   }
   if (!(std::isfinite(a.height) && a.height > 0.0f && a.height < 100.0f))
     return fail("the character's height is not between 0 and 100 m");
+  if (Status s = validate_legs(a, file); !s) return s;
   return validate_parameter_spaces(a, file);
 }
 

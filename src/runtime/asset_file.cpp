@@ -128,7 +128,8 @@ struct FatEdgeRecord {
 static_assert(sizeof(SkeletonJointRecord) == 24 && sizeof(EndSiteRecord) == 16 &&
               sizeof(FatEdgeRecord) == 20 && sizeof(Segment) == 16 && sizeof(Member) == 8 &&
               sizeof(RootSample) == 24 && sizeof(Quat) == 16 && sizeof(ParameterSpace) == 96 &&
-              sizeof(GridPoint) == 16 && sizeof(GridEntry) == 8 && sizeof(PlanePoint) == 8);
+              sizeof(GridPoint) == 16 && sizeof(GridEntry) == 8 && sizeof(PlanePoint) == 8 &&
+              sizeof(Leg) == 28);
 
 void write_payload(Writer& w, const Asset& a) {
   const Skeleton& s = a.skeleton;
@@ -166,6 +167,8 @@ void write_payload(Writer& w, const Asset& a) {
   w.array(std::span<const GridPoint>(a.grid_points));
   w.array(std::span<const GridEntry>(a.grid_entries));
   w.array(std::span<const PlanePoint>(a.hull));
+  w.array(std::span<const Leg>(a.legs));
+  w.array(std::span<const std::uint8_t>(a.contacts));
 }
 
 bool read_payload(Reader& r, Asset& a) {
@@ -211,6 +214,8 @@ bool read_payload(Reader& r, Asset& a) {
   a.grid_points = r.array<GridPoint>();
   a.grid_entries = r.array<GridEntry>();
   a.hull = r.array<PlanePoint>();
+  a.legs = r.array<Leg>();
+  a.contacts = r.array<std::uint8_t>();
   return !r.failed() && r.at_end();
 }
 

@@ -5,6 +5,7 @@
 
 #include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/runtime/blend.h"
+#include "fatgraph/runtime/two_bone_ik.h"
 #include "quat_ops.h"
 
 namespace fg::rt {
@@ -126,6 +127,9 @@ PlanePoint floor_to_plane(const ParameterSpace& space, Vec3 position, PlanePoint
 // (each costs the edge's reference frames times its non-zero members).
 constexpr int kTargetRefinements = 6;
 
+// The longest glide of a foot that touches down moving (times the height).
+constexpr float kMostGlide = 0.03f;
+
 }  // namespace
 
 Result<Character> Character::create(const Asset& asset, const CharacterOptions& options) {
@@ -145,6 +149,10 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
     return Error{"", 0, "the start position and heading must be finite"};
   if (options.start_edge < -1 || options.start_edge >= static_cast<int>(asset.fat_edges.size()))
     return Error{"", 0, "start edge " + std::to_string(options.start_edge) + " does not exist"};
+  if (!(std::isfinite(options.foot_release_halflife) && options.foot_release_halflife > 0.0f) ||
+      !(std::isfinite(options.foot_plant_halflife) && options.foot_plant_halflife > 0.0f) ||
+      !(std::isfinite(options.foot_unlock_distance) && options.foot_unlock_distance > 0.0f))
+    return Error{"", 0, "the foot half-lives and unlock distance must be finite and > 0"};
 
   Character c;
   c.asset_ = &asset;
@@ -178,6 +186,17 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.control_goal_.assign(members, 0.0f);
   c.weight_speed_.assign(members, 0.0f);
   c.aim_weights_.assign(members, 0.0f);
+  c.feet_.resize(asset.legs.size());
+  for (const Leg& leg : asset.legs) {
+    // Root first, then down each leg: the path from the root to the contact
+    // joint, less the joints an earlier leg already listed.
+    const std::size_t start = c.ik_joints_.size();
+    for (int j = leg.contact; j >= 0; j = asset.skeleton.parents[static_cast<std::size_t>(j)])
+      if (std::find(c.ik_joints_.begin(), c.ik_joints_.begin() + static_cast<std::ptrdiff_t>(start),
+                    j) == c.ik_joints_.begin() + static_cast<std::ptrdiff_t>(start))
+        c.ik_joints_.push_back(j);
+    std::reverse(c.ik_joints_.begin() + static_cast<std::ptrdiff_t>(start), c.ik_joints_.end());
+  }
   c.spaces_.resize(asset.fat_edges.size());
   for (std::size_t k = 0; k < asset.fat_edges.size(); ++k)
     c.spaces_[k] = find_parameter_space(asset, static_cast<int>(k));
@@ -774,6 +793,119 @@ void Character::update(float dt) {
   }
   rotations_[0] = yaw_rotation(heading_) * rotations_[0];
   root_position_.y = height_ + (offsets ? height_offset_ : 0.0f);
+  lock_feet(dt);
+}
+
+void Character::leg_globals() {
+  const Skeleton& s = asset_->skeleton;
+  for (std::int32_t j : ik_joints_) {
+    const auto u = static_cast<std::size_t>(j);
+    globals_[u] = j == 0 ? Transform{rotations_[0], root_position_}
+                         : detail::compose(globals_[static_cast<std::size_t>(s.parents[u])],
+                                           rotations_[u], s.offsets[u]);
+  }
+}
+
+void Character::lock_feet(float dt) {
+  if (!options_.foot_locking || feet_.empty()) return;
+  const Asset& a = *asset_;
+  const std::size_t legs = feet_.size();
+  // The blended labels, from the frames blend_pose() just sampled.
+  for (std::size_t l = 0; l < legs; ++l) {
+    float c = 0.0f;
+    for (std::size_t k = 0; k < active_.size(); ++k) {
+      const std::size_t f = static_cast<std::size_t>(sample_frame_[k]) * legs + l;
+      const float c0 = a.contacts[f], c1 = a.contacts[f + legs];
+      c += active_weight_[k] * (c0 + sample_fraction_[k] * (c1 - c0));
+    }
+    feet_[l].contact = c;
+  }
+  leg_globals();
+  const float unlock = options_.foot_unlock_distance * a.height;
+  // Two springs: the release's, and the touch-down glide's.
+  const float y_free = 2.0f * 0.69314718f / options_.foot_release_halflife;
+  const float y_plant = 2.0f * 0.69314718f / options_.foot_plant_halflife;
+  const float e_free = std::exp(-y_free * dt), e_plant = std::exp(-y_plant * dt);
+  for (std::size_t l = 0; l < legs; ++l) {
+    Foot& foot = feet_[l];
+    const Leg& leg = a.legs[l];
+    const Vec3 blend = globals_[static_cast<std::size_t>(leg.contact)].translation;
+    const bool wants = foot.contact >= 0.5f;
+    if (!wants) foot.armed = true;
+    if (!foot.seen) {
+      // The first pose: planted where the blend puts the foot.
+      foot.seen = true;
+      foot.planted = wants;
+      foot.lock = foot.last = blend;
+      continue;
+    }
+    const Vec3 velocity = dt > 0.0f ? (blend - foot.last) / dt : Vec3{};
+    foot.last = blend;
+    // The offset decays on a critically damped spring (exact step, as
+    // decay_offsets()): the glide's while planted, the release's while free.
+    const float y = foot.planted ? y_plant : y_free;
+    const float e = foot.planted ? e_plant : e_free;
+    const Vec3 j = foot.offset_velocity + foot.offset * y;
+    foot.offset = (foot.offset + j * dt) * e;
+    foot.offset_velocity = (foot.offset_velocity - j * (y * dt)) * e;
+    if (foot.planted) {
+      const bool stretched = length(blend - foot.lock) > unlock;
+      if (!wants || stretched) {
+        // Let go from where the foot is shown, at its velocity: the offset
+        // starts at the shown point and cancels the blend's velocity. A
+        // foot torn from its lock waits for the next touch-down (its label
+        // falling and rising again): re-locking at once would lock and tear
+        // every frame where the blend drags a planted foot along.
+        foot.planted = false;
+        foot.armed = !stretched;
+        foot.offset = foot.lock + foot.offset - blend;
+        foot.offset_velocity = foot.offset_velocity - velocity;
+      }
+    } else if (wants && foot.armed) {
+      // Touch down without a jump in position or velocity: the shown foot
+      // (blend + offset) glides on from its velocity and comes to rest
+      // exponentially at the lock, which lies that glide ahead: with
+      // offset x = -v / y and velocity v, the spring gives x(t) = x e^(-y t)
+      // (no overshoot, so no slide back). The glide is capped so that a
+      // foot landing fast is not carried far.
+      // Along the floor only: a foot still sinking must not be locked
+      // below where it lands (the leg would stretch for it).
+      const Vec3 shown_velocity = velocity + foot.offset_velocity;
+      Vec3 glide{shown_velocity.x / y_plant, 0.0f, shown_velocity.z / y_plant};
+      const float most = kMostGlide * a.height;
+      if (length(glide) > most) glide = glide * (most / length(glide));
+      foot.planted = true;
+      foot.lock = blend + foot.offset + glide;
+      foot.offset = -glide;
+      foot.offset_velocity = glide * y_plant;
+    }
+    // Planted, the foot is the lock plus the decaying glide (the offset then
+    // counts from the lock); free, the blend plus the release offset.
+    const Vec3 shown = foot.planted ? foot.lock + foot.offset : blend + foot.offset;
+    const Vec3 move = shown - blend;
+    if (dot(move, move) < 1e-10f) continue;
+    const auto hip = static_cast<std::size_t>(leg.hip), knee = static_cast<std::size_t>(leg.knee),
+               ankle = static_cast<std::size_t>(leg.ankle);
+    const TwoBoneChain chain{globals_[hip].translation, globals_[knee].translation,
+                             globals_[ankle].translation};
+    const Quat knee_world = globals_[knee].rotation;
+    const TwoBoneSolution ik =
+        solve_two_bone_ik(chain, chain.ankle + move, detail::rotated(knee_world, leg.hinge));
+    // World turns into local ones: a joint turned by D in the world with its
+    // parent fixed has local' = local * G^-1 D G (G its world rotation); the
+    // ankle, whose parents turn by hip * knee, undoes that to keep its world
+    // rotation.
+    const Quat hip_world = globals_[hip].rotation, ankle_world = globals_[ankle].rotation;
+    auto turned = [](Quat local, Quat world, Quat d) {
+      return detail::normalized(local * (conjugate(world) * d * world));
+    };
+    rotations_[hip] = turned(rotations_[hip], hip_world, ik.hip);
+    rotations_[knee] = turned(rotations_[knee], knee_world, ik.knee);
+    rotations_[ankle] = turned(rotations_[ankle], ankle_world, conjugate(ik.hip * ik.knee));
+    // A later leg may hang from joints this one moved only in a strange
+    // rig; refresh the chain for it all the same.
+    if (l + 1 < legs) leg_globals();
+  }
 }
 
 void Character::pose(std::span<Quat> rotations, Vec3& root_position) const {

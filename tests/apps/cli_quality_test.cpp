@@ -70,6 +70,15 @@ TEST(CliQuality, TheWalkOfCmu144PlaysWithinItsMembersAndReachesItsTargets) {
       s["root_speed_mean"].get<double>() / c["takes"]["root_speed_mean"].get<double>();
   EXPECT_GT(speed, 0.9);
   EXPECT_LT(speed, 1.1);
+  // Planted feet: with locking (the default) under the takes' skating, and
+  // far under it switched off; the knee never steps more than the takes'
+  // p99.9, nor any joint more than the takes' largest step.
+  const auto& takes = c["takes"];
+  EXPECT_LE(s["foot_skating"].get<double>(), 1.0 * takes["foot_skating"].get<double>()) << s.dump();
+  EXPECT_LE(s["foot_skating"].get<double>(),
+            0.6 * s["foot_skating_locking_switched"].get<double>());
+  EXPECT_LE(s["knee_step_max"].get<double>(), takes["knee_step_p999"].get<double>()) << s.dump();
+  EXPECT_LE(s["rotation_step_max"].get<double>(), takes["rotation_step_max"].get<double>());
   // Targets on the written BVH: within 3% of the height on average, and the
   // run time's prediction within 1%.
   const auto& t = c["targets"];

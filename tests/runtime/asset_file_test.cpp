@@ -14,12 +14,14 @@
 namespace fg::rt {
 namespace {
 
-// A tiny asset by hand: 2 joints, 2 hubs, 2 fat edges (0 -> 1 -> 0), one
-// of two members; small enough to damage every byte of it in a test.
+// A tiny asset by hand: 4 joints (one leg), 2 hubs, 2 fat edges (0 -> 1 ->
+// 0), one of two members; small enough to damage every byte of it in a test.
 Asset tiny_asset() {
   Asset a;
   a.skeleton.add_joint("hips", -1, {0.0f, 0.9f, 0.0f}, RotationOrder::kZYX, true);
   a.skeleton.add_joint("spine", 0, {0.0f, 0.2f, 0.0f});
+  a.skeleton.add_joint("knee", 1, {0.0f, -0.5f, 0.0f});
+  a.skeleton.add_joint("ankle", 2, {0.0f, -0.5f, 0.0f});
   a.fps = 30.0;
   const int stride = a.joint_stride();
   const int frames = 3 + 4 + 3;
@@ -49,6 +51,8 @@ Asset tiny_asset() {
   a.fat_edges = {{0, 1, 0, 1, 0, "go"}, {1, 0, 1, 2, 0, "back"}};
   a.hubs = {{"a", {0}}, {"b", {1}}};
   a.clip_names = {"clip"};
+  a.legs = {{1, 2, 3, 3}};
+  a.contacts = {1, 1, 0, 0, 1, 1, 0, 0, 0, 1};
   return a;
 }
 
@@ -62,6 +66,9 @@ TEST(AssetFile, TinyAssetIsValidAndRoundTripsExactly) {
   EXPECT_EQ(b->skeleton.names, a.skeleton.names);
   EXPECT_EQ(b->fat_edges[1].name, "back");
   EXPECT_EQ(b->hubs[1].out_edges, std::vector<std::int32_t>{1});
+  ASSERT_EQ(b->legs.size(), 1u);
+  EXPECT_EQ(b->legs[0].knee, 2);
+  EXPECT_EQ(b->contacts, a.contacts);
   EXPECT_EQ(
       std::memcmp(b->rotations.data(), a.rotations.data(), a.rotations.size() * sizeof(float)), 0);
 }
@@ -120,6 +127,11 @@ TEST(AssetFile, HostileValuesWithAValidChecksumAreRefused) {
   check([](Asset& a) { a.skeleton.parents[1] = 5; }, "");
   check([](Asset& a) { a.fps = 0.0; }, "working rate");
   check([](Asset& a) { a.rotations.pop_back(); }, "rotations hold");
+  check([](Asset& a) { a.legs[0].knee = 0; }, "do not descend");
+  check([](Asset& a) { a.legs[0].contact = 9; }, "names no joint");
+  check([](Asset& a) { a.contacts.pop_back(); }, "contacts hold");
+  check([](Asset& a) { a.contacts[3] = 2; }, "neither 0 nor 1");
+  check([](Asset& a) { a.legs[0].hinge = {2.0f, 0.0f, 0.0f}; }, "hinge");
 }
 
 TEST(AssetFile, HeaderErrorsSayWhatIsWrong) {

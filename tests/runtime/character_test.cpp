@@ -7,6 +7,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "allocation_counter.h"
@@ -41,7 +42,9 @@ TEST(Character, OneMemberAtWeightOneReproducesItsFrames) {
     const Member& m = a.edge_members(fat_edge)[static_cast<std::size_t>(member)];
     const Segment& seg = a.segments[static_cast<std::size_t>(m.segment)];
     const Motion& clip = c.clips[static_cast<std::size_t>(seg.clip)];
-    auto ch = Character::create(a);
+    // The blend itself: foot locking would move the legs of a member whose
+    // feet slide in the source (its labels say planted where it moves).
+    auto ch = Character::create(a, {.foot_locking = false});
     ASSERT_TRUE(ch);
     std::vector<float> w(static_cast<std::size_t>(a.fat_edges[0].member_count), 0.0f);
     w[static_cast<std::size_t>(member)] = 1.0f;
@@ -192,6 +195,80 @@ TEST(Character, NothingIsAllocatedPerFrame) {
   EXPECT_EQ(test::stop_counting_allocations(), 0);
   EXPECT_GT(started, 100u);  // many hub transitions happened
   EXPECT_TRUE(is_finite(root));
+  // Foot locking ran in that loop: the walk has two legs and plants them.
+  ASSERT_EQ(a.legs.size(), 2u);
+  EXPECT_TRUE(ch->foot_planted(0) || ch->foot_planted(1) || ch->foot_contact(0) < 0.5f ||
+              ch->foot_contact(1) < 0.5f);
+}
+
+// Foot locking: while a leg is planted its contact joint stays where it
+// touched down (the IK holds it within millimetres) where the blend's own
+// foot slides, releases return the foot without a jump, and the root is the
+// same with locking on or off.
+TEST(Character, PlantedFeetStayPutAndLetGoSmoothly) {
+  const Asset& a = walk().asset;
+  ASSERT_EQ(a.legs.size(), 2u);
+  CharacterOptions on, off;
+  off.foot_locking = false;
+  auto locked = Character::create(a, on);
+  auto free = Character::create(a, off);
+  ASSERT_TRUE(locked && free);
+  const int members = a.fat_edges[0].member_count;
+  std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  int planted_frames = 0, plants = 0;
+  float worst_hold = 0.0f, worst_jump = 0.0f;
+  std::vector<int> planted_for(a.legs.size(), 0);
+  std::vector<Vec3> last(a.legs.size()), last_free(a.legs.size());
+  double free_slide = 0.0, locked_slide = 0.0;
+  for (int f = 0; f < 1800; ++f) {
+    if (locked->edges_started() != free->edges_started() || f == 0) {
+      for (float& x : w) x = u(rng) < 0.3f ? u(rng) : 0.0f;
+      w[static_cast<std::size_t>(f % members)] = 1.0f;
+      ASSERT_TRUE(locked->set_weights_at_next_start(0, w));
+      ASSERT_TRUE(free->set_weights_at_next_start(0, w));
+    }
+    locked->update(1.0f / 30.0f);
+    free->update(1.0f / 30.0f);
+    const std::span<const Transform> g = locked->forward_kinematics();
+    const std::span<const Transform> gf = free->forward_kinematics();
+    for (std::size_t l = 0; l < a.legs.size(); ++l) {
+      const Vec3 p = g[static_cast<std::size_t>(a.legs[l].contact)].translation;
+      const Vec3 pf = gf[static_cast<std::size_t>(a.legs[l].contact)].translation;
+      if (locked->foot_planted(static_cast<int>(l))) {
+        ++planted_frames;
+        // Past the touch-down's glide (8 frames: 2.2 half-lives).
+        if (planted_for[l] >= 8)
+          worst_hold =
+              std::max(worst_hold, length(p - locked->foot_lock_position(static_cast<int>(l))));
+        if (planted_for[l] >= 8) {
+          locked_slide += std::hypot(p.x - last[l].x, p.z - last[l].z);
+          free_slide += std::hypot(pf.x - last_free[l].x, pf.z - last_free[l].z);
+        }
+        if (planted_for[l] == 0) ++plants;
+      }
+      if (f > 0) worst_jump = std::max(worst_jump, length(p - last[l]));
+      planted_for[l] = locked->foot_planted(static_cast<int>(l)) ? planted_for[l] + 1 : 0;
+      last[l] = p;
+      last_free[l] = pf;
+    }
+  }
+  std::printf(
+      "planted %d frames, %d plants; held within %.4f m; slide locked %.4f m, free %.4f m\n",
+      planted_frames, plants, worst_hold, locked_slide, free_slide);
+  // Both characters play the same edges and weights: only the feet differ.
+  EXPECT_EQ(locked->edges_started(), free->edges_started());
+  EXPECT_NEAR(locked->root().translation.x, free->root().translation.x, 1e-3f);
+  EXPECT_GT(plants, 40);
+  EXPECT_GT(planted_frames, 600);
+  // Once the touch-down's glide is over (8 frames), held within a few
+  // millimetres (the IK's soft reach near a straight leg), sliding a
+  // twentieth of what the blend's own feet slide in the same frames.
+  EXPECT_LT(worst_hold, 0.003f * a.height);
+  EXPECT_LT(locked_slide, 0.05 * free_slide);
+  // No jump of a foot larger than a swinging foot's step (5 m/s at 30 fps).
+  EXPECT_LT(worst_jump, 5.0f / 30.0f);
 }
 
 TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {

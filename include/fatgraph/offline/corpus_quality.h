@@ -20,7 +20,11 @@
 //   a hub transition (rad/s²), against the takes' p99 over all frames.
 // - Foot skating: motion_quality.h's (mean horizontal foot speed in
 //   contact, body heights per second); the takes' value is their
-//   contact-weighted mean.
+//   contact-weighted mean. The synthesis is measured with the character
+//   options given (foot locking on by default) over every seed, and once
+//   more with foot locking switched the other way on the first seed.
+// - Knee step: motion_quality.h's knee_angle_steps; the synthesis' largest
+//   against the takes' p99.9 over all their frames.
 // - Target following: a circle of world targets (radius `circle_radius`,
 //   through the start point, turning left, one target per step at the
 //   median step length of the locomotion edge apart) aims each played edge
@@ -69,6 +73,7 @@ struct TakeRanges {
   double rotation_step_max = 0.0;         // rad per frame
   double angular_acceleration_p99 = 0.0;  // rad/s²
   double foot_skating = 0.0;              // body heights per second
+  double knee_step_p999 = 0.0;            // rad per frame
   // Root speed smoothed over half a second, pooled over every take's frames:
   // the 5th and 95th percentiles (the picture's band).
   double speed_p05 = 0.0, speed_p95 = 0.0;
@@ -85,7 +90,12 @@ struct SynthesisRanges {
   double rotation_step_max = 0.0;         // rad per frame
   double hub_angular_acceleration = 0.0;  // rad/s², the largest near a hub
   double foot_skating = 0.0;              // body heights per second
-  std::vector<double> speed_curve;        // the first seed's smoothed root speed per frame
+  // The first seed again with foot locking the other way round (off when
+  // the options have it on).
+  double foot_skating_other = 0.0;
+  double knee_step_max = 0.0;  // rad per frame
+  double knee_step_max_other = 0.0;
+  std::vector<double> speed_curve;  // the first seed's smoothed root speed per frame
   double fps = 30.0;
 };
 

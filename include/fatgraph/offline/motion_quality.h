@@ -55,6 +55,12 @@ struct NearFrames {
 };
 NearFrames largest_near(const AngularProfile& profile, const std::vector<int>& frames, int window);
 
+// Knee angle steps: per frame f (0 .. frames - 2), the largest change over
+// the legs (foot_contacts.h's find_legs) of the knee's angle between the
+// thigh and the shin from frame f to f + 1, radians. Empty for a motion
+// with fewer than 2 frames or no legs.
+std::vector<double> knee_angle_steps(const Motion& motion);
+
 // The p-quantile (0..1) of the values, 0 when empty.
 double quantile(std::vector<double> values, double p);
 

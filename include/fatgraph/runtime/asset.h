@@ -36,6 +36,7 @@ namespace fg::rt {
 inline constexpr int kMaxJoints = 1024;
 inline constexpr int kMaxMembersPerFatEdge = 4096;
 inline constexpr std::int64_t kMaxFrames = 50'000'000;
+inline constexpr int kMaxLegs = 8;
 
 // Root of one frame in its segment's start frame (see the top of the file).
 // The start frame's axes: +Z the start heading, +X = +Y x +Z (to the
@@ -78,6 +79,22 @@ struct FatEdge {
   std::string name;               // may be empty
 };
 
+// A leg the run time may plant (foot locking, Character): the joints the
+// two-bone IK turns (hip, knee) and the one it places (ankle), each an
+// ancestor of the next, and `contact`, the joint that touches the floor
+// (the ankle itself, or a toe below it). The compiler finds them from the
+// data (offline/foot_contacts.h: the lowest joint of each branch, and above
+// it the first two long bones), and the knee's hinge: the unit axis, in the
+// knee's own frame, about which the takes bend it (the IK bends a straight
+// leg about it, so it never folds backwards).
+struct Leg {
+  std::int32_t hip = 0;
+  std::int32_t knee = 0;
+  std::int32_t ankle = 0;
+  std::int32_t contact = 0;
+  Vec3 hinge{1.0f, 0.0f, 0.0f};
+};
+
 struct Hub {
   std::string name;
   // Fat edges that leave this hub, largest first; the first is the default
@@ -109,6 +126,11 @@ struct Asset {
   std::vector<GridPoint> grid_points;
   std::vector<GridEntry> grid_entries;
   std::vector<PlanePoint> hull;
+  // Foot contacts (may be empty: no locking). `contacts` holds, per frame,
+  // one byte per leg: 1 when that leg's contact joint is planted in the
+  // source take (labelled offline: near its floor and slow), else 0.
+  std::vector<Leg> legs;
+  std::vector<std::uint8_t> contacts;  // frames * legs.size()
 
   int joint_count() const { return skeleton.joint_count(); }
   int frame_count() const { return static_cast<int>(roots.size()); }
@@ -149,8 +171,11 @@ struct Asset {
 // finite extent, grid and hull ranges inside their tables, every grid
 // point's entries naming members of its edge, non-zero, in [-2, 3]
 // (negative ones from extrapolation) and summing to 1 within 1e-3, its
-// landing point finite). `file` names the errors.
-// Characters rely on it: the loader and the compiler both run it.
+// landing point finite), and at most kMaxLegs legs whose hip, knee, ankle
+// and contact joints exist and descend from each other in that order
+// (ankle == contact allowed) and whose hinge is a unit vector, with one contact byte (0 or 1) per
+// leg and frame. `file` names the errors. Characters rely on it: the loader and the compiler both
+// run it.
 [[nodiscard]] Status validate_asset(const Asset& asset, const std::string& file);
 
 }  // namespace fg::rt

@@ -23,8 +23,9 @@
 
 namespace fg::rt {
 
-// Version 2 added the height and the parameter spaces.
-inline constexpr std::uint32_t kAssetVersion = 2;
+// Version 2 added the height and the parameter spaces, version 3 the legs
+// and their foot contacts.
+inline constexpr std::uint32_t kAssetVersion = 3;
 // Larger files are refused before reading (a corrupt length, /dev/zero).
 inline constexpr std::uint64_t kMaxAssetBytes = std::uint64_t{4} << 30;
 

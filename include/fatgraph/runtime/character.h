@@ -43,11 +43,13 @@ struct CharacterOptions {
   int start_edge = -1;
   // Half-life (seconds) of the decaying offset that removes the pose and
   // root-height mismatch at a hub (a critically damped spring towards 0,
-  // Holden's formulation of Bollo's inertialization). 0.035 s leaves 0.3% of
-  // the mismatch after 0.2 s; docs/runtime.md has the measured trade-off
-  // (shorter: higher accelerations; longer: the offset slides planted feet).
-  // 0 turns inertialization off (the mismatch then shows as a pop).
-  float inertialization_halflife = 0.035f;
+  // Holden's formulation of Bollo's inertialization). 0.07 s keeps every
+  // corpus's largest rotation step within its takes' (0.035 s left pops on
+  // CMU 69 and the sneaking); the slide a long offset gives planted feet is
+  // what foot locking removes. docs/runtime.md and docs/quality.md have the
+  // measured trade-off. 0 turns inertialization off (the mismatch then
+  // shows as a pop).
+  float inertialization_halflife = 0.07f;
   // Power-iteration steps per joint and frame (see blend.h); the first frame
   // of a character takes 4 whatever this says.
   int blend_iterations = 1;
@@ -65,6 +67,24 @@ struct CharacterOptions {
   // on, at most twice as fast as its fastest member.
   float max_negative_weight = 0.0f;
   BlendTiming timing = BlendTiming::kMemberDurations;
+  // Foot locking (docs/foot_locking.md). A leg whose blended contact label
+  // (its members' Asset::contacts, weighted) reaches 1/2 is planted: its
+  // contact joint stays where it touched down, held there by two-bone IK on
+  // the hip and knee with the foot's blended orientation kept. It lets go
+  // when the label drops below 1/2, or when the blend's own foot has moved
+  // foot_unlock_distance (times the asset's height) away from the lock (it
+  // then waits for the next touch-down), and a critically damped offset of
+  // half-life foot_release_halflife (seconds) returns the foot to the blend.
+  // A touch-down glides to a stop on a spring of half-life
+  // foot_plant_halflife, so neither end jumps in position or velocity.
+  // docs/foot_locking.md has the measured trade-off (a quicker release
+  // steps the knee faster than the takes do; a slower glide slides). Off: the blend's feet as
+  // they are (skating where members disagree). Assets without legs play
+  // without it whatever this says.
+  bool foot_locking = true;
+  float foot_release_halflife = 0.12f;
+  float foot_plant_halflife = 0.04f;
+  float foot_unlock_distance = 0.1f;
   // World placement of the start: floor position (y ignored) and heading
   // (radians about +Y; 0 faces +Z).
   Vec3 start_position{};
@@ -92,8 +112,9 @@ inline constexpr float kMaxUpdateSeconds = 1.0f;
 class Character {
  public:
   // Errors: a start hub out of range, halflife negative or not finite,
-  // iterations outside 1..8, max_negative_weight outside [0, 1]. The asset must satisfy
-  // validate_asset().
+  // iterations outside 1..8, max_negative_weight outside [0, 1], a foot
+  // half-life or unlock distance not positive and finite. The asset
+  // must satisfy validate_asset().
   [[nodiscard]] static Result<Character> create(const Asset& asset,
                                                 const CharacterOptions& options = {});
 
@@ -175,6 +196,14 @@ class Character {
   std::span<const Quat> local_rotations() const { return rotations_; }
   const Asset& asset() const { return *asset_; }
 
+  // Foot locking's state per leg (Asset::legs order) after the last update:
+  // whether the leg is planted and where its contact joint comes to rest
+  // (world; a touch-down glides there within a few half-lives), and the
+  // blended contact label in [0, 1]. All false and 0 with locking off.
+  bool foot_planted(int leg) const { return feet_[static_cast<std::size_t>(leg)].planted; }
+  Vec3 foot_lock_position(int leg) const { return feet_[static_cast<std::size_t>(leg)].lock; }
+  float foot_contact(int leg) const { return feet_[static_cast<std::size_t>(leg)].contact; }
+
   // Copies the pose into caller-owned buffers: joint_count rotations (root's
   // in world space, the others local) and the root's world position.
   void pose(std::span<Quat> rotations, Vec3& root_position) const;
@@ -214,6 +243,9 @@ class Character {
   void blend_pose(float t, const float* start, float* out, float& height, int iterations);
   void transition();
   void decay_offsets(float dt);
+  // Foot locking on the pose just blended (see CharacterOptions).
+  void lock_feet(float dt);
+  void leg_globals();  // globals_ of ik_joints_ from rotations_
   void follow_control(float dt);
   int next_edge() const;
 
@@ -257,6 +289,21 @@ class Character {
   float offset_time_left_ = 0.0f;
 
   std::vector<Transform> globals_;
+
+  // Foot locking, per leg: the blended label, whether planted and where,
+  // the blend's contact position last update, the release offset (shown =
+  // blend + offset while not planted) and its velocity.
+  struct Foot {
+    float contact = 0.0f;
+    bool planted = false;
+    bool seen = false;
+    bool armed = true;  // may plant at the next touch-down
+    Vec3 lock{}, last{}, offset{}, offset_velocity{};
+  };
+  std::vector<Foot> feet_;
+  // The joints from the root down to every leg's contact joint, each after
+  // its parent: the forward kinematics foot locking needs.
+  std::vector<std::int32_t> ik_joints_;
 
   // Control and targets.
   bool control_on_ = false;

@@ -1,0 +1,131 @@
+// Legs and foot contacts found in the data (offline/foot_contacts.h), and
+// what the run time's foot locking does with them on a real walk: planted
+// feet stop sliding, and the knee never steps more than the takes' own.
+#include "fatgraph/offline/foot_contacts.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "fatgraph/core/body_scale.h"
+#include "fatgraph/core/forward_kinematics.h"
+#include "fatgraph/offline/motion_quality.h"
+#include "fatgraph/offline/synthesize.h"
+#include "runtime_fixtures.h"
+#include "test_import.h"
+#include "test_paths.h"
+
+namespace fg {
+namespace {
+
+std::string name(const Skeleton& s, int j) { return s.names[static_cast<std::size_t>(j)]; }
+
+TEST(FootContacts, TheSyntheticWalkHasTwoLegsThatTakeTurns) {
+  const test::CompiledCorpus c = test::synthetic_walk_asset();
+  const rt::Asset& a = c.asset;
+  ASSERT_EQ(a.legs.size(), 2u);
+  const Skeleton& s = a.skeleton;
+  for (const rt::Leg& l : a.legs) {
+    const std::string side = name(s, l.contact).substr(0, name(s, l.contact).size() - 7);
+    EXPECT_EQ(name(s, l.contact), side + "ToeBase");
+    EXPECT_EQ(name(s, l.ankle), side + "Foot");
+    EXPECT_EQ(name(s, l.knee), side + "Leg");
+    EXPECT_EQ(name(s, l.hip), side + "UpLeg");
+  }
+  ASSERT_EQ(a.contacts.size(), static_cast<std::size_t>(a.frame_count()) * 2u);
+  // A walk: each foot planted for roughly half the time, and at every
+  // moment at least one foot on the floor nearly always.
+  long planted[2] = {0, 0}, neither = 0;
+  for (int f = 0; f < a.frame_count(); ++f) {
+    const std::uint8_t l = a.contacts[static_cast<std::size_t>(f) * 2];
+    const std::uint8_t r = a.contacts[static_cast<std::size_t>(f) * 2 + 1];
+    planted[0] += l;
+    planted[1] += r;
+    neither += (l == 0 && r == 0) ? 1 : 0;
+  }
+  for (long p : planted) {
+    EXPECT_GT(p, 0.3 * a.frame_count());
+    EXPECT_LT(p, 0.85 * a.frame_count());
+  }
+  EXPECT_LT(neither, 0.15 * a.frame_count());
+}
+
+TEST(FootContacts, NoLegsWithoutLongBonesAndShortPlantsAreDropped) {
+  // A root with one short chain below it: a foot, but no knee or hip.
+  Skeleton s;
+  s.add_joint("Hips", -1, {0.0f, 1.0f, 0.0f});
+  s.add_joint("LeftFoot", 0, {0.1f, -0.05f, 0.0f});
+  s.add_joint("Head", 0, {0.0f, 0.6f, 0.0f});
+  const std::vector<double> mean_y{1.0, 0.95, 1.6};
+  EXPECT_TRUE(find_legs(s, mean_y, 1.7).empty());
+
+  // A still foot on the floor for 2 frames between lifts: too short a plant.
+  Skeleton leg;
+  leg.add_joint("Hips", -1, {0.0f, 0.9f, 0.0f});
+  leg.add_joint("UpLeg", 0, {0.1f, 0.0f, 0.0f});
+  leg.add_joint("Leg", 1, {0.0f, -0.45f, 0.0f});
+  leg.add_joint("Foot", 2, {0.0f, -0.42f, 0.0f});
+  Motion m;
+  m.skeleton = leg;
+  m.frame_count = 20;
+  const std::vector<rt::Leg> legs = find_legs(leg, std::vector<double>{0.9, 0.9, 0.45, 0.03}, 1.7);
+  ASSERT_EQ(legs.size(), 1u);
+  EXPECT_EQ(legs[0].hip, 1);
+  EXPECT_EQ(legs[0].knee, 2);
+  EXPECT_EQ(legs[0].ankle, 3);
+  EXPECT_EQ(legs[0].contact, 3);
+  std::vector<Vec3> pos(static_cast<std::size_t>(m.frame_count) * 4);
+  for (int f = 0; f < m.frame_count; ++f) {
+    // Raised 0.3 m except frames 8 and 9 (down, still) and the last 8 (down, still).
+    const bool down = f == 8 || f == 9 || f >= 12;
+    pos[static_cast<std::size_t>(f) * 4 + 3] = {0.0f, down ? 0.0f : 0.3f, 0.0f};
+  }
+  const std::vector<std::uint8_t> c = label_contacts(m, pos, legs[0], 1.7);
+  ASSERT_EQ(c.size(), 20u);
+  EXPECT_EQ(c[8] + c[9], 0) << "a 2-frame plant is shorter than 0.1 s";
+  int long_plant = 0;
+  for (int f = 13; f < 20; ++f) long_plant += c[static_cast<std::size_t>(f)];
+  EXPECT_EQ(long_plant, 7);
+}
+
+// The foot-locking figures on the real walk: 60 s of blends with
+// locking on skate far less than with it off and than the take itself, and
+// the knee's largest step stays within the take's p99.9 (no IK pops).
+TEST(FootContacts, RealWalkWithLockingPlantsFeetWithoutKneePops) {
+  FG_REQUIRE_MOCAP();
+  const std::string file = test::mocap_dir() + "/walk/cmu_cgspeed/144_03.bvh";
+  auto m = import_motion(file, test::import_at_fps(30.0));
+  ASSERT_TRUE(m) << m.error().to_string();
+  const test::CompiledCorpus c = test::compile_clips({m->motion}, {file});
+  ASSERT_EQ(c.asset.legs.size(), 2u);
+  EXPECT_EQ(name(c.asset.skeleton, c.asset.legs[0].knee).find("Leg") != std::string::npos, true);
+  SynthesisOptions o;
+  o.seconds = 60.0;
+  o.seed = 5;
+  auto on = synthesize(c.asset, {}, o);
+  o.character.foot_locking = false;
+  auto off = synthesize(c.asset, {}, o);
+  ASSERT_TRUE(on && off);
+  const MotionQuality take = measure_quality(m->motion);
+  const MotionQuality q_on = measure_quality(on->motion);
+  const MotionQuality q_off = measure_quality(off->motion);
+  const std::vector<double> take_knee = knee_angle_steps(m->motion);
+  const std::vector<double> knee_on = knee_angle_steps(on->motion);
+  ASSERT_FALSE(take_knee.empty());
+  ASSERT_FALSE(knee_on.empty());
+  const double take_p999 = quantile(take_knee, 0.999);
+  const double on_max = quantile(knee_on, 1.0);
+  std::printf(
+      "foot skating: take %.4f, locking on %.4f (%.2fx), off %.4f (%.2fx) heights/s; knee step "
+      "max %.3f vs the take's p99.9 %.3f rad; largest rotation step %.3f vs %.3f\n",
+      take.foot_skating, q_on.foot_skating, q_on.foot_skating / take.foot_skating,
+      q_off.foot_skating, q_off.foot_skating / take.foot_skating, on_max, take_p999,
+      q_on.max_rotation_step, take.max_rotation_step);
+  EXPECT_LE(q_on.foot_skating, 1.0 * take.foot_skating);
+  EXPECT_LE(q_on.foot_skating, 0.6 * q_off.foot_skating);
+  EXPECT_LE(on_max, take_p999);
+  EXPECT_LE(q_on.max_rotation_step, take.max_rotation_step);
+}
+
+}  // namespace
+}  // namespace fg
