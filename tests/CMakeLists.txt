@@ -20,6 +20,7 @@ add_executable(fatgraph_core_tests
   core/character_mapping_test.cpp
   core/worker_pool_test.cpp
   core/atomic_file_test.cpp
+  core/hardening_test.cpp
   test_paths.cpp
 )
 target_include_directories(fatgraph_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/core)

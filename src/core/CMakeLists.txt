@@ -1,6 +1,7 @@
 add_library(fatgraph_core
   error.cpp
   atomic_file.cpp
+  output_guard.cpp
   quat.cpp
   euler.cpp
   skeleton.cpp

@@ -8,6 +8,7 @@
 #include "fatgraph/core/asf_amc_reader.h"
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/bvh_reader.h"
+#include "fatgraph/core/frame_count.h"
 #include "fatgraph/core/resample.h"
 
 namespace fg {
@@ -85,7 +86,7 @@ Result<ImportedMotion> import_motion(const std::string& path, const ImportOption
     // Bound what resampling allocates before it does: a long frame time
     // asked at a high rate would otherwise mean billions of frames.
     const double span = std::max(0, out.motion.frame_count - 1) * out.motion.frame_time;
-    const double frames = std::floor(span * *options.fps) + 1.0;
+    const double frames = frame_count_for(span, *options.fps);  // as resample counts them
     const double samples = frames * std::max(1, out.motion.joint_count());
     if (frames > kMaxResampledFrames || samples > kMaxResampledSamples)
       return Error{

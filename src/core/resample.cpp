@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "fatgraph/core/assert.h"
+#include "fatgraph/core/frame_count.h"
 
 namespace fg {
 
@@ -30,10 +31,10 @@ Motion resample(const Motion& m, double fps) {
   out.source = m.source;
   out.frame_time = 1.0 / fps;
   if (m.frame_count == 0) return out;
-  // Count frames in double and allow a tiny tolerance, so that e.g. 120 ->
-  // 30 fps of 4479 frames gives exactly 1120 frames and not one fewer.
+  // Counted with a tolerance for float error (frame_count.h), so that e.g.
+  // 120 -> 30 fps of 4479 frames gives exactly 1120 frames and not one fewer.
   const double span = (m.frame_count - 1) * m.frame_time;
-  const int frames = static_cast<int>(std::floor(span * fps + 1e-6)) + 1;
+  const int frames = static_cast<int>(frame_count_for(span, fps));
   out.resize(frames);
   for (int f = 0; f < frames; ++f)
     sample_pose(m, f * out.frame_time, out.frame_rotations(f), out.frame_translations(f));
