@@ -2,8 +2,11 @@
 
 #include <chrono>
 #include <iostream>
+#include <optional>
+#include <system_error>
 #include <vector>
 
+#include "fatgraph/core/frame_count.h"
 #include "fatgraph/runtime/crowd.h"
 
 namespace fg::cli {
@@ -46,11 +49,21 @@ Result<CrowdRun> run_crowd(const rt::Asset& asset, int characters, int threads, 
     chars.push_back(std::move(*c));
   }
   set_weights(chars, asset, k, 12345);
-  rt::Crowd crowd(std::move(chars), threads);
+  std::optional<rt::Crowd> started;
+  try {
+    started.emplace(std::move(chars), threads);
+  } catch (const std::system_error& e) {
+    // Threads are a resource like memory: a ulimit or a busy machine may
+    // refuse them. The crowd has joined those it started.
+    return Error{"", 0,
+                 "cannot start " + std::to_string(threads) + " threads (" + e.what() +
+                     "); ask for fewer with --threads"};
+  }
+  rt::Crowd& crowd = *started;
   const float dt = static_cast<float>(1.0 / asset.fps);
   // Desynchronise: each character a different distance into its edge.
   for (int i = 0; i < 7; ++i) crowd.update(dt * static_cast<float>(i + 1));
-  const int frames = std::max(1, static_cast<int>(seconds * asset.fps));
+  const int frames = std::max(1, static_cast<int>(frame_count_for(seconds, asset.fps)) - 1);
   double weights = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f) crowd.update(dt, true);
@@ -64,7 +77,7 @@ double run_copy_fk_baseline(const rt::Asset& asset, int characters, double secon
   const int joints = asset.joint_count();
   std::vector<Quat> rot(static_cast<std::size_t>(joints));
   std::vector<Transform> out(static_cast<std::size_t>(joints));
-  const int frames = std::max(1, static_cast<int>(seconds * asset.fps));
+  const int frames = std::max(1, static_cast<int>(frame_count_for(seconds, asset.fps)) - 1);
   double sink = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f)

@@ -13,16 +13,30 @@ constexpr std::size_t kChunk = 32;
 Crowd::Crowd(std::vector<Character> characters, int threads) : characters_(std::move(characters)) {
   int n =
       threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  for (int t = 1; t < n; ++t) workers_.emplace_back([this] { work(); });
+  try {
+    workers_.reserve(static_cast<std::size_t>(n > 1 ? n - 1 : 0));
+    for (int t = 1; t < n; ++t) workers_.emplace_back([this] { work(); });
+  } catch (...) {
+    // A thread the system would not start (std::system_error), or no memory
+    // for the list: the destructor does not run for a half-built object, and
+    // unwinding would destroy the condition variables while started workers
+    // wait on them (a hang in pthread_cond_destroy) and then joinable
+    // threads (std::terminate). Stop and join them first.
+    stop_workers();
+    throw;
+  }
 }
 
-Crowd::~Crowd() {
+Crowd::~Crowd() { stop_workers(); }
+
+void Crowd::stop_workers() {
   {
     std::lock_guard lock(mutex_);
     stop_ = true;
   }
   wake_.notify_all();
   for (std::thread& t : workers_) t.join();
+  workers_.clear();
 }
 
 void Crowd::run_chunks() {

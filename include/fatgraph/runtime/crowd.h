@@ -20,7 +20,9 @@ namespace fg::rt {
 class Crowd {
  public:
   // `threads` workers in all (the calling thread counts as one); 0 = every
-  // hardware thread. The characters are the caller's (moved in).
+  // hardware thread. The characters are the caller's (moved in). Throws
+  // std::system_error when the system will not start that many threads,
+  // having stopped and joined the ones it started.
   Crowd(std::vector<Character> characters, int threads);
   ~Crowd();
   Crowd(const Crowd&) = delete;
@@ -37,6 +39,7 @@ class Crowd {
  private:
   void work();
   void run_chunks();
+  void stop_workers();
 
   std::vector<Character> characters_;
   std::vector<std::thread> workers_;
