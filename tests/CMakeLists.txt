@@ -65,6 +65,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_executable(fatgraph_runtime_tests
   runtime/asset_file_test.cpp
   runtime/character_test.cpp
+  runtime/hardening_test.cpp
   runtime/allocation_counter.cpp
   test_paths.cpp
 )

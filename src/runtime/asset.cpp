@@ -81,10 +81,12 @@ Status validate_parameter_spaces(const Asset& a, const std::string& file) {
           gp.kind < 0 || gp.kind > 2 || !finite(gp.reached.a) || !finite(gp.reached.b))
         return fail(s, "grid point " + std::to_string(g) + " is out of range");
       double sum = 0.0;
+      // Down to -1: the most negative weight a character plays
+      // (CharacterOptions::max_negative_weight <= 1, parameterize.cpp's player).
       for (int k = 0; k < gp.count; ++k) {
         const GridEntry& entry = a.grid_entries[static_cast<std::size_t>(gp.first + k)];
         if (entry.member < 0 || entry.member >= e.member_count || !finite(entry.weight) ||
-            entry.weight == 0.0f || entry.weight < -2.0f || entry.weight > 3.0f)
+            entry.weight == 0.0f || entry.weight < -1.0f || entry.weight > 3.0f)
           return fail(s, "grid point " + std::to_string(g) + " has a bad weight");
         sum += entry.weight;
       }
@@ -95,11 +97,80 @@ Status validate_parameter_spaces(const Asset& a, const std::string& file) {
   return Ok{};
 }
 
+// One contract for the asset (issue 20): what the validator accepts plays
+// to finite motion and writes a BVH our reader reads. Lengths (root
+// positions and heights, offsets, parameter planes) are at most 1e6 m, so
+// that a character's sums of them stay far inside a float and the written
+// BVH's numbers inside the reader's 1e9; headings at most 1e6 rad (their
+// cos/sin stay meaningful). Joint names obey the BVH reader: 1 to 256
+// bytes, no control characters (a newline would end the name), no leading
+// or trailing blank (the reader trims them). End sites: at most kMaxJoints.
+constexpr float kMaxAssetLength = 1e6f;
+constexpr float kMaxAssetHeading = 1e6f;
+constexpr std::size_t kMaxJointName = 256;
+
+bool bounded(float v, float limit) { return std::isfinite(v) && std::fabs(v) <= limit; }
+bool bounded(Vec3 v, float limit) {
+  return bounded(v.x, limit) && bounded(v.y, limit) && bounded(v.z, limit);
+}
+
+std::string bvh_name_problem(const std::string& name) {
+  if (name.empty()) return "is empty";
+  if (name.size() > kMaxJointName) return "is longer than 256 bytes";
+  for (const char ch : name) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7F) return "holds a control character (a BVH file could not hold it)";
+  }
+  if (name.front() == ' ' || name.back() == ' ')
+    return "begins or ends with a space (a BVH reader trims it)";
+  return {};
+}
+
+Status validate_bounds(const Asset& a, const std::string& file) {
+  auto fail = [&](std::string message) -> Status { return Error{file, 0, std::move(message)}; };
+  const Skeleton& s = a.skeleton;
+  for (std::size_t j = 0; j < s.names.size(); ++j)
+    if (const std::string p = bvh_name_problem(s.names[j]); !p.empty())
+      return fail("the name of joint " + std::to_string(j) + " " + p);
+  for (std::size_t j = 0; j < s.offsets.size(); ++j)
+    if (!bounded(s.offsets[j], kMaxAssetLength))
+      return fail("joint " + std::to_string(j) + "'s offset is not finite or above 1e6 m");
+  if (s.end_sites.size() > static_cast<std::size_t>(kMaxJoints))
+    return fail("more than " + std::to_string(kMaxJoints) + " end sites");
+  for (const EndSite& e : s.end_sites)
+    if (!bounded(e.offset, kMaxAssetLength))
+      return fail("an end site's offset is not finite or above 1e6 m");
+  for (std::size_t f = 0; f < a.roots.size(); ++f) {
+    const RootSample& r = a.roots[f];
+    if (!bounded(r.x, kMaxAssetLength) || !bounded(r.z, kMaxAssetLength) ||
+        !bounded(r.height, kMaxAssetLength) || !bounded(r.heading, kMaxAssetHeading))
+      return fail("root sample " + std::to_string(f) +
+                  " is not finite or out of range (positions and height at most 1e6 m, "
+                  "heading at most 1e6 rad)");
+  }
+  for (std::size_t p = 0; p < a.parameter_spaces.size(); ++p) {
+    const ParameterSpace& sp = a.parameter_spaces[p];
+    if (!bounded(sp.origin, kMaxAssetLength) || !bounded(sp.u_min, kMaxAssetLength) ||
+        !bounded(sp.u_max, kMaxAssetLength) || !bounded(sp.v_min, kMaxAssetLength) ||
+        !bounded(sp.v_max, kMaxAssetLength) || !bounded(sp.residual, kMaxAssetLength))
+      return fail("parameter space " + std::to_string(p) + "'s plane lies beyond 1e6 m");
+  }
+  for (const PlanePoint& q : a.hull)
+    if (!bounded(q.a, kMaxAssetLength) || !bounded(q.b, kMaxAssetLength))
+      return fail("a hull point lies beyond 1e6 m");
+  for (std::size_t g = 0; g < a.grid_points.size(); ++g)
+    if (!bounded(a.grid_points[g].reached.a, kMaxAssetLength) ||
+        !bounded(a.grid_points[g].reached.b, kMaxAssetLength))
+      return fail("grid point " + std::to_string(g) + "'s reached point lies beyond 1e6 m");
+  return Ok{};
+}
+
 }  // namespace
 
 Status validate_asset(const Asset& a, const std::string& file) {
   auto fail = [&](std::string message) -> Status { return Error{file, 0, std::move(message)}; };
   if (Status s = validate_skeleton(a.skeleton); !s) return fail(s.error().message);
+  if (Status s = validate_bounds(a, file); !s) return s;
   const int joints = a.joint_count();
   if (joints < 1 || joints > kMaxJoints)
     return fail("the skeleton has " + std::to_string(joints) + " joints (expected 1 to " +

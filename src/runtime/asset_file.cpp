@@ -2,7 +2,9 @@
 
 #include <sys/stat.h>
 
+#include <array>
 #include <bit>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -273,14 +275,28 @@ Status save_asset(const std::string& path, const Asset& asset) {
 
 Result<Asset> load_asset(const std::string& path) {
   struct stat st {};
-  if (::stat(path.c_str(), &st) != 0) return Error{path, 0, "cannot open the file"};
+  // errno tells a missing file from a symlink loop or a folder without access.
+  if (::stat(path.c_str(), &st) != 0) {
+    const int e = errno;
+    return Error{path, 0, std::string("cannot open the file: ") + std::strerror(e),
+                 e == ENOENT ? ErrorCode::kNotFound : ErrorCode::kIo};
+  }
   if (!S_ISREG(st.st_mode)) return Error{path, 0, "not a regular file"};
   if (static_cast<std::uint64_t>(st.st_size) > kMaxAssetBytes)
     return Error{
         path, 0,
         "larger than the " + std::to_string(kMaxAssetBytes >> 30) + " GiB an asset may have"};
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path, 0, "cannot open the file"};
+  if (!in) return Error{path, 0, std::string("cannot open the file: ") + std::strerror(errno)};
+  // The tag first: a large file that is no asset (zeros, a video) is named
+  // so without being read whole (it would say "out of memory" instead).
+  std::array<std::uint8_t, kHeaderBytes> head{};
+  in.read(reinterpret_cast<char*>(head.data()), static_cast<std::streamsize>(head.size()));
+  if (in.gcount() < static_cast<std::streamsize>(sizeof kMagic) ||
+      std::memcmp(head.data(), kMagic, sizeof kMagic) != 0)
+    return deserialize_asset({head.data(), static_cast<std::size_t>(in.gcount())}, path);
+  in.clear();
+  in.seekg(0);
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(st.st_size));
   in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   if (in.gcount() != static_cast<std::streamsize>(bytes.size()))
