@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "fatgraph/core/frame_count.h"
 #include "fatgraph/offline/random.h"
 #include "fatgraph/offline/script_lines.h"
 
@@ -15,6 +16,12 @@ namespace {
 bool parse_double(std::string_view t, double& v) {
   const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
   return ec == std::errc{} && p == t.data() + t.size() && std::isfinite(v);
+}
+
+Error no_such_edge(const rt::Asset& asset, const ScriptEvent& e, const std::string& script_file) {
+  return Error{script_file, e.line,
+               "no fat edge named '" + e.action.substr(0, 60) + "' (give a name or an index 0.." +
+                   std::to_string(asset.fat_edges.size() - 1) + ")"};
 }
 
 }  // namespace
@@ -99,6 +106,12 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
                              const SynthesisOptions& options, const std::string& script_file) {
   if (!(options.seconds > 0.0 && options.seconds <= 86400.0))
     return Error{"", 0, "the length must be between 0 and 86400 seconds"};
+  // Every action name before any work: a typo late in the script (or past
+  // its end) is as wrong as one at its start.
+  for (const ScriptEvent& e : script)
+    if ((e.kind == ScriptEvent::Kind::kAction || e.kind == ScriptEvent::Kind::kDefault) &&
+        asset.find_fat_edge(e.action) < 0)
+      return no_such_edge(asset, e, script_file);
   auto created = rt::Character::create(asset, options.character);
   if (!created) return created.error();
   rt::Character& ch = *created;
@@ -123,7 +136,8 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
 
   const int joints = asset.joint_count();
   const double dt = 1.0 / asset.fps;
-  const int frames = static_cast<int>(std::floor(options.seconds * asset.fps)) + 1;
+  // Bounded: 86400 s at the asset limit of 1000 fps.
+  const int frames = static_cast<int>(frame_count_for(options.seconds, asset.fps));
   Synthesis out;
   out.motion.skeleton = asset.skeleton;
   out.motion.frame_time = dt;
@@ -142,11 +156,7 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
         case ScriptEvent::Kind::kAction:
         case ScriptEvent::Kind::kDefault: {
           const int k = asset.find_fat_edge(e.action);
-          if (k < 0)
-            return Error{script_file, e.line,
-                         "no fat edge named '" + e.action.substr(0, 60) +
-                             "' (give a name or an index 0.." +
-                             std::to_string(asset.fat_edges.size() - 1) + ")"};
+          if (k < 0) return no_such_edge(asset, e, script_file);  // checked above
           if (e.kind == ScriptEvent::Kind::kAction)
             (void)ch.queue_action(k);
           else
