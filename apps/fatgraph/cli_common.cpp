@@ -9,26 +9,96 @@
 #include <iostream>
 #include <sstream>
 
+#include "fatgraph/core/output_guard.h"
 #include "fatgraph/offline/project.h"
 #include "fatgraph/offline/synthetic_walk.h"
 
 namespace fg::cli {
 
+std::optional<double> parse_cli_number(std::string_view text) {
+  // Only what a decimal number is made of: this keeps out "nan", "inf",
+  // hexadecimal and spaces, which std::from_chars or CLI11 would take.
+  if (text.empty() || text.size() > 400 || text.front() == '+' ||
+      text.find_first_not_of("0123456789.-+eE") != std::string_view::npos)
+    return std::nullopt;
+  double x = 0.0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+  if (ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(x))
+    return std::nullopt;
+  return x;
+}
+
+namespace {
+
+// The typed text for a message: at most 40 characters.
+std::string shown(const std::string& text) {
+  return "'" + text.substr(0, 40) + (text.size() > 40 ? "...'" : "'");
+}
+
+}  // namespace
+
 CLI::Validator positive_number(double max, const std::string& what) {
   return CLI::Validator(
       [max, what](std::string& text) -> std::string {
-        double x = 0.0;
-        const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+        const std::optional<double> x = parse_cli_number(text);
         // NaN would pass a plain "> 0" test, and "0 = default" would hide it.
-        if (ec != std::errc() || ptr != text.data() + text.size() || !(x > 0.0 && x <= max)) {
+        if (!x || !(*x > 0.0 && *x <= max)) {
           std::ostringstream range;
-          range << "expected " << what << " above 0 and at most " << max << ", got '"
-                << text.substr(0, 40) << (text.size() > 40 ? "...'" : "'");
+          range << "expected " << what << " above 0 and at most " << max << ", got " << shown(text);
           return range.str();
         }
         return {};
       },
       "POSITIVE");
+}
+
+CLI::Validator number_in(double min, double max, const std::string& what) {
+  return CLI::Validator(
+      [min, max, what](std::string& text) -> std::string {
+        const std::optional<double> x = parse_cli_number(text);
+        if (!x || !(*x >= min && *x <= max)) {
+          std::ostringstream range;
+          range << "expected " << what << " from " << min << " to " << max
+                << " (a decimal number), got " << shown(text);
+          return range.str();
+        }
+        return {};
+      },
+      "NUMBER");
+}
+
+CLI::Validator count_in(std::int64_t min, std::int64_t max) {
+  return CLI::Validator(
+      [min, max](std::string& text) -> std::string {
+        std::int64_t x = 0;
+        const bool digits =
+            !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        const auto [ptr, ec] =
+            digits ? std::from_chars(text.data(), text.data() + text.size(), x)
+                   : std::from_chars_result{text.data(), std::errc::invalid_argument};
+        if (ec != std::errc() || ptr != text.data() + text.size() || x < min || x > max)
+          return "expected a whole number from " + std::to_string(min) + " to " +
+                 std::to_string(max) + ", got " + shown(text);
+        return {};
+      },
+      "N");
+}
+
+CLI::Validator seed_number(std::uint64_t max) {
+  return CLI::Validator(
+      [max](std::string& text) -> std::string {
+        std::uint64_t x = 0;
+        const bool digits =
+            !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        const auto [ptr, ec] =
+            digits ? std::from_chars(text.data(), text.data() + text.size(), x)
+                   : std::from_chars_result{text.data(), std::errc::invalid_argument};
+        if (ec != std::errc() || ptr != text.data() + text.size() || x > max)
+          return "expected a seed: a whole number from 0 to " + std::to_string(max) + ", got " +
+                 shown(text);
+        return {};
+      },
+      "SEED");
 }
 
 CLI::Validator whole_number() {
@@ -51,13 +121,26 @@ CLI::Validator frame_ref_check() {
 
 void add_threads_option(CLI::App& command, int& threads) {
   command.add_option("--threads", threads, "Threads that compute (default: all cores)")
-      ->check(whole_number())  // no sign, no hexadecimal
-      ->check(CLI::Range(0, kMaxThreads));
+      ->check(count_in(0, kMaxThreads));  // no sign, no hexadecimal
 }
 
-bool same_file(const std::string& a, const std::string& b) {
-  std::error_code ec;
-  return std::filesystem::equivalent(a, b, ec) && !ec;
+bool same_file(const std::string& a, const std::string& b) { return is_same_file(a, b); }
+
+int refuse_output_over_inputs(const std::string& option, const std::string& output,
+                              const std::vector<std::string>& inputs) {
+  const Status s = check_output_is_no_input(output, inputs);
+  if (s) return 0;
+  fail(s.error().to_string() + " (option " + option + ")");
+  return 2;  // a usage error: the command line names the same file twice
+}
+
+std::vector<std::string> project_inputs(const std::string& project_path, const Project& project) {
+  std::vector<std::string> files{project_path, project.skeleton};
+  for (const ProjectClip& c : project.clips) {
+    files.push_back(c.path);
+    files.push_back(c.asf);
+  }
+  return files;
 }
 
 void add_import_options(CLI::App& command, ImportArgs& args) {
@@ -83,13 +166,10 @@ void add_import_options(CLI::App& command, ImportArgs& args) {
 Result<ImportOptions> to_import_options(const ImportArgs& args) {
   ImportOptions o;
   if (args.scale != "auto") {
-    double s = 0.0;
-    const auto [ptr, ec] =
-        std::from_chars(args.scale.data(), args.scale.data() + args.scale.size(), s);
-    if (ec != std::errc() || ptr != args.scale.data() + args.scale.size() || !std::isfinite(s) ||
-        s <= 0.0)
+    const std::optional<double> s = parse_cli_number(args.scale);
+    if (!s || !(*s > 0.0))
       return Error{"--scale", 0, "expected a positive number or 'auto', got '" + args.scale + "'"};
-    o.scale = s;
+    o.scale = *s;
   }
   if (args.fps != 0.0) o.fps = args.fps;
   if (args.source_fps != 0.0) o.source_fps = args.source_fps;

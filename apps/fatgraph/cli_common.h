@@ -3,13 +3,20 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/import.h"
 #include "progress_bar.h"
+
+namespace fg {
+struct Project;
+}  // namespace fg
 
 namespace fg::cli {
 
@@ -26,9 +33,29 @@ struct ImportArgs {
 // Highest rate any command accepts (import.h refuses higher ones too).
 inline constexpr double kMaxFps = 10000.0;
 
+// The one parser of numbers typed on the command line: decimal digits with
+// an optional '-', point and exponent, and nothing else. NaN, infinities,
+// hexadecimal ("0x10", which CLI11 itself takes as 16), a '+', spaces and
+// values past a double's range are refused (nullopt).
+std::optional<double> parse_cli_number(std::string_view text);
+
 // A check for options that must be a finite number in (0, max]: refuses
 // NaN, infinities and 0 at parse time (a usage error, exit 2).
 CLI::Validator positive_number(double max, const std::string& what);
+
+// A check for options that must be a number (parse_cli_number) in
+// [min, max]; CLI::Range lets NaN through and CLI11 reads hexadecimal.
+CLI::Validator number_in(double min, double max, const std::string& what);
+
+// A check for integer options: decimal digits only (no sign, exponent or
+// hexadecimal) and a value in [min, max].
+CLI::Validator count_in(std::int64_t min, std::int64_t max);
+
+// A check for seeds: a whole number from 0 to 2^64-1 in decimal. CLI11
+// alone turns "-1", "2^64" and "1e23" into 2^64-1, so different seeds would
+// silently give the same output. `max` for a seed that a file keeps (a
+// project's are signed 64-bit JSON integers).
+CLI::Validator seed_number(std::uint64_t max = UINT64_MAX);
 
 // A check for counts and indices: digits only (CLI11's own NonNegativeNumber
 // prints DBL_MAX in full, and "-1" would wrap in an unsigned option). The
@@ -49,6 +76,17 @@ void add_threads_option(CLI::App& command, int& threads);
 // Whether two paths name the same existing file (an output that would
 // replace an input).
 bool same_file(const std::string& a, const std::string& b);
+
+// The output guard of every command that writes: when `output` (given by
+// `option`, e.g. "-o") is one of `inputs` by identity (core/output_guard.h:
+// same device and inode, through symlinks and hard links), prints one line
+// and returns 2 (a usage error); returns 0 when it is none of them.
+int refuse_output_over_inputs(const std::string& option, const std::string& output,
+                              const std::vector<std::string>& inputs);
+
+// The files a loaded project reads: the project file itself, its clips (and
+// their ASF skeletons) and its character skeleton, for the output guard.
+std::vector<std::string> project_inputs(const std::string& project_path, const Project& project);
 
 // Adds --scale, --fps, --source-fps, --asf and --up to a subcommand.
 void add_import_options(CLI::App& command, ImportArgs& args);

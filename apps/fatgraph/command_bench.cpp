@@ -72,7 +72,7 @@ Command add_bench_parse_command(CLI::App& bench) {
   app->add_option("--file", args->file,
                   "BVH file to parse (default: largest under ../shared/mocap, else synthetic)");
   app->add_option("--repeats", args->repeats, "Timed repetitions (the best is reported)")
-      ->check(CLI::Range(1, 1000));
+      ->check(count_in(1, 1000));
   app->add_flag("--json", args->json, "Print JSON");
   return {app, [args]() -> int {
             std::string name = args->file;

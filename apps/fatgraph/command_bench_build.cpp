@@ -100,7 +100,8 @@ Command add_bench_build_command(CLI::App& bench) {
                   "Write the corpus's BVH files into this folder and keep them (default: a "
                   "temporary folder, removed afterwards)");
   app->add_option("--seed", args->seed, "Seed of the repeats' angles and speeds")
-      ->default_val(2026);
+      ->default_val(2026)
+      ->check(seed_number(UINT32_MAX));
   app->add_flag("--no-baseline", args->no_baseline, "Skip the distance-matrix-only baseline");
   add_threads_option(*app, args->threads);
   app->add_flag("--json", args->json, "Print JSON");

@@ -81,15 +81,15 @@ Command add_bench_distance_command(CLI::App& bench) {
       "Distance matrix time against one same-shape SGEMM and the per-pair reference (same run)");
   app->add_option("--frames", args->frames,
                   "Frames N of the corpus (real clips repeated, else generated)")
-      ->check(CLI::Range(64, 1000000))
+      ->check(count_in(64, 1000000))
       ->default_val(20000);
   app->add_option("--samples", args->samples, "Pairs timed with the reference (scaled up to N²)")
-      ->check(CLI::Range(100, 10000000))
+      ->check(count_in(100, 10000000))
       ->default_val(20000);
   app->add_option("--repeat", args->repeat,
                   "Times the matrix and the SGEMM are each run, alternately; the best run of "
                   "each is compared (shared machines are noisy)")
-      ->check(CLI::Range(1, 100))
+      ->check(count_in(1, 100))
       ->default_val(3);
   add_threads_option(*app, args->threads);
   app->get_option("--threads")

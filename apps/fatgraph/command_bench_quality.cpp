@@ -231,13 +231,13 @@ Command add_bench_quality_command(CLI::App& bench) {
   app->add_option("--seconds", args->seconds, "Seconds synthesized per seed (default 60)")
       ->check(positive_number(3600.0, "a length in seconds"));
   app->add_option("--seeds", args->seeds, "Seeds of random weights at hubs (default 3)")
-      ->check(CLI::Range(1, 100));
+      ->check(count_in(1, 100));
   app->add_option("--out", args->out, "Folder for the pictures (default out/quality)");
   app->add_option("--mocap", args->mocap,
                   "Capture folder (default: FATGRAPH_MOCAP_DIR, else ../shared/mocap)");
   app->add_option("--halflife", args->halflife,
                   "Inertialization half-life in seconds at hubs (default 0.035; 0 = off)")
-      ->check(CLI::Range(0.0, 10.0));
+      ->check(number_in(0.0, 10.0, "a half-life in seconds"));
   app->add_option("--timing", args->timing,
                   "How blends advance: 'durations' (the default: the members' mean duration) or "
                   "'paper' (Eq. (2) as printed), to compare them")

@@ -29,9 +29,9 @@ Command add_bench_runtime_command(CLI::App& bench) {
       bench.add_subcommand("runtime", "Crowd update speed (character-frames per second)");
   app->add_option("asset", args->asset, "Compiled asset (.fg)")->required();
   app->add_option("--characters", args->characters, "Characters (default 1000)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(count_in(1, 1000000));
   app->add_option("--seconds", args->seconds, "Simulated seconds per run (default 5)")
-      ->check(CLI::Range(0.01, 3600.0));
+      ->check(number_in(0.01, 3600.0, "a length in seconds"));
   app->add_option("--weights", args->weights,
                   "Non-zero weights per fat edge: a count or 'all' (default 8)");
   add_threads_option(*app, args->threads);

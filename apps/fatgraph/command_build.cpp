@@ -259,7 +259,7 @@ Command add_build_command(CLI::App& root) {
   app->add_option("-o,--output", args->output, "Project file to write (.fgproj)");
   add_import_options(*app, args->import);
   app->add_option("--window", args->window, "Pose window in frames (default: 1/3 s)")
-      ->check(CLI::Range(0, 1000));
+      ->check(count_in(0, 1000));
   app->add_option("--pose-threshold", args->graph.pose_threshold,
                   "Match threshold on D (default 0.05)")
       ->check(positive_number(1e300, "a threshold"));
@@ -268,10 +268,10 @@ Command add_build_command(CLI::App& root) {
       ->check(positive_number(1e300, "a threshold"));
   app->add_option("--hubs", args->graph.hubs,
                   "Automatic hubs to find (default: all with enough matches)")
-      ->check(CLI::Range(0, kMaxAutomaticHubs));
+      ->check(count_in(0, kMaxAutomaticHubs));
   app->add_option("--min-matches", args->graph.min_matches,
                   "Smallest match set worth a hub (default 3)")
-      ->check(CLI::Range(0, 1000000));
+      ->check(count_in(0, 1000000));
   app->add_option("--min-gap", args->graph.min_gap_s,
                   "Seconds between matches of one hub (default 0.3)")
       ->check(positive_number(kMaxMinGapSeconds, "a duration in seconds"));
@@ -292,10 +292,9 @@ Command add_build_command(CLI::App& root) {
   app->get_option("--fps")->default_val(30.0);
   return {app, [args]() -> int {
             const auto t0 = std::chrono::steady_clock::now();
-            for (const std::string& file : args->files)
-              if (!args->output.empty() && same_file(file, args->output))
-                return fail("-o " + args->output + " is the input " + file +
-                            "; refusing to replace a motion file with the project");
+            std::vector<std::string> inputs = args->files;
+            inputs.insert(inputs.end(), {args->skeleton, args->joint_map, args->import.asf});
+            if (int refused = refuse_output_over_inputs("-o", args->output, inputs)) return refused;
             StageReporter reporter(args->quiet);
             WorkerPool pool(args->threads);
             args->graph.pool = &pool;

@@ -22,17 +22,21 @@ Command add_compile_command(CLI::App& root) {
   app->add_option("project", args->project, "Project file (.fgproj)")->required();
   app->add_option("-o,--output", args->output, "Asset file to write (.fg)")->required();
   app->add_option("--fps", args->fps, "Working rate of the asset (default: the project's)")
-      ->check(CLI::Range(1.0, 1000.0));
+      ->check(number_in(1.0, 1000.0, "a frame rate"));
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress line");
   return {
       app, [args]() -> int {
         const auto t0 = std::chrono::steady_clock::now();
         std::error_code ec;
-        if (std::filesystem::equivalent(args->project, args->output, ec))
-          return fail(args->output + ": the output would replace the project file");
+        if (int refused = refuse_output_over_inputs("-o", args->output, {args->project}))
+          return refused;
         auto project = load_project(args->project);
         if (!project) return fail(project.error());
+        // A source clip too (the project names them; it is read first).
+        if (int refused = refuse_output_over_inputs("-o", args->output,
+                                                    project_inputs(args->project, *project)))
+          return refused;
         CompileOptions options;
         options.fps = args->fps;
         options.progress = terminal_progress("compile", args->quiet);

@@ -58,8 +58,9 @@ Command add_convert_command(CLI::App& root) {
       ->check(CLI::IsMember({"m", "cm", "mm"}))
       ->default_val("m");
   return {app, [args]() -> int {
-            if (same_file(args->in, args->out))
-              return fail(args->out + " is the input file; refusing to replace it");
+            if (int refused =
+                    refuse_output_over_inputs("output", args->out, {args->in, args->import.asf}))
+              return refused;
             auto loaded = load(args->in, args->import);
             if (!loaded) return fail(loaded.error());
             Motion m = std::move(loaded->motion);

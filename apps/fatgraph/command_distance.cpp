@@ -41,11 +41,11 @@ Command add_distance_command(CLI::App& root) {
       ->required();
   app->add_option("--window", args->window,
                   "Frames per window (default: round(fps / 3), 10 at 30 fps)")
-      ->check(CLI::Range(1, 100000));
+      ->check(count_in(1, 100000));
   app->add_option("--png", args->png, "Write the matrix as a heat-map PNG");
   app->add_option("--png-size", args->png_size,
                   "Largest PNG side in pixels (frames are averaged above it)")
-      ->check(CLI::Range(16, 16384))
+      ->check(count_in(16, 16384))
       ->default_val(1024);
   app->add_option("--csv", args->csv, "Write the matrix as CSV (at most 20000 frames)");
   add_import_options(*app, args->import);
@@ -55,12 +55,10 @@ Command add_distance_command(CLI::App& root) {
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress line");
   return {app, [args]() -> int {
-            for (const auto& f : args->files)
-              for (const auto& [flag, out] :
-                   {std::pair{"--csv", &args->csv}, std::pair{"--png", &args->png}})
-                if (!out->empty() && same_file(f, *out))
-                  return fail(std::string(flag) + " " + *out + " is the input " + f +
-                              "; refusing to replace it");
+            std::vector<std::string> inputs = args->files;
+            inputs.push_back(args->import.asf);
+            if (int refused = refuse_output_over_inputs("--csv", args->csv, inputs)) return refused;
+            if (int refused = refuse_output_over_inputs("--png", args->png, inputs)) return refused;
             std::vector<ImportedMotion> clips;
             for (const auto& f : args->files) {
               auto m = load(f, args->import);

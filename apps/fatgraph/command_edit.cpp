@@ -152,7 +152,7 @@ Command add_edit_command(CLI::App& root) {
           ->check(whole_number());
   CLI::Option* hubs_opt =
       thresholds->add_option("--hubs", args->hubs, "Automatic hubs (0 = as many as qualify)")
-          ->check(CLI::Range(0, kMaxAutomaticHubs));
+          ->check(count_in(0, kMaxAutomaticHubs));
   CLI::App* move_edge = app->add_subcommand(
       "move-edge", "Move an edge into another fat edge, or into one of its own");
   move_edge->add_option("--edge", args->edge, "Edge index")->required()->check(whole_number());

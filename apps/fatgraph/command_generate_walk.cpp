@@ -66,14 +66,17 @@ Command add_generate_walk_command(CLI::App& root) {
   app->add_option("-o,--output", args->dir, "Folder to write (created if missing)")->required();
   app->add_option("--steps", args->steps,
                   "Steps per clip, heel strike to heel strike (2 steps = 1 gait cycle)")
-      ->default_val(20);
+      ->default_val(20)
+      ->check(whole_number());
   app->add_option("--seed", args->seed, "Random seed; clip k uses seed + k")
       ->default_val(1)
-      ->check(whole_number());  // "-1" would wrap to 18446744073709551615
-  app->add_option("--fps", args->fps, "Frame rate")->default_val(30.0);
+      ->check(seed_number());  // "-1" would wrap to 18446744073709551615
+  app->add_option("--fps", args->fps, "Frame rate")
+      ->default_val(30.0)
+      ->check(positive_number(kMaxFps, "a frame rate"));
   app->add_option("--clips", args->clips, "Number of clips")
       ->default_val(4)
-      ->check(CLI::Range(1, 1000));
+      ->check(count_in(1, 1000));
   app->add_flag("--json", args->json, "Print the ground truth as JSON");
   return {app, [args]() -> int {
             namespace fs = std::filesystem;

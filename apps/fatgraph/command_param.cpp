@@ -69,16 +69,17 @@ Command add_param_command(CLI::App& root) {
   app->add_option("--joint", args->joint, "Joint of interest (default: chosen automatically)");
   app->add_option("--time", args->time,
                   "Time instance, reference frame at the project's rate (default: automatic)")
-      ->check(CLI::Range(0.0, 1e7));
+      ->check(number_in(0.0, 1e7, "a reference frame"));
   app->add_option("--samples", args->samples, "Weight vectors sampled (default 300)")
-      ->check(CLI::Range(3, 100000));
+      ->check(count_in(3, 100000));
   app->add_option("--grid", args->grid, "Grid points per side (default 32)")
-      ->check(CLI::Range(rt::kMinGrid, rt::kMaxGrid));
-  app->add_option("--seed", args->seed, "Sampling seed (default 1)");
+      ->check(count_in(rt::kMinGrid, rt::kMaxGrid));
+  app->add_option("--seed", args->seed, "Sampling seed (default 1)")
+      ->check(seed_number(static_cast<std::uint64_t>(INT64_MAX)));  // the project keeps it
   app->add_flag("--extrapolate", args->extrapolate,
                 "Reach past the members with negative weights where no convex blend reaches");
   app->add_option("--bound", args->bound, "Most negative weight when extrapolating (default 0.3)")
-      ->check(CLI::Range(0.01, 1.0));
+      ->check(number_in(0.01, 1.0, "a weight bound"));
   app->add_option("--png", args->png, "Draw the parameter space (Figure 4 of the paper) as PNG");
   app->add_option("--svg", args->svg, "The same picture as SVG");
   app->add_flag("--json", args->json, "Print the joint, time, residual, axes and extent as JSON");
@@ -88,6 +89,11 @@ Command add_param_command(CLI::App& root) {
         FileStamp stamp;
         auto project = load_project(args->project, &stamp);
         if (!project) return fail(project.error());
+        const std::vector<std::string> inputs = project_inputs(args->project, *project);
+        if (int refused = refuse_output_over_inputs("--png", args->png, inputs)) return refused;
+        if (int refused = refuse_output_over_inputs("--svg", args->svg, inputs)) return refused;
+        if (!args->png.empty() && !args->svg.empty() && same_file(args->png, args->svg))
+          return refuse_output_over_inputs("--svg", args->svg, {args->png});
         // Compile without parameter spaces: the blender is what is sampled.
         CompileOptions options;
         options.parameterize = false;
@@ -188,8 +194,8 @@ Command add_evaluate_param_command(CLI::App& root) {
   app->add_option("asset", args->asset, "Compiled asset (.fg)")->required();
   app->add_option("--edge", args->edge, "Fat edge: index (0 = the largest) or name (default 0)");
   app->add_option("--targets", args->targets, "Random targets inside and outside (default 200)")
-      ->check(CLI::Range(1, 1000000));
-  app->add_option("--seed", args->seed, "Seed of the targets (default 7)");
+      ->check(count_in(1, 1000000));
+  app->add_option("--seed", args->seed, "Seed of the targets (default 7)")->check(seed_number());
   app->add_flag("--json", args->json, "Print JSON");
   return {
       app, [args]() -> int {

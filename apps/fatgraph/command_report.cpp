@@ -67,14 +67,17 @@ Command add_report_command(CLI::App& root) {
   app->add_option("-o,--output", args->dir,
                   "Folder to write timeline.png, distance.png, summary.json/txt")
       ->required();
-  app->add_option("--width", args->width, "Timeline width in pixels")
-      ->check(CLI::Range(320, 16384));
+  app->add_option("--width", args->width, "Timeline width in pixels")->check(count_in(320, 16384));
   app->add_flag("--json", args->json, "Also print the summary as JSON");
   app->add_flag("--quiet", args->quiet, "No progress line");
   add_threads_option(*app, args->threads);
   return {app, [args]() -> int {
             auto project = load_project(args->project);
             if (!project) return fail(project.error());
+            const std::vector<std::string> inputs = project_inputs(args->project, *project);
+            for (const char* name : {"timeline.png", "distance.png", "summary.json", "summary.txt"})
+              if (int refused = refuse_output_over_inputs("-o", args->dir + "/" + name, inputs))
+                return refused;
             auto clips = import_project_clips(*project);
             if (!clips) return fail(clips.error());
             auto features = build_project_features(*project, *clips);

@@ -49,14 +49,18 @@ Command add_synth_command(CLI::App& root) {
   app->add_option("asset", args->asset, "Compiled asset (.fg)")->required();
   app->add_option("-o,--output", args->output, "BVH file to write")->required();
   app->add_option("--seconds", args->seconds, "Length (default 10)")
-      ->check(CLI::Range(0.001, 86400.0));
+      ->check(number_in(0.001, 86400.0, "a length in seconds"));
   app->add_option("--script", args->script, "Event script (see docs/runtime.md)");
-  app->add_option("--seed", args->seed, "Seed of the random weights (default 1)");
+  app->add_option("--seed", args->seed, "Seed of the random weights (default 1)")
+      ->check(seed_number());
   app->add_option("--halflife", args->halflife,
                   "Inertialization half-life in seconds at hubs (default 0.035; 0 = off)")
-      ->check(CLI::Range(0.0, 10.0));
+      ->check(number_in(0.0, 10.0, "a half-life in seconds"));
   app->add_flag("--json", args->json, "Print the played segments as JSON");
   return {app, [args]() -> int {
+            if (int refused =
+                    refuse_output_over_inputs("-o", args->output, {args->asset, args->script}))
+              return refused;
             auto asset = rt::load_asset(args->asset);
             if (!asset) return fail(asset.error());
             std::vector<ScriptEvent> events;

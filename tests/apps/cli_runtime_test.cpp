@@ -129,7 +129,7 @@ TEST_F(CliRuntime, BadAssetsAndScriptsAreOneLineErrors) {
       2);
   const CliRun same =
       run_cli("compile " + shq(path("walk.fgproj")) + " -o " + shq(path("walk.fgproj")));
-  EXPECT_EQ(same.status, 1);
+  EXPECT_EQ(same.status, 2);  // a usage error, as every output over an input (issue 20)
   EXPECT_FALSE(fs::exists(path("x.bvh")));
 }
 

@@ -371,13 +371,13 @@ TEST_F(Cli, ResamplingIsBounded) {
 
 TEST_F(CliProject, OutputThatIsAnInputIsRefused) {
   const std::string before = read_all(clip0_);
-  expect_one_line_error(run_cli("build " + shq(clip0_) + " -o " + shq(clip0_) + " --quiet"), 1,
+  expect_one_line_error(run_cli("build " + shq(clip0_) + " -o " + shq(clip0_) + " --quiet"), 2,
                         "is the input");
   for (const char* flag : {"--csv", "--png"})
     expect_one_line_error(
-        run_cli("distance " + shq(clip0_) + " " + flag + " " + shq(clip0_) + " --quiet"), 1,
+        run_cli("distance " + shq(clip0_) + " " + flag + " " + shq(clip0_) + " --quiet"), 2,
         "is the input");
-  expect_one_line_error(run_cli("convert " + shq(clip0_) + " " + shq(clip0_)), 1, "is the input");
+  expect_one_line_error(run_cli("convert " + shq(clip0_) + " " + shq(clip0_)), 2, "is the input");
   EXPECT_EQ(read_all(clip0_), before);
 }
 
