@@ -18,6 +18,24 @@ namespace fg::cli {
 
 namespace {
 
+// The first frame that a BVH file cannot hold as our reader reads it (a
+// value that is not finite, or a position beyond the reader's 1e9), or -1.
+// The asset's bounds should make this impossible; this last check keeps a
+// damaged asset from being written as a success (issue 20).
+int first_unwritable_frame(const Motion& m) {
+  constexpr float kMaxWritten = 1e9f;  // bvh_reader.cpp's kMaxMagnitude
+  for (int f = 0; f < m.frame_count; ++f) {
+    for (const Quat& q : m.frame_rotations(f))
+      if (!std::isfinite(q.w) || !std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+        return f;
+    for (const Vec3& t : m.frame_translations(f))
+      if (!(std::fabs(t.x) <= kMaxWritten && std::fabs(t.y) <= kMaxWritten &&
+            std::fabs(t.z) <= kMaxWritten))
+        return f;
+  }
+  return -1;
+}
+
 nlohmann::json quality_json(const MotionQuality& q) {
   return {{"frames", q.frames},
           {"seconds", q.seconds},
@@ -77,6 +95,12 @@ Command add_synth_command(CLI::App& root) {
             o.character.inertialization_halflife = args->halflife;
             auto s = synthesize(*asset, events, o, args->script);
             if (!s) return fail(s.error());
+            if (const int bad = first_unwritable_frame(s->motion); bad >= 0)
+              return fail(args->asset +
+                          ": the motion played from it is not finite or leaves the "
+                          "range a BVH file holds at frame " +
+                          std::to_string(bad) + " (of " + std::to_string(s->motion.frame_count) +
+                          "); nothing written to " + args->output);
             if (Status saved = save_bvh(args->output, s->motion); !saved)
               return fail(saved.error());
             if (args->json) {
