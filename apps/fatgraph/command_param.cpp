@@ -129,6 +129,19 @@ Command add_param_command(CLI::App& root) {
         }
         install_parameterization(*asset, *p);
 
+        // The pictures first: a picture that cannot be written must leave the
+        // project as it was (issue 20), and they are written atomically.
+        ParameterPictureOptions picture;
+        picture.title = "fat edge " + std::to_string(edge) +
+                        (asset->fat_edges[static_cast<std::size_t>(edge)].name.empty()
+                             ? std::string()
+                             : " '" + asset->fat_edges[static_cast<std::size_t>(edge)].name + "'");
+        if (!args->png.empty())
+          if (Status st = write_parameter_png(args->png, *asset, *p, picture); !st)
+            return fail(st.error());
+        if (!args->svg.empty())
+          if (Status st = write_parameter_svg(args->svg, *asset, *p, picture); !st)
+            return fail(st.error());
         // Keep the choices in the project (explicit ones only: automatic
         // stays automatic, so the choice follows later edits).
         ParameterSettings& settings = project->parameterization;
@@ -146,17 +159,6 @@ Command add_param_command(CLI::App& root) {
         settings.edges.push_back(s);
         if (Status st = save_project(args->project, *project, &stamp); !st) return fail(st.error());
 
-        ParameterPictureOptions picture;
-        picture.title = "fat edge " + std::to_string(edge) +
-                        (asset->fat_edges[static_cast<std::size_t>(edge)].name.empty()
-                             ? std::string()
-                             : " '" + asset->fat_edges[static_cast<std::size_t>(edge)].name + "'");
-        if (!args->png.empty())
-          if (Status st = write_parameter_png(args->png, *asset, *p, picture); !st)
-            return fail(st.error());
-        if (!args->svg.empty())
-          if (Status st = write_parameter_svg(args->svg, *asset, *p, picture); !st)
-            return fail(st.error());
         nlohmann::json j = parameter_space_json(*asset, p->space);
         j["fat_edge_name"] = asset->fat_edges[static_cast<std::size_t>(edge)].name;
         j["project_fat_edge"] = project_edge;
