@@ -27,6 +27,7 @@
 #include "author_view.h"
 #include "camera.h"
 #include "fatgraph/core/atomic_file.h"
+#include "fatgraph/core/output_guard.h"
 #include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/png_writer.h"
 #include "fatgraph/offline/project.h"
@@ -47,6 +48,16 @@ int fail(const std::string& m) {
   std::cerr << "fatgraph-viewer: error: " << m << "\n";
   return 1;
 }
+
+// A usage error, as `fatgraph` reports one: one line and exit status 2.
+int usage_error(const std::string& m) {
+  fail(m);
+  return 2;
+}
+
+// Scripts are small; a cap keeps --script /dev/zero or a huge file from
+// taking all memory (read_regular_file also refuses FIFOs and folders).
+constexpr std::uint64_t kMaxScriptBytes = 64u << 20;
 
 Result<rt::Asset> open_asset(const std::string& path) {
   if (path.size() > 7 && path.substr(path.size() - 7) == ".fgproj") {
@@ -135,36 +146,74 @@ int main(int argc, char** argv) {
   int frames = 0, width = 1280, height = 720, crowd = 0;
   app.add_option("file", file, "Compiled asset (.fg) or project (.fgproj)")->required();
   app.add_option("--script", script_file, "Timed input events (see viewer_script.h)");
-  app.add_option("--frames", frames, "Draw this many frames, then exit (fixed 1/60 s steps)")
+  app.add_option("--frames", frames,
+                 "Draw this many frames, then exit (fixed 1/60 s steps). With --script and no "
+                 "--frames the run ends with the frame that plays the script's last event")
       ->check(CLI::Range(1, 10000000));
-  app.add_option("--screenshot", shot, "PNG of the last frame");
+  app.add_option("--screenshot", shot, "PNG of the last frame (of --frames or of the script)");
   app.add_option("--report", report_file, "JSON at exit: frames, frame times, the character");
   app.add_option("--width", width, "Window width (default 1280)")->check(CLI::Range(320, 8192));
   app.add_option("--height", height, "Window height (default 720)")->check(CLI::Range(240, 8192));
   app.add_option("--crowd", crowd, "Crowd characters at the start")->check(CLI::Range(0, 20000));
   app.add_option("--mode", mode_name, "The mode tab at the start: play, author or parameterize")
       ->check(CLI::IsMember({"play", "author", "parameterize"}));
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help exits 0; a usage error exits 2, as fatgraph's do.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   ViewerMode mode = parse_viewer_mode(mode_name).value_or(ViewerMode::kPlay);
+
+  // What the run reads, which nothing it writes may replace (the output
+  // guard of every fatgraph command, core/output_guard.h).
+  std::vector<std::string> inputs{file, script_file};
+  auto refuse_outputs = [&](const std::vector<ViewerEvent>& events) -> std::optional<int> {
+    for (const auto& [option, out] :
+         {std::pair{"--report", &report_file}, std::pair{"--screenshot", &shot}})
+      if (Status s = check_output_is_no_input(*out, inputs); !s)
+        return usage_error(s.error().to_string() + " (option " + option + ")");
+    for (const ViewerEvent& e : events)
+      if (e.kind == ViewerEvent::Kind::kScreenshot)
+        if (Status s = check_output_is_no_input(e.text, inputs); !s)
+          return usage_error(script_file + ":" + std::to_string(e.line) + ": " +
+                             s.error().to_string());
+    return std::nullopt;
+  };
+  if (auto refused = refuse_outputs({})) return *refused;
 
   std::vector<ViewerEvent> script;
   if (!script_file.empty()) {
-    std::ifstream in(script_file);
-    if (!in) return fail(script_file + ": cannot open the file");
-    std::stringstream text;
-    text << in.rdbuf();
-    auto parsed = parse_viewer_script(text.str(), script_file);
+    auto text = read_regular_file(script_file, kMaxScriptBytes);
+    if (!text) return fail(text.error().to_string());
+    auto parsed = parse_viewer_script(*text, script_file);
     if (!parsed) return fail(parsed.error().to_string());
     script = std::move(*parsed);
   }
+  if (auto refused = refuse_outputs(script)) return *refused;
   auto asset = open_asset(file);
   if (!asset) return fail(asset.error().to_string());
+  // Every action the script names, before the window opens (synth refuses
+  // them the same way).
+  for (const ViewerEvent& e : script)
+    if (e.kind == ViewerEvent::Kind::kAction && asset->find_fat_edge(e.text) < 0)
+      return fail(script_file + ":" + std::to_string(e.line) + ": no fat edge named '" +
+                  e.text.substr(0, 60) + "' (give a name or an index 0.." +
+                  std::to_string(asset->fat_edges.size() - 1) + ")");
   // Author mode: the project itself, with its clips and pose features.
   std::optional<AuthorModel> author;
   if (file.size() > 7 && file.substr(file.size() - 7) == ".fgproj") {
     auto opened = AuthorModel::open(file);
     if (!opened) return fail(opened.error().to_string());
     author.emplace(std::move(*opened));
+    // The project's clips are inputs too.
+    const Project& project = author->project();
+    inputs.push_back(project.skeleton);
+    for (const ProjectClip& c : project.clips) {
+      inputs.push_back(c.path);
+      inputs.push_back(c.asf);
+    }
+    if (auto refused = refuse_outputs(script)) return *refused;
   } else if (mode == ViewerMode::kAuthor) {
     return fail(file + ": author mode needs a project (.fgproj), not a compiled asset");
   }
@@ -219,8 +268,15 @@ int main(int argc, char** argv) {
       auto last = std::chrono::steady_clock::now();
       bool pressed[10] = {};
       double prev_x = 0.0, prev_y = 0.0;
-      for (int frame = 0; !glfwWindowShouldClose(window) && (frames == 0 || frame < frames);
+      // Headless with a script and no --frames: run until the script ends
+      // (the frame that plays its last event), then screenshot, report and
+      // exit; without this the run never ended and wrote neither.
+      const bool until_script_end = !script_file.empty() && frames == 0;
+      bool last_frame = false;
+      for (int frame = 0;
+           !last_frame && !glfwWindowShouldClose(window) && (frames == 0 || frame < frames);
            ++frame) {
+        last_frame = frames > 0 && frame == frames - 1;
         const auto t0 = std::chrono::steady_clock::now();
         float dt = fixed_step ? 1.0f / 60.0f
                               : std::min(0.1f, std::chrono::duration<float>(t0 - last).count());
@@ -297,6 +353,8 @@ int main(int argc, char** argv) {
               break;
           }
         }
+
+        if (until_script_end && next_event == script.size()) last_frame = true;
 
         // Author mode shows the scrubbed pose; play waits meanwhile.
         const bool authoring = mode == ViewerMode::kAuthor && author;
@@ -475,9 +533,10 @@ int main(int argc, char** argv) {
         if (mode == ViewerMode::kAuthor && author) author_view.timelines(*author);
         ImGui::Render();
         ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        // A screenshot that cannot be written fails the run, as --screenshot does.
         for (const std::string& s : shots)
-          if (Status st = screenshot(s, fw, fh); !st) std::cerr << st.error().to_string() << "\n";
-        if (!shot.empty() && frames > 0 && frame == frames - 1)
+          if (Status st = screenshot(s, fw, fh); !st) status = fail(st.error().to_string());
+        if (!shot.empty() && last_frame)
           if (Status st = screenshot(shot, fw, fh); !st) status = fail(st.error().to_string());
         glfwSwapBuffers(window);
         frame_ms.push_back(
