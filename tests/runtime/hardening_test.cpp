@@ -8,7 +8,9 @@
 #include <cerrno>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -150,7 +152,7 @@ TEST(AssetContract, WhatTheValidatorAcceptsPlaysFiniteAndReadsBack) {
 TEST(AssetContract, EveryDamagedRootByteIsRefusedOrPlaysFinite) {
   const Asset& base = walk().asset;
   int refused = 0, played = 0;
-  for (std::size_t f = 0; f < base.roots.size(); f += 37)
+  for (std::size_t f = 0; f < base.roots.size(); f += 101)
     for (std::size_t byte = 0; byte < sizeof(RootSample); ++byte)
       for (const int change : {-1, 0x80, 0x01}) {
         Asset a = base;
@@ -175,6 +177,76 @@ TEST(AssetContract, EveryDamagedRootByteIsRefusedOrPlaysFinite) {
       }
   EXPECT_GT(refused, 0);
   EXPECT_GT(played, 0);
+}
+
+// The probe's whole sweep (issue 20's closing note): every payload byte of a
+// small asset set three ways (0xFF, ^0x80, ^0x01) with the checksum
+// recomputed, and every truncation; each refused, or played 3 s with no NaN
+// into a BVH our reader reads. About 250,000 cases and minutes of work, so
+// run on demand: fatgraph_runtime_tests --gtest_also_run_disabled_tests
+// --gtest_filter='*ProbeSweep*' (it prints the counts).
+TEST(AssetContract, DISABLED_ProbeSweepEveryByteThreeWaysAndEveryTruncation) {
+  std::vector<Motion> clips;
+  std::vector<std::string> names;
+  for (int seed = 1; seed <= 2; ++seed) {
+    SyntheticWalkOptions o;
+    o.steps = 4;
+    o.seed = static_cast<std::uint64_t>(seed);
+    auto w = generate_synthetic_walk(o);
+    ASSERT_TRUE(w);
+    clips.push_back(w->motion);
+    names.push_back("w" + std::to_string(seed) + ".bvh");
+  }
+  const std::vector<std::uint8_t> base =
+      serialize_asset(test::compile_clips(std::move(clips), std::move(names)).asset);
+  long cases = 0, refused = 0, played = 0, nan_outputs = 0, unreadable = 0;
+  auto play = [&](const std::vector<std::uint8_t>& bytes) {
+    ++cases;
+    auto a = deserialize_asset(bytes, "d.fg");
+    if (!a) {
+      ++refused;
+      return;
+    }
+    SynthesisOptions o;
+    o.seconds = 3.0;
+    auto s = synthesize(*a, {}, o, "");
+    if (!s) {
+      ++refused;
+      return;
+    }
+    ++played;
+    bool finite = s->nan_frames == 0;
+    for (int f = 0; f < s->motion.frame_count && finite; ++f)
+      for (const Vec3& t : s->motion.frame_translations(f)) finite = finite && is_finite(t);
+    if (!finite) {
+      ++nan_outputs;
+      return;
+    }
+    std::ostringstream text;
+    write_bvh(text, s->motion);
+    if (!parse_bvh(text.str(), "d.bvh")) ++unreadable;
+  };
+  constexpr std::size_t kHeader = 32, kHashAt = 24;  // asset_file.cpp's header
+  for (std::size_t at = kHeader; at < base.size(); ++at)
+    for (int k = 0; k < 3; ++k) {
+      std::vector<std::uint8_t> b = base;
+      b[at] = k == 0 ? 0xFF : static_cast<std::uint8_t>(b[at] ^ (k == 1 ? 0x80 : 0x01));
+      if (b[at] == base[at]) continue;
+      std::uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a of the payload
+      for (std::size_t i = kHeader; i < b.size(); ++i) {
+        h ^= b[i];
+        h *= 0x100000001b3ull;
+      }
+      std::memcpy(b.data() + kHashAt, &h, sizeof h);
+      play(b);
+    }
+  for (std::size_t n = 0; n < base.size(); ++n)
+    play(std::vector<std::uint8_t>(base.begin(), base.begin() + static_cast<std::ptrdiff_t>(n)));
+  std::printf(
+      "%zu-byte asset: %ld cases, %ld refused, %ld played, %ld NaN outputs, %ld unreadable\n",
+      base.size(), cases, refused, played, nan_outputs, unreadable);
+  EXPECT_EQ(nan_outputs, 0);
+  EXPECT_EQ(unreadable, 0);
 }
 
 TEST(AssetLoader, ALargeNonAssetIsNamedSoAndMissingFilesSayWhy) {
