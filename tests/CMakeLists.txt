@@ -20,6 +20,7 @@ add_executable(fatgraph_core_tests
   core/character_mapping_test.cpp
   core/worker_pool_test.cpp
   core/atomic_file_test.cpp
+  core/hardening_test.cpp
   test_paths.cpp
 )
 target_include_directories(fatgraph_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/core)
@@ -66,6 +67,7 @@ add_executable(fatgraph_runtime_tests
   runtime/asset_file_test.cpp
   runtime/character_test.cpp
   runtime/two_bone_ik_test.cpp
+  runtime/hardening_test.cpp
   runtime/allocation_counter.cpp
   test_paths.cpp
 )
@@ -80,9 +82,10 @@ gtest_discover_tests(fatgraph_runtime_tests DISCOVERY_TIMEOUT 60)
 find_package(nlohmann_json 3 REQUIRED)
 # The command line as a user runs it: exit codes and one-line errors.
 add_executable(fatgraph_cli_tests apps/cli_test.cpp apps/cli_runtime_test.cpp apps/cli_demo_test.cpp
-  apps/cli_performers_test.cpp apps/cli_quality_test.cpp test_paths.cpp)
+  apps/cli_performers_test.cpp apps/cli_quality_test.cpp apps/cli_hardening_test.cpp test_paths.cpp)
 target_include_directories(fatgraph_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fatgraph_cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main fatgraph_warnings)
+# The runtime library crafts damaged assets (issue 20) as a hostile user would.
+target_link_libraries(fatgraph_cli_tests PRIVATE fatgraph::runtime nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main fatgraph_warnings)
 target_compile_definitions(fatgraph_cli_tests PRIVATE
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -131,6 +134,7 @@ add_test(NAME fatgraph_subproject COMMAND ${CMAKE_COMMAND} --fresh
 # allocations would be reported) its window under xvfb-run.
 if(FATGRAPH_BUILD_VIEWER)
   add_executable(fatgraph_viewer_tests viewer/viewer_test.cpp viewer/param_model_test.cpp viewer/author_model_test.cpp
+    viewer/viewer_hardening_test.cpp
     test_paths.cpp)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(STB REQUIRED stb)  # stb_image reads the screenshots back

@@ -18,6 +18,24 @@ namespace fg::cli {
 
 namespace {
 
+// The first frame that a BVH file cannot hold as our reader reads it (a
+// value that is not finite, or a position beyond the reader's 1e9), or -1.
+// The asset's bounds should make this impossible; this last check keeps a
+// damaged asset from being written as a success (issue 20).
+int first_unwritable_frame(const Motion& m) {
+  constexpr float kMaxWritten = 1e9f;  // bvh_reader.cpp's kMaxMagnitude
+  for (int f = 0; f < m.frame_count; ++f) {
+    for (const Quat& q : m.frame_rotations(f))
+      if (!std::isfinite(q.w) || !std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+        return f;
+    for (const Vec3& t : m.frame_translations(f))
+      if (!(std::fabs(t.x) <= kMaxWritten && std::fabs(t.y) <= kMaxWritten &&
+            std::fabs(t.z) <= kMaxWritten))
+        return f;
+  }
+  return -1;
+}
+
 nlohmann::json quality_json(const MotionQuality& q) {
   return {{"frames", q.frames},
           {"seconds", q.seconds},
@@ -50,16 +68,20 @@ Command add_synth_command(CLI::App& root) {
   app->add_option("asset", args->asset, "Compiled asset (.fg)")->required();
   app->add_option("-o,--output", args->output, "BVH file to write")->required();
   app->add_option("--seconds", args->seconds, "Length (default 10)")
-      ->check(CLI::Range(0.001, 86400.0));
+      ->check(number_in(0.001, 86400.0, "a length in seconds"));
   app->add_option("--script", args->script, "Event script (see docs/runtime.md)");
-  app->add_option("--seed", args->seed, "Seed of the random weights (default 1)");
+  app->add_option("--seed", args->seed, "Seed of the random weights (default 1)")
+      ->check(seed_number());
   app->add_option("--halflife", args->halflife,
                   "Inertialization half-life in seconds at hubs (default 0.07; 0 = off)")
-      ->check(CLI::Range(0.0, 10.0));
+      ->check(number_in(0.0, 10.0, "a half-life in seconds"));
   app->add_flag("--no-foot-locking", args->no_foot_locking,
                 "Leave the blend's feet as they are (planted feet are locked by default)");
   app->add_flag("--json", args->json, "Print the played segments as JSON");
   return {app, [args]() -> int {
+            if (int refused =
+                    refuse_output_over_inputs("-o", args->output, {args->asset, args->script}))
+              return refused;
             auto asset = rt::load_asset(args->asset);
             if (!asset) return fail(asset.error());
             std::vector<ScriptEvent> events;
@@ -77,6 +99,12 @@ Command add_synth_command(CLI::App& root) {
             o.character.foot_locking = !args->no_foot_locking;
             auto s = synthesize(*asset, events, o, args->script);
             if (!s) return fail(s.error());
+            if (const int bad = first_unwritable_frame(s->motion); bad >= 0)
+              return fail(args->asset +
+                          ": the motion played from it is not finite or leaves the "
+                          "range a BVH file holds at frame " +
+                          std::to_string(bad) + " (of " + std::to_string(s->motion.frame_count) +
+                          "); nothing written to " + args->output);
             if (Status saved = save_bvh(args->output, s->motion); !saved)
               return fail(saved.error());
             if (args->json) {
