@@ -58,6 +58,14 @@ Command add_bench_runtime_command(CLI::App& bench) {
             if (!all) return fail(all.error());
             auto one = run_crowd(*asset, args->characters, 1, args->seconds, k);
             if (!one) return fail(one.error());
+            // What foot locking (on by default) costs: the same on one
+            // thread without it.
+            rt::CharacterOptions unlocked;
+            unlocked.foot_locking = false;
+            auto free_feet = run_crowd(*asset, args->characters, 1, args->seconds, k, unlocked);
+            if (!free_feet) return fail(free_feet.error());
+            const double free_ns =
+                free_feet->seconds * 1e9 / static_cast<double>(free_feet->char_frames);
             const double base = run_copy_fk_baseline(*asset, args->characters, args->seconds);
             const double per_s = static_cast<double>(all->char_frames) / all->seconds;
             const double per_s_1 = static_cast<double>(one->char_frames) / one->seconds;
@@ -72,7 +80,8 @@ Command add_bench_runtime_command(CLI::App& bench) {
                              {"one_thread",
                               {{"threads", 1},
                                {"char_frames_per_s", per_s_1},
-                               {"ns_per_char_frame", 1e9 / per_s_1}}},
+                               {"ns_per_char_frame", 1e9 / per_s_1},
+                               {"ns_per_char_frame_without_foot_locking", free_ns}}},
                              {"baseline_copy_fk_ns_per_char_frame", base_ns},
                              {"one_thread_ratio_to_baseline", (1e9 / per_s_1) / base_ns}};
             if (args->json) {
@@ -86,7 +95,9 @@ Command add_bench_runtime_command(CLI::App& bench) {
                       << "  1 thread:  " << per_s_1 << " character-frames/s (" << 1e9 / per_s_1
                       << " ns each), " << (1e9 / per_s_1) / base_ns
                       << "x a same-run copy of one frame plus forward kinematics (" << base_ns
-                      << " ns)\n";
+                      << " ns)\n"
+                      << "  1 thread without foot locking: " << free_ns << " ns each (locking "
+                      << (1e9 / per_s_1) / free_ns << "x)\n";
             return 0;
           }};
 }

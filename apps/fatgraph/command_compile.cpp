@@ -1,5 +1,6 @@
 // `fatgraph compile NAME.fgproj -o NAME.fg`: the run-time asset of a project.
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -85,6 +86,14 @@ Command add_compile_command(CLI::App& root) {
           }
           std::cout << "\n";
         }
+        for (const auto& leg : j["legs"])
+          std::cout << "  leg " << leg["hip"].get<std::string>() << " > "
+                    << leg["knee"].get<std::string>() << " > " << leg["ankle"].get<std::string>()
+                    << " > " << leg["contact"].get<std::string>() << ": planted "
+                    << std::lround(100.0 * leg["planted_share"].get<double>())
+                    << "% of the frames (foot locking)\n";
+        if (j["legs"].empty())
+          std::cout << "  no legs found: characters play without foot locking\n";
         return 0;
       }};
 }
@@ -115,6 +124,21 @@ nlohmann::json asset_summary(const rt::Asset& a) {
                               {"reference", e.reference},
                               {"frames_min", shortest},
                               {"frames_max", longest}});
+  }
+  // The legs foot locking plants, and the share of frames each is planted.
+  j["legs"] = nlohmann::json::array();
+  const auto name = [&](int joint) { return a.skeleton.names[static_cast<std::size_t>(joint)]; };
+  for (std::size_t l = 0; l < a.legs.size(); ++l) {
+    const rt::Leg& g = a.legs[l];
+    long planted = 0;
+    for (std::size_t f = l; f < a.contacts.size(); f += a.legs.size()) planted += a.contacts[f];
+    j["legs"].push_back(
+        {{"hip", name(g.hip)},
+         {"knee", name(g.knee)},
+         {"ankle", name(g.ankle)},
+         {"contact", name(g.contact)},
+         {"planted_share",
+          a.frame_count() > 0 ? static_cast<double>(planted) / a.frame_count() : 0.0}});
   }
   return j;
 }
