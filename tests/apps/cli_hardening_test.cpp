@@ -216,10 +216,17 @@ TEST_F(CliHardening, NonAssetsAndMissingFilesSayWhatTheyAre) {
   std::ofstream(path("z.fg")).close();
   std::error_code ec;
   fs::resize_file(path("z.fg"), 3900ull << 20, ec);
+  // Under a 2 GB address-space cap (reading it whole would run out of
+  // memory); sanitizers reserve terabytes of address space, so there the
+  // cap cannot apply and only the message is checked.
+#ifdef FATGRAPH_SANITIZED
+  const std::string cap;
+#else
+  const std::string cap = "ulimit -v 2000000; ";
+#endif
   if (!ec)
-    expect_one_line(
-        run_cli("synth " + shq(path("z.fg")) + " -o " + shq(path("z.bvh")), "ulimit -v 2000000; "),
-        1, "not a fatgraph asset");
+    expect_one_line(run_cli("synth " + shq(path("z.fg")) + " -o " + shq(path("z.bvh")), cap), 1,
+                    "not a fatgraph asset");
   fs::remove(path("z.fg"));
   expect_one_line(run_cli("synth " + shq(path("nothing.fg")) + " -o " + shq(path("z.bvh"))), 1,
                   "No such file");
