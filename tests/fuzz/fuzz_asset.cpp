@@ -71,6 +71,13 @@ bool finite(const fg::Transform& t) {
 
 }  // namespace
 
+// The base asset is compiled before the first input: under the fuzzer's
+// instrumentation that takes longer than the per-input timeout.
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  (void)base_asset();
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::vector<std::uint8_t> bytes;
   if (size > 0 && data[0] == 0) {
