@@ -25,6 +25,31 @@ bool is_ancestor(const Skeleton& s, int a, int b) {  // a above b (or equal)
   return false;
 }
 
+// Every joint's world position per frame (frame-major) and its mean height
+// over the frames: what the feet, contacts and knees are found from.
+struct WorldPositions {
+  std::vector<Vec3> pos;
+  std::vector<double> mean_y;
+  int joints = 0;
+  Vec3 at(int f, int j) const {
+    return pos[static_cast<std::size_t>(f) * static_cast<std::size_t>(joints) +
+               static_cast<std::size_t>(j)];
+  }
+};
+
+WorldPositions world_positions(const Motion& m) {
+  WorldPositions w;
+  w.joints = m.joint_count();
+  const auto joints = static_cast<std::size_t>(w.joints);
+  w.pos.resize(static_cast<std::size_t>(m.frame_count) * joints);
+  std::vector<Transform> scratch(joints);
+  global_positions(m, w.pos, scratch);
+  w.mean_y.assign(joints, 0.0);
+  for (int f = 0; f < m.frame_count; ++f)
+    for (int j = 0; j < w.joints; ++j) w.mean_y[static_cast<std::size_t>(j)] += w.at(f, j).y;
+  return w;
+}
+
 }  // namespace
 
 MotionQuality measure_quality(const Motion& m) {
@@ -41,18 +66,11 @@ MotionQuality measure_quality(const Motion& m) {
   q.height = measure_height(m);
   const double fps = m.fps();
 
-  std::vector<Vec3> pos(static_cast<std::size_t>(m.frame_count) * static_cast<std::size_t>(joints));
-  std::vector<Transform> scratch(static_cast<std::size_t>(joints));
-  global_positions(m, pos, scratch);
-  auto at = [&](int f, int j) {
-    return pos[static_cast<std::size_t>(f) * static_cast<std::size_t>(joints) +
-               static_cast<std::size_t>(j)];
-  };
+  const WorldPositions world = world_positions(m);
+  auto at = [&](int f, int j) { return world.at(f, j); };
+  const std::vector<double>& mean_y = world.mean_y;  // sums: only their order counts
 
   // Feet: the lowest joint on average and the lowest one on another branch.
-  std::vector<double> mean_y(static_cast<std::size_t>(joints), 0.0);
-  for (int f = 0; f < m.frame_count; ++f)
-    for (int j = 0; j < joints; ++j) mean_y[static_cast<std::size_t>(j)] += at(f, j).y;
   int a = 0;
   for (int j = 1; j < joints; ++j)
     if (mean_y[static_cast<std::size_t>(j)] < mean_y[static_cast<std::size_t>(a)]) a = j;
@@ -167,17 +185,10 @@ std::vector<double> knee_angle_steps(const Motion& m) {
   const int joints = m.joint_count();
   if (m.frame_count < 2 || joints < 2) return steps;
   const double h = measure_height(m);
-  std::vector<Vec3> pos(static_cast<std::size_t>(m.frame_count) * static_cast<std::size_t>(joints));
-  std::vector<Transform> scratch(static_cast<std::size_t>(joints));
-  global_positions(m, pos, scratch);
-  auto at = [&](int f, int j) {
-    return pos[static_cast<std::size_t>(f) * static_cast<std::size_t>(joints) +
-               static_cast<std::size_t>(j)];
-  };
-  std::vector<double> mean_y(static_cast<std::size_t>(joints), 0.0);
-  for (int f = 0; f < m.frame_count; ++f)
-    for (int j = 0; j < joints; ++j) mean_y[static_cast<std::size_t>(j)] += at(f, j).y;
-  for (double& v : mean_y) v /= m.frame_count;
+  WorldPositions world = world_positions(m);
+  auto at = [&](int f, int j) { return world.at(f, j); };
+  for (double& v : world.mean_y) v /= m.frame_count;
+  const std::vector<double>& mean_y = world.mean_y;
   const std::vector<rt::Leg> legs = find_legs(m.skeleton, mean_y, h);
   if (legs.empty()) return steps;
   auto angle = [&](int f, const rt::Leg& l) {
