@@ -504,6 +504,19 @@ int main(int argc, char** argv) {
               ImGui::Text("Target %.2f m outside the reachable region",
                           play.target_report().outside);
             ImGui::Separator();
+            // Foot locking (docs/foot_locking.md): planted feet held by IK.
+            if (!asset->legs.empty()) {
+              bool locking = play.character().foot_locking();
+              if (ImGui::Checkbox("foot locking", &locking))
+                play.character().set_foot_locking(locking);
+              for (std::size_t l = 0; l < asset->legs.size() && l < 2; ++l) {
+                if (l > 0) ImGui::SameLine();
+                ImGui::Text(
+                    "%s %s",
+                    asset->skeleton.names[static_cast<std::size_t>(asset->legs[l].contact)].c_str(),
+                    play.character().foot_planted(static_cast<int>(l)) ? "planted" : "free");
+              }
+            }
             if (ImGui::SliderInt("crowd", &crowd_slider, 0, 5000)) play.set_crowd(crowd_slider);
             // Means over the last 60 frames: the whole frame, and the run-time
             // update (every character's blend, time warp, root and FK).

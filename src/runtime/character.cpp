@@ -129,6 +129,8 @@ constexpr int kTargetRefinements = 6;
 
 // The longest glide of a foot that touches down moving (times the height).
 constexpr float kMostGlide = 0.03f;
+// A released foot this close to the blend (times the height) is settled.
+constexpr float kSettled = 5e-4f;
 
 }  // namespace
 
@@ -197,6 +199,11 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
         c.ik_joints_.push_back(j);
     std::reverse(c.ik_joints_.begin() + static_cast<std::ptrdiff_t>(start), c.ik_joints_.end());
   }
+  for (std::size_t l = 0; l < asset.legs.size(); ++l)
+    for (std::size_t k = l + 1; k < asset.legs.size(); ++k)
+      for (int j = asset.legs[k].contact; j >= 0;
+           j = asset.skeleton.parents[static_cast<std::size_t>(j)])
+        c.feet_[l].moves_later_leg |= j == asset.legs[l].hip;
   c.spaces_.resize(asset.fat_edges.size());
   for (std::size_t k = 0; k < asset.fat_edges.size(); ++k)
     c.spaces_[k] = find_parameter_space(asset, static_cast<int>(k));
@@ -806,8 +813,25 @@ void Character::leg_globals() {
   }
 }
 
+void Character::set_foot_locking(bool on) { options_.foot_locking = on; }
+
 void Character::lock_feet(float dt) {
-  if (!options_.foot_locking || feet_.empty()) return;
+  if (feet_.empty()) return;
+  // Switched off: feet still held or springing back are released and
+  // settle as usual; once all are the blend's, nothing more runs.
+  if (!options_.foot_locking) {
+    bool settled = true;
+    for (const Foot& f : feet_)
+      settled =
+          settled && !f.planted && f.offset.x == 0.0f && f.offset.y == 0.0f && f.offset.z == 0.0f;
+    if (settled) {
+      for (Foot& f : feet_) {
+        f.seen = false;  // switched on again: start afresh
+        f.contact = 0.0f;
+      }
+      return;
+    }
+  }
   const Asset& a = *asset_;
   const std::size_t legs = feet_.size();
   // The blended labels, from the frames blend_pose() just sampled.
@@ -830,7 +854,7 @@ void Character::lock_feet(float dt) {
     Foot& foot = feet_[l];
     const Leg& leg = a.legs[l];
     const Vec3 blend = globals_[static_cast<std::size_t>(leg.contact)].translation;
-    const bool wants = foot.contact >= 0.5f;
+    const bool wants = options_.foot_locking && foot.contact >= 0.5f;
     if (!wants) foot.armed = true;
     if (!foot.seen) {
       // The first pose: planted where the blend puts the foot.
@@ -882,6 +906,13 @@ void Character::lock_feet(float dt) {
     // Planted, the foot is the lock plus the decaying glide (the offset then
     // counts from the lock); free, the blend plus the release offset.
     const Vec3 shown = foot.planted ? foot.lock + foot.offset : blend + foot.offset;
+    // A released foot back on the blend within a millimetre (and slow) is
+    // the blend's again: no IK until its next touch-down.
+    if (!foot.planted && length(foot.offset) < kSettled * a.height &&
+        length(foot.offset_velocity) < kSettled * a.height * y_free) {
+      foot.offset = foot.offset_velocity = Vec3{};
+      continue;
+    }
     const Vec3 move = shown - blend;
     if (dot(move, move) < 1e-10f) continue;
     const auto hip = static_cast<std::size_t>(leg.hip), knee = static_cast<std::size_t>(leg.knee),
@@ -902,9 +933,9 @@ void Character::lock_feet(float dt) {
     rotations_[hip] = turned(rotations_[hip], hip_world, ik.hip);
     rotations_[knee] = turned(rotations_[knee], knee_world, ik.knee);
     rotations_[ankle] = turned(rotations_[ankle], ankle_world, conjugate(ik.hip * ik.knee));
-    // A later leg may hang from joints this one moved only in a strange
-    // rig; refresh the chain for it all the same.
-    if (l + 1 < legs) leg_globals();
+    // A later leg hanging below this one's hip (a strange rig: legs found
+    // offline never share one) needs the chain again.
+    if (foot.moves_later_leg) leg_globals();
   }
 }
 

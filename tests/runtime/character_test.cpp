@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -269,6 +270,53 @@ TEST(Character, PlantedFeetStayPutAndLetGoSmoothly) {
   EXPECT_LT(locked_slide, 0.05 * free_slide);
   // No jump of a foot larger than a swinging foot's step (5 m/s at 30 fps).
   EXPECT_LT(worst_jump, 5.0f / 30.0f);
+}
+
+// Switching foot locking off while walking lets the planted feet go without
+// a jump and ends on the blend's own pose (the same as a character that never
+// locked); switching it on again plants feet at their next touch-down.
+TEST(Character, FootLockingSwitchesOffSmoothlyAndOnAgain) {
+  const Asset& a = walk().asset;
+  ASSERT_EQ(a.legs.size(), 2u);
+  auto ch = Character::create(a);
+  auto free = Character::create(a, {.foot_locking = false});
+  ASSERT_TRUE(ch && free);
+  auto contacts = [&](Character& c) {
+    const std::span<const Transform> g = c.forward_kinematics();
+    return std::array<Vec3, 2>{g[static_cast<std::size_t>(a.legs[0].contact)].translation,
+                               g[static_cast<std::size_t>(a.legs[1].contact)].translation};
+  };
+  int planted = 0;
+  for (int f = 0; f < 90; ++f) {
+    ch->update(1.0f / 30.0f);
+    free->update(1.0f / 30.0f);
+    planted += ch->foot_planted(0) + ch->foot_planted(1);
+  }
+  EXPECT_GT(planted, 60);
+  ch->set_foot_locking(false);
+  EXPECT_FALSE(ch->foot_locking());
+  std::array<Vec3, 2> last = contacts(*ch);
+  float worst_jump = 0.0f;
+  for (int f = 0; f < 60; ++f) {
+    ch->update(1.0f / 30.0f);
+    free->update(1.0f / 30.0f);
+    const std::array<Vec3, 2> now = contacts(*ch);
+    for (int l = 0; l < 2; ++l) worst_jump = std::max(worst_jump, length(now[l] - last[l]));
+    last = now;
+    EXPECT_FALSE(ch->foot_planted(0) || ch->foot_planted(1));
+  }
+  EXPECT_LT(worst_jump, 5.0f / 30.0f);  // no faster than a swinging foot
+  // Two seconds later both play the blend's pose exactly.
+  const std::array<Vec3, 2> mine = contacts(*ch), theirs = contacts(*free);
+  EXPECT_LT(length(mine[0] - theirs[0]), 1e-5f);
+  EXPECT_LT(length(mine[1] - theirs[1]), 1e-5f);
+  ch->set_foot_locking(true);
+  planted = 0;
+  for (int f = 0; f < 60; ++f) {
+    ch->update(1.0f / 30.0f);
+    planted += ch->foot_planted(0) + ch->foot_planted(1);
+  }
+  EXPECT_GT(planted, 30);
 }
 
 TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {

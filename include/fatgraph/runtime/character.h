@@ -196,6 +196,13 @@ class Character {
   std::span<const Quat> local_rotations() const { return rotations_; }
   const Asset& asset() const { return *asset_; }
 
+  // Switches foot locking (CharacterOptions::foot_locking) on or off from
+  // the next update. Off, planted feet are released as at a lift-off and
+  // spring back to the blend; on, legs start planting at their next
+  // touch-down. No allocation.
+  void set_foot_locking(bool on);
+  bool foot_locking() const { return options_.foot_locking; }
+
   // Foot locking's state per leg (Asset::legs order) after the last update:
   // whether the leg is planted and where its contact joint comes to rest
   // (world; a touch-down glides there within a few half-lives), and the
@@ -297,7 +304,8 @@ class Character {
     float contact = 0.0f;
     bool planted = false;
     bool seen = false;
-    bool armed = true;  // may plant at the next touch-down
+    bool armed = true;               // may plant at the next touch-down
+    bool moves_later_leg = false;    // a later leg hangs below this hip
     Vec3 lock{}, last{}, offset{}, offset_velocity{};
   };
   std::vector<Foot> feet_;
