@@ -873,6 +873,11 @@ void Character::lock_feet(float dt) {
     foot.offset = (foot.offset + j * dt) * e;
     foot.offset_velocity = (foot.offset_velocity - j * (y * dt)) * e;
     if (foot.planted) {
+      // A lock holds the foot along the floor only; its height is the
+      // blend's. A foot that plants while still coming down (a hub that
+      // joins a swing's end to a stance's start) then lands where the
+      // blend lands it, instead of being held in the air and torn.
+      foot.lock.y = blend.y;
       const bool stretched = length(blend - foot.lock) > unlock;
       if (!wants || stretched) {
         // Let go from where the foot is shown, at its velocity: the offset
@@ -892,16 +897,16 @@ void Character::lock_feet(float dt) {
       // offset x = -v / y and velocity v, the spring gives x(t) = x e^(-y t)
       // (no overshoot, so no slide back). The glide is capped so that a
       // foot landing fast is not carried far.
-      // Along the floor only: a foot still sinking must not be locked
-      // below where it lands (the leg would stretch for it).
+      // Along the floor only (the lock holds no height).
       const Vec3 shown_velocity = velocity + foot.offset_velocity;
       Vec3 glide{shown_velocity.x / y_plant, 0.0f, shown_velocity.z / y_plant};
       const float most = kMostGlide * a.height;
       if (length(glide) > most) glide = glide * (most / length(glide));
+      // The height keeps its release offset and velocity (see above).
       foot.planted = true;
-      foot.lock = blend + foot.offset + glide;
-      foot.offset = -glide;
-      foot.offset_velocity = glide * y_plant;
+      foot.lock = Vec3{blend.x + foot.offset.x + glide.x, blend.y, blend.z + foot.offset.z + glide.z};
+      foot.offset = Vec3{-glide.x, foot.offset.y, -glide.z};
+      foot.offset_velocity = Vec3{glide.x * y_plant, foot.offset_velocity.y, glide.z * y_plant};
     }
     // Planted, the foot is the lock plus the decaying glide (the offset then
     // counts from the lock); free, the blend plus the release offset.

@@ -41,9 +41,15 @@ TwoBoneSolution solve_two_bone_ik(const TwoBoneChain& chain, Vec3 target, Vec3 h
     return out;
   }
   // The reach: softened near the full length, at least the folded length.
+  // The softening starts no earlier than the chain's own extension: a
+  // target the leg as given already reaches (a walking leg in mid-stance
+  // is within 3% of straight) is met exactly, else a held foot would sink
+  // short of it and slide as the hip passes over it.
   const float full = l1 + l2;
-  const float soft = kSoftReach * full;
-  const float start = full - soft;
+  const float own = length(chain.ankle - chain.hip);
+  const float start =
+      std::clamp(own, (1.0f - kSoftReach) * full, (1.0f - kLeastSoftReach) * full);
+  const float soft = full - start;
   float reach = d;
   if (d > start) reach = start + soft * (1.0f - std::exp(-(d - start) / soft));
   reach = std::max(reach, std::fabs(l1 - l2) + 1e-4f * full);

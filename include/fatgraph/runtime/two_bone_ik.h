@@ -34,7 +34,11 @@ struct TwoBoneSolution {
 // Fraction of the leg's length over which the reach is softened (see the
 // top of the file): the ankle comes within 1% of the length of a target at
 // the length, and never straightens the knee fully.
+// The band starts at the chain's own hip-to-ankle distance where that is
+// longer (a target the given leg reaches is met exactly), but never later
+// than kLeastSoftReach of the length before it.
 inline constexpr float kSoftReach = 0.03f;
+inline constexpr float kLeastSoftReach = 0.005f;
 
 // `hinge_axis`: the world axis the knee bends about (the knee's own hinge,
 // pointing along cross(hip - knee, ankle - knee) for a normally bent knee;
