@@ -115,4 +115,35 @@ TEST_F(CliPerformers, RefusalsAreOneLineNamingClipAndJointOrMapLine) {
   EXPECT_FALSE(fs::exists(dir_ / "x.fgproj"));
 }
 
+// Ten two-step takes rarely come back to one pose: at the default threshold
+// the largest loop is a 0.33 s piece of one take, and build says so; the
+// threshold bench/quality_corpora.txt gives the sneaking joins most of them.
+TEST_F(CliPerformers, BuildWarnsWhenTheLargestLoopIsAThinPiece) {
+  std::string all;
+  for (const auto& entry : fs::directory_iterator(sneak_)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext == ".amc" || ext == ".AMC") all += " " + shq(entry.path().string());
+  }
+  const std::string project = (dir_ / "all.fgproj").string();
+  const CliRun thin = run_cli("build --quiet --json" + all + " -o " + shq(project));
+  ASSERT_EQ(thin.status, 0) << thin.err;
+  EXPECT_NE(thin.err.find("warning: the largest loop a character can play holds 1% of the "
+                          "motion (1 segment): the takes rarely come back to a pose within "
+                          "the pose threshold 0.05."),
+            std::string::npos)
+      << thin.err;
+  const auto thin_parts = nlohmann::json::parse(thin.out)["connected_parts"];
+  ASSERT_FALSE(thin_parts.empty());
+  EXPECT_LT(thin_parts[0]["share"].get<double>(), 0.05);
+
+  const CliRun joined =
+      run_cli("build --quiet --json --pose-threshold 0.11" + all + " -o " + shq(project));
+  ASSERT_EQ(joined.status, 0) << joined.err;
+  EXPECT_EQ(joined.err, "");
+  const auto parts = nlohmann::json::parse(joined.out)["connected_parts"];
+  ASSERT_EQ(parts.size(), 1u);
+  EXPECT_GT(parts[0]["share"].get<double>(), 0.6);
+  EXPECT_GE(parts[0]["segments"].get<int>(), 15);
+}
+
 }  // namespace
