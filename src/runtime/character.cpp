@@ -904,7 +904,8 @@ void Character::lock_feet(float dt) {
       if (length(glide) > most) glide = glide * (most / length(glide));
       // The height keeps its release offset and velocity (see above).
       foot.planted = true;
-      foot.lock = Vec3{blend.x + foot.offset.x + glide.x, blend.y, blend.z + foot.offset.z + glide.z};
+      foot.lock =
+          Vec3{blend.x + foot.offset.x + glide.x, blend.y, blend.z + foot.offset.z + glide.z};
       foot.offset = Vec3{-glide.x, foot.offset.y, -glide.z};
       foot.offset_velocity = Vec3{glide.x * y_plant, foot.offset_velocity.y, glide.z * y_plant};
     }

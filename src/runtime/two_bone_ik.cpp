@@ -47,8 +47,7 @@ TwoBoneSolution solve_two_bone_ik(const TwoBoneChain& chain, Vec3 target, Vec3 h
   // short of it and slide as the hip passes over it.
   const float full = l1 + l2;
   const float own = length(chain.ankle - chain.hip);
-  const float start =
-      std::clamp(own, (1.0f - kSoftReach) * full, (1.0f - kLeastSoftReach) * full);
+  const float start = std::clamp(own, (1.0f - kSoftReach) * full, (1.0f - kLeastSoftReach) * full);
   const float soft = full - start;
   float reach = d;
   if (d > start) reach = start + soft * (1.0f - std::exp(-(d - start) / soft));
