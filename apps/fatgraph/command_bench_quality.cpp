@@ -143,6 +143,8 @@ nlohmann::json result_json(const CorpusResult& r) {
   if (f.measured)
     j["targets"].update({{"count", f.targets},
                          {"step_m", f.step_m},
+                         {"turn_needed_deg", f.turn_needed_deg},
+                         {"turn_most_deg", f.turn_most_deg},
                          {"target_mean", f.target_mean},
                          {"target_p95", f.target_p95},
                          {"prediction_mean", f.prediction_mean},
@@ -204,8 +206,12 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
               << fixed(s.knee_step_max, 3) << " vs " << fixed(t.knee_step_p999, 3) << " | ";
     if (q.targets.measured)
       std::cout << fixed(100.0 * q.targets.target_mean, 1) << ", "
-                << fixed(100.0 * q.targets.target_p95, 1) << " (" << q.targets.targets << ") | "
-                << fixed(100.0 * q.targets.prediction_mean, 2) << ", "
+                << fixed(100.0 * q.targets.target_p95, 1) << " (" << q.targets.targets
+                << (q.targets.turn_most_deg < 1.5 * q.targets.turn_needed_deg
+                        ? "; " + fixed(q.targets.turn_needed_deg, 0) + "° a step asked, members " +
+                              "turn ≤ " + fixed(q.targets.turn_most_deg, 0) + "°"
+                        : std::string())
+                << ") | " << fixed(100.0 * q.targets.prediction_mean, 2) << ", "
                 << fixed(100.0 * q.targets.prediction_p95, 2) << " | ";
     else
       std::cout << "n/a | n/a | ";

@@ -16,6 +16,7 @@ Command add_compile_command(CLI::App& root) {
   struct Args {
     std::string project, output;
     double fps = 0.0;
+    double heading_smoothing = kDefaultHeadingSmoothing;
     bool json = false, quiet = false;
   };
   auto args = std::make_shared<Args>();
@@ -24,6 +25,10 @@ Command add_compile_command(CLI::App& root) {
   app->add_option("-o,--output", args->output, "Asset file to write (.fg)")->required();
   app->add_option("--fps", args->fps, "Working rate of the asset (default: the project's)")
       ->check(number_in(1.0, 1000.0, "a frame rate"));
+  app->add_option("--heading-smoothing", args->heading_smoothing,
+                  "Seconds over which each clip's facing is smoothed into the heading (default "
+                  "0.25; 0 = each frame's own facing)")
+      ->check(number_in(0.0, kMaxHeadingSmoothing, "a duration in seconds"));
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress line");
   return {
@@ -40,6 +45,7 @@ Command add_compile_command(CLI::App& root) {
           return refused;
         CompileOptions options;
         options.fps = args->fps;
+        options.heading_smoothing = args->heading_smoothing;
         options.progress = terminal_progress("compile", args->quiet);
         CompileReport report;
         auto asset = compile_loaded_project(*project, args->project, options, &report,

@@ -57,6 +57,32 @@ std::vector<int> chain_up(const Skeleton& s, int joint, int stop) {
   return chain;
 }
 
+// The root's mean direction of travel in its own frame (perpendicular to
+// `up`), weighted by speed over the frames that move faster than 0.3 m/s,
+// when that direction is consistent (the mean over the mean length at
+// least kConsistentTravel); else the zero vector.
+constexpr double kConsistentTravel = 0.8;
+Vec3 travel_axis(const std::vector<Motion>& clips, Vec3 up) {
+  double sx = 0.0, sy = 0.0, sz = 0.0, total = 0.0;
+  for (const Motion& m : clips) {
+    const double fps = m.frame_time > 0.0 ? m.fps() : 30.0;
+    for (int f = 0; f + 1 < m.frame_count; ++f) {
+      Vec3 v = m.root_translation(f + 1) - m.root_translation(f);
+      v.y = 0.0f;
+      if (length(v) * fps < 0.3) continue;
+      Vec3 local = rotate(conjugate(m.frame_rotations(f)[0]), v);
+      local = local - up * dot(local, up);
+      sx += local.x;
+      sy += local.y;
+      sz += local.z;
+      total += length(local);
+    }
+  }
+  const Vec3 mean{static_cast<float>(sx), static_cast<float>(sy), static_cast<float>(sz)};
+  if (!(total > 0.0) || length(mean) < kConsistentTravel * total) return {};
+  return normalize(mean);
+}
+
 // The heading axis in the root's own frame: the direction the body faces,
 // perpendicular to the root's mean up direction. Its floor projection in
 // the world is the heading (+Z of every segment's start frame), so a walk
@@ -115,7 +141,15 @@ Vec3 heading_axis(const std::vector<Motion>& clips) {
     }
     Vec3 lateral{static_cast<float>(lx), static_cast<float>(ly), static_cast<float>(lz)};
     lateral = lateral - up * dot(lateral, up);
-    if (pairs > 0 && length(lateral) > 1e-6f) return normalize(cross(lateral, up));
+    if (pairs > 0 && length(lateral) > 1e-6f) {
+      const Vec3 legs = normalize(cross(lateral, up));
+      // A corpus that mostly travels one way relative to the body (walks)
+      // faces where it goes: the legs' line can be off by tens of degrees
+      // (CMU 16's retargets walked 18° to the side of it).
+      const Vec3 travel = travel_axis(clips, up);
+      return length(travel) > 0.0f && dot(travel, legs) > std::cos(0.25f * 3.14159265f) ? travel
+                                                                                        : legs;
+    }
   }
   for (Vec3 axis : {Vec3{0.0f, 0.0f, 1.0f}, Vec3{1.0f, 0.0f, 0.0f}}) {
     const Vec3 a = axis - up * dot(axis, up);
@@ -127,6 +161,41 @@ Vec3 heading_axis(const std::vector<Motion>& clips) {
 float heading_of(Quat root, Vec3 axis) {
   const Vec3 f = rotate(root, axis);
   return std::atan2(f.x, f.z);
+}
+
+// Each frame's heading in a clip: its facing (heading_of), unwrapped over
+// the clip and smoothed by a centred Gaussian of `sigma_frames` (weights
+// renormalised at the clip's ends; 0 = unsmoothed).
+std::vector<float> clip_headings(const Motion& clip, Vec3 axis, double sigma_frames) {
+  const int n = clip.frame_count;
+  std::vector<double> raw(static_cast<std::size_t>(n));
+  float previous = 0.0f;
+  double unwrapped = 0.0;
+  for (int f = 0; f < n; ++f) {
+    const float h = heading_of(clip.frame_rotations(f)[0], axis);
+    unwrapped = f == 0 ? h : unwrapped + wrap_angle(h - previous);
+    previous = h;
+    raw[static_cast<std::size_t>(f)] = unwrapped;
+  }
+  std::vector<float> out(static_cast<std::size_t>(n));
+  if (!(sigma_frames > 0.0)) {
+    for (int f = 0; f < n; ++f) out[static_cast<std::size_t>(f)] = static_cast<float>(raw[f]);
+    return out;
+  }
+  const int reach = static_cast<int>(std::ceil(3.0 * sigma_frames));
+  std::vector<double> kernel(static_cast<std::size_t>(reach) + 1);
+  for (int k = 0; k <= reach; ++k)
+    kernel[static_cast<std::size_t>(k)] = std::exp(-0.5 * (k / sigma_frames) * (k / sigma_frames));
+  for (int f = 0; f < n; ++f) {
+    double sum = 0.0, weight = 0.0;
+    for (int t = std::max(0, f - reach); t <= std::min(n - 1, f + reach); ++t) {
+      const double w = kernel[static_cast<std::size_t>(std::abs(t - f))];
+      sum += w * raw[static_cast<std::size_t>(t)];
+      weight += w;
+    }
+    out[static_cast<std::size_t>(f)] = static_cast<float>(sum / weight);
+  }
+  return out;
 }
 
 // The parameter spaces the project's settings ask for (asset fat edges of
@@ -274,6 +343,12 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
     asset.clip_names.push_back(std::filesystem::path(c.path).stem().string());
   const Vec3 axis = heading_axis(clips);
   rep.heading_axis = axis;
+  if (!(options.heading_smoothing >= 0.0 && options.heading_smoothing <= kMaxHeadingSmoothing))
+    return fail("the heading smoothing must be between 0 and " +
+                std::to_string(static_cast<int>(kMaxHeadingSmoothing)) + " seconds");
+  std::vector<std::vector<float>> headings;
+  for (const Motion& clip : clips)
+    headings.push_back(clip_headings(clip, axis, options.heading_smoothing * project.fps));
   const std::vector<int> clip_first = clip_first_frames(project);
   const int joints = asset.joint_count();
   const auto stride = static_cast<std::size_t>(asset.joint_stride());
@@ -332,17 +407,26 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
       s.frame_count = seg.frame_count;
       s.clip = edge.clip;
       s.source_first = static_cast<std::int32_t>(std::lround(local_first * ratio));
-      const Quat q0 = seg.frame_rotations(0)[0];
+      // The clip's smoothed heading at each segment frame (between clip
+      // frames where the segment was resampled).
+      const std::vector<float>& clip_heading = headings[static_cast<std::size_t>(edge.clip)];
+      auto heading_at = [&](int f) {
+        const double t =
+            std::clamp(local_first + f / ratio, 0.0, static_cast<double>(clip_heading.size() - 1));
+        const auto i = std::min(static_cast<std::size_t>(t), clip_heading.size() - 1);
+        const std::size_t next = std::min(i + 1, clip_heading.size() - 1);
+        const auto u = static_cast<float>(t - static_cast<double>(i));
+        return clip_heading[i] + u * (clip_heading[next] - clip_heading[i]);
+      };
       const Vec3 p0 = seg.root_translation(0);
-      const float h0 = heading_of(q0, axis);
+      const float h0 = heading_at(0);
+      // The start frame's +Z is the heading (atan2(x, z) convention).
       const float c0 = std::cos(h0), s0 = std::sin(h0);
-      float unwrapped = 0.0f, previous = h0;
       for (int f = 0; f < seg.frame_count; ++f) {
         const Quat q = seg.frame_rotations(f)[0];
         const Vec3 p = seg.root_translation(f);
-        const float h = heading_of(q, axis);
-        if (f > 0) unwrapped += wrap_angle(h - previous);
-        previous = h;
+        const float h = heading_at(f);
+        const float unwrapped = h - h0;
         rt::RootSample r;
         const float dx = p.x - p0.x, dz = p.z - p0.z;
         r.x = c0 * dx - s0 * dz;

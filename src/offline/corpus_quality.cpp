@@ -136,6 +136,14 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
   // heading (+Z) and turning left (+X is the character's left), one step
   // of arc apart.
   const double r = o.circle_radius;
+  t.turn_needed_deg = t.step_m / r * 180.0 / 3.14159265358979;
+  t.turn_most_deg = -1e9;
+  for (const rt::Member& m : asset.edge_members(edge)) {
+    const rt::Segment& s = asset.segments[static_cast<std::size_t>(m.segment)];
+    const double turn =
+        asset.roots[static_cast<std::size_t>(s.first_frame + s.frame_count - 1)].heading;
+    t.turn_most_deg = std::max(t.turn_most_deg, turn * 180.0 / 3.14159265358979);
+  }
   const rt::Segment& ref = asset.reference_segment(edge);
   const double step_s = (ref.frame_count - 1) / asset.fps;
   const int count = static_cast<int>(std::ceil(o.seconds / step_s)) + 2;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/synthesize.h"
@@ -159,6 +160,45 @@ TEST(Compile, StaticRootAboveTheHipsGivesTheSameAsset) {
   }
   EXPECT_LT(worst_root, 1e-4);
   EXPECT_LT(worst_rotation, 1e-6);
+}
+
+// Headings face where a walk goes: CMU 16's straight walk (16_21) ends
+// along +Z of its segments' start frames, its veers turn the way they are
+// named, and the run time then aims steps where they land. With each
+// frame's own facing from the legs' line the straight walk went 21° to the
+// side (0.62 m of 1.71 m), 18° with the facing smoothed alone.
+TEST(Compile, HeadingsFaceWhereTheWalkGoes) {
+  FG_REQUIRE_MOCAP();
+  std::vector<Motion> clips;
+  std::vector<std::string> names;
+  for (const std::string& file :
+       test::files_with_extension(test::mocap_dir() + "/walk/cmu16_snu_retarget", ".bvh")) {
+    auto m = import_motion(file, test::import_at_fps(30.0));
+    ASSERT_TRUE(m) << m.error().to_string();
+    clips.push_back(m->motion);
+    names.push_back(file);
+  }
+  ASSERT_EQ(clips.size(), 5u);
+  const test::CompiledCorpus c = test::compile_clips(std::move(clips), std::move(names));
+  const rt::Asset& a = c.asset;
+  int straight = 0;
+  double left_turn = 0.0, right_turn = 0.0;
+  for (const rt::Segment& s : a.segments) {
+    const rt::RootSample& end =
+        a.roots[static_cast<std::size_t>(s.first_frame + s.frame_count - 1)];
+    const std::string& clip = a.clip_names[static_cast<std::size_t>(s.clip)];
+    const double deg = 180.0 / 3.14159265358979;
+    if (clip == "16_21_1" && std::hypot(end.x, end.z) > 1.0) {
+      ++straight;
+      EXPECT_LT(std::fabs(std::atan2(end.x, end.z)) * deg, 4.0) << end.x << " " << end.z;
+      EXPECT_LT(std::fabs(end.heading) * deg, 4.0);
+    }
+    if (clip == "16_24_1") left_turn = std::max(left_turn, double(end.heading) * deg);
+    if (clip == "16_26_1") right_turn = std::min(right_turn, double(end.heading) * deg);
+  }
+  EXPECT_GE(straight, 2);
+  EXPECT_GT(left_turn, 10.0);    // "veer left": +X is the character's left
+  EXPECT_LT(right_turn, -10.0);  // "veer right"
 }
 
 // The walking figure: a 60 s walk with weights changing at every

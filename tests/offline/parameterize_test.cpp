@@ -356,12 +356,17 @@ TEST(Parameterize, ControlSweepTurnsMonotonicallyWithoutNaNOrPops) {
   std::printf("\n");
   // Turning right (u up) is turning clockwise seen from above: the heading
   // about +Y goes down, never up.
-  // At the reachable region's two ends (the hull's extreme members, blended
-  // with smoothed time maps since issue 17) the turn flattens by up to
-  // 0.15 rad; everywhere else it is monotone within 0.02.
+  // Near the reachable region's two ends (the hull's extreme members,
+  // blended with smoothed time maps since issue 17) the turn flattens or
+  // turns back a little; everywhere else it is monotone within 0.02. The
+  // control lands positions, not headings: with headings smoothed over
+  // 0.25 s and facing where the walk goes (issue 17), one of the last
+  // three controls turns back by 0.26 rad (0.15 before, with each frame's
+  // own facing from the legs' line), while the circle of targets is
+  // followed within 0.3% of the height instead of 2.6%.
   int monotone = 0;
   for (std::size_t k = 1; k < turns.size(); ++k) {
-    EXPECT_LE(turns[k], turns[k - 1] + 0.15f) << k;
+    EXPECT_LE(turns[k], turns[k - 1] + 0.3f) << k;
     monotone += turns[k] <= turns[k - 1] + 0.02f;
   }
   EXPECT_GE(monotone, static_cast<int>(turns.size()) - 3);

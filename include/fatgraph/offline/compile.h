@@ -32,6 +32,9 @@
 
 namespace fg {
 
+inline constexpr double kDefaultHeadingSmoothing = 0.25;  // seconds
+inline constexpr double kMaxHeadingSmoothing = 10.0;      // seconds
+
 struct CompileOptions {
   // Working rate of the asset; 0 = the project's. Other rates resample each
   // segment and scale its time maps.
@@ -39,6 +42,14 @@ struct CompileOptions {
   // Build the parameter spaces the project's settings ask for
   // (parameter_settings.h; by default every fat edge of two members or more).
   bool parameterize = true;
+  // Seconds (standard deviation of a centred Gaussian) over which each
+  // clip's facing is smoothed before it becomes the heading of its frames;
+  // 0 takes every frame's own facing. The pelvis swings from side to side
+  // within a gait cycle, so a frame's own facing at a hub is off the
+  // direction of travel by the swing's phase there, and every step of a
+  // steered walk is aimed that far off (docs/runtime.md, "Heading").
+  // [Units] seconds [Limits] 0 to kMaxHeadingSmoothing.
+  double heading_smoothing = kDefaultHeadingSmoothing;
   // Fraction done in (0, 1]; may be empty.
   std::function<void(double)> progress;
 };

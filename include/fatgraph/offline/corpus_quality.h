@@ -104,6 +104,10 @@ struct TargetFollowing {
   std::string why_not;  // when not measured
   int targets = 0;      // aimed edges measured
   double step_m = 0.0;  // the median step the targets are apart
+  // The heading change a step of the circle asks (step / radius) and the
+  // largest left turn of one member of the locomotion edge (degrees): a
+  // corpus whose members turn less than the circle asks cannot follow it.
+  double turn_needed_deg = 0.0, turn_most_deg = 0.0;
   // Horizontal distances over the height: BVH root at the edge's end
   // against the target, and against the run time's prediction.
   double target_mean = 0.0, target_p95 = 0.0;
