@@ -4,6 +4,12 @@ project(fatgraph VERSION 0.1.0 LANGUAGES CXX)
 # Tests, benchmarks, -Werror and the install rules are for fatgraph's own
 # build; a project that adds fatgraph with add_subdirectory or FetchContent
 # gets the libraries only (and can still turn these on).
+# What an engine needs is core and runtime: a C++20 compiler, CMake and the
+# thread library. The file formats (io) need nothing more. The authoring
+# library (offline) needs Eigen, CGAL, libpng and cairo; the tools, tests,
+# benchmarks and viewer need offline.
+option(FATGRAPH_BUILD_OFFLINE "Build the authoring library fatgraph::offline (Eigen, CGAL, libpng, cairo)" ON)
+option(FATGRAPH_BUILD_TOOLS "Build the fatgraph command line (CLI11, nlohmann_json)" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_BUILD_TESTS "Build the unit and data tests" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_BUILD_VIEWER "Build the interactive viewer (GLFW + ImGui)" ${PROJECT_IS_TOP_LEVEL})
@@ -12,6 +18,25 @@ option(FATGRAPH_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(FATGRAPH_WERROR "Treat warnings in first-party code as errors" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_INSTALL "Generate the install rules and the CMake package" ${PROJECT_IS_TOP_LEVEL})
 option(FATGRAPH_ASSERTS "Check documented preconditions (FG_ASSERT); always on in Debug, sanitized and fuzz builds" OFF)
+
+# Everything but the libraries below offline is built on offline: a
+# runtime-only configure turns it off, saying so, rather than failing on a
+# missing CGAL.
+if(NOT FATGRAPH_BUILD_OFFLINE)
+  foreach(needs_offline FATGRAPH_BUILD_TOOLS FATGRAPH_BUILD_TESTS FATGRAPH_BUILD_BENCH FATGRAPH_BUILD_VIEWER
+          FATGRAPH_BUILD_FUZZ)
+    if(${needs_offline})
+      message(STATUS "fatgraph: ${needs_offline} needs FATGRAPH_BUILD_OFFLINE; not built")
+      set(${needs_offline} OFF)
+    endif()
+  endforeach()
+endif()
+
+# The tests run the command line.
+if(FATGRAPH_BUILD_TESTS AND NOT FATGRAPH_BUILD_TOOLS)
+  message(STATUS "fatgraph: FATGRAPH_BUILD_TESTS needs FATGRAPH_BUILD_TOOLS; not built")
+  set(FATGRAPH_BUILD_TESTS OFF)
+endif()
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -66,9 +91,14 @@ endif()
 find_package(Threads REQUIRED)
 
 add_subdirectory(src/core)
+add_subdirectory(src/io)
 add_subdirectory(src/runtime)
-add_subdirectory(src/offline)
-add_subdirectory(apps/fatgraph)
+if(FATGRAPH_BUILD_OFFLINE)
+  add_subdirectory(src/offline)
+endif()
+if(FATGRAPH_BUILD_TOOLS)
+  add_subdirectory(apps/fatgraph)
+endif()
 if(FATGRAPH_BUILD_VIEWER)
   add_subdirectory(apps/viewer)
 endif()
@@ -76,7 +106,10 @@ endif()
 # The libraries that are installed and exported, as fatgraph::<name without
 # the fatgraph_ prefix>, together with their headers include/fatgraph/<name>/.
 # A new library layer is installed by adding its target here.
-set(FATGRAPH_INSTALL_LIBRARIES fatgraph_core fatgraph_runtime fatgraph_offline)
+set(FATGRAPH_INSTALL_LIBRARIES fatgraph_core fatgraph_io fatgraph_runtime)
+if(FATGRAPH_BUILD_OFFLINE)
+  list(APPEND FATGRAPH_INSTALL_LIBRARIES fatgraph_offline)
+endif()
 include(cmake/fatgraph_package.cmake)
 
 if(FATGRAPH_BUILD_TESTS)

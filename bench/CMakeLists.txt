@@ -4,7 +4,7 @@ find_package(benchmark REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
 add_executable(fatgraph_bench_core bench_core.cpp)
-target_link_libraries(fatgraph_bench_core PRIVATE fatgraph::core benchmark::benchmark fatgraph_warnings)
+target_link_libraries(fatgraph_bench_core PRIVATE fatgraph::io benchmark::benchmark fatgraph_warnings)
 target_compile_definitions(fatgraph_bench_core PRIVATE FATGRAPH_MOCAP_DIR="${PROJECT_SOURCE_DIR}/../shared/mocap")
 
 add_executable(fatgraph_bench_distance bench_distance.cpp)

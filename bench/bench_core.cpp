@@ -10,8 +10,8 @@
 #include <sstream>
 #include <vector>
 
-#include "fatgraph/core/bvh_reader.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_reader.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/core/forward_kinematics.h"
 
 namespace {

@@ -12,7 +12,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/synthetic_walk.h"
 

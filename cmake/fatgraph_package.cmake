@@ -20,7 +20,7 @@ foreach(lib IN LISTS FATGRAPH_INSTALL_LIBRARIES)
       "so that the installed package does not need it")
   endif()
 endforeach()
-foreach(lib fatgraph_core fatgraph_runtime fatgraph_offline)
+foreach(lib fatgraph_core fatgraph_io fatgraph_runtime fatgraph_offline)
   if(TARGET ${lib} AND NOT lib IN_LIST FATGRAPH_INSTALL_LIBRARIES)
     message(WARNING "${lib} is not in FATGRAPH_INSTALL_LIBRARIES (CMakeLists.txt): "
       "it is neither installed nor part of find_package(fatgraph)")
@@ -36,11 +36,18 @@ string(JOIN ", " FATGRAPH_COMPONENTS_TEXT ${FATGRAPH_EXPORT_NAMES})
 set(FATGRAPH_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/fatgraph" CACHE STRING
   "Where fatgraphConfig.cmake is installed, relative to the prefix")
 
-install(TARGETS ${FATGRAPH_INSTALL_LIBRARIES} EXPORT fatgraphTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# One export set per layer, fatgraph_<layer>Targets.cmake, so that
+# find_package(fatgraph COMPONENTS runtime) loads, and finds the
+# dependencies of, the run time alone (fatgraphConfig.cmake.in).
+foreach(lib name IN ZIP_LISTS FATGRAPH_INSTALL_LIBRARIES FATGRAPH_EXPORT_NAMES)
+  install(TARGETS ${lib} EXPORT fatgraph_${name}Targets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT fatgraph_${name}Targets NAMESPACE fatgraph:: FILE fatgraph_${name}Targets.cmake
+    DESTINATION ${FATGRAPH_INSTALL_CMAKEDIR})
+endforeach()
 # Each layer's headers: include/fatgraph/<layer>/ and the ones generated into
 # the build tree (fatgraph/core/version.h).
 foreach(name IN LISTS FATGRAPH_EXPORT_NAMES)
@@ -52,14 +59,14 @@ foreach(name IN LISTS FATGRAPH_EXPORT_NAMES)
   endforeach()
 endforeach()
 
-install(TARGETS fatgraph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-if(BUILD_SHARED_LIBS AND NOT DEFINED CMAKE_INSTALL_RPATH)
-  file(RELATIVE_PATH bin_to_lib ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
-  set_target_properties(fatgraph PROPERTIES INSTALL_RPATH "$ORIGIN/${bin_to_lib}")
+if(TARGET fatgraph)
+  install(TARGETS fatgraph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  if(BUILD_SHARED_LIBS AND NOT DEFINED CMAKE_INSTALL_RPATH)
+    file(RELATIVE_PATH bin_to_lib ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+    set_target_properties(fatgraph PROPERTIES INSTALL_RPATH "$ORIGIN/${bin_to_lib}")
+  endif()
 endif()
 
-install(EXPORT fatgraphTargets NAMESPACE fatgraph:: FILE fatgraphTargets.cmake
-  DESTINATION ${FATGRAPH_INSTALL_CMAKEDIR})
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/fatgraphConfig.cmake.in
   ${PROJECT_BINARY_DIR}/fatgraphConfig.cmake INSTALL_DESTINATION ${FATGRAPH_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/fatgraphConfigVersion.cmake

@@ -8,27 +8,40 @@ set(FATGRAPH_MOCAP_DIR "${PROJECT_SOURCE_DIR}/../shared/mocap" CACHE PATH "Folde
 add_executable(fatgraph_core_tests
   core/math_test.cpp
   core/forward_kinematics_test.cpp
-  core/bvh_reader_test.cpp
-  core/bvh_writer_test.cpp
-  core/resample_test.cpp
   core/body_scale_test.cpp
   core/body_root_test.cpp
-  core/up_axis_test.cpp
-  core/asf_amc_reader_test.cpp
-  core/mocap_corpus_test.cpp
-  core/malformed_input_test.cpp
-  core/character_mapping_test.cpp
   core/worker_pool_test.cpp
   core/atomic_file_test.cpp
   core/hardening_test.cpp
   test_paths.cpp
 )
 target_include_directories(fatgraph_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/core)
-target_link_libraries(fatgraph_core_tests PRIVATE fatgraph::core GTest::gtest GTest::gtest_main fatgraph_warnings)
+# io only to read the test motion (the library itself does not link it).
+target_link_libraries(fatgraph_core_tests PRIVATE fatgraph::core fatgraph::io GTest::gtest GTest::gtest_main
+  fatgraph_warnings)
 target_compile_definitions(fatgraph_core_tests PRIVATE
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(fatgraph_core_tests DISCOVERY_TIMEOUT 60)
+
+# The file formats: readers, writer, import, character mapping.
+add_executable(fatgraph_io_tests
+  io/bvh_reader_test.cpp
+  io/bvh_writer_test.cpp
+  io/resample_test.cpp
+  io/up_axis_test.cpp
+  io/asf_amc_reader_test.cpp
+  io/mocap_corpus_test.cpp
+  io/malformed_input_test.cpp
+  io/character_mapping_test.cpp
+  test_paths.cpp
+)
+target_include_directories(fatgraph_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/io)
+target_link_libraries(fatgraph_io_tests PRIVATE fatgraph::io GTest::gtest GTest::gtest_main fatgraph_warnings)
+target_compile_definitions(fatgraph_io_tests PRIVATE
+  FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
+  FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+gtest_discover_tests(fatgraph_io_tests DISCOVERY_TIMEOUT 60)
 
 # The authoring library: distance matrix against its reference, DTW.
 add_executable(fatgraph_offline_tests
@@ -96,6 +109,11 @@ gtest_discover_tests(fatgraph_cli_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(header_check)
 
+# The run time links no file format (issue 18): core and runtime define no
+# reader or writer; they live in fatgraph::io.
+add_test(NAME fatgraph_runtime_links_no_parser
+  COMMAND sh -c "nm -C --defined-only '$<TARGET_FILE:fatgraph_core>' '$<TARGET_FILE:fatgraph_runtime>' | grep -E 'fg::(parse|read|write|save)_(bvh|asf)' && exit 1 || exit 0")
+
 # `fatgraph --version` prints project(fatgraph VERSION ...).
 # No command starts OpenBLAS's thread pool: the CLI does not link it, and
 # only `bench distance` opens it at run time (apps/fatgraph/openblas_loader.h).
@@ -117,7 +135,9 @@ if(FATGRAPH_INSTALL)
   endif()
   add_test(NAME fatgraph_package COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package
-    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package/consumer -DVERSION=${PROJECT_VERSION}
+    -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package/consumer
+    -DRUNTIME_CONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package/runtime_consumer
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DSANITIZE=${FATGRAPH_SANITIZE} -DVERSION=${PROJECT_VERSION}
     -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
     -DCONFIG=$<CONFIG> -DSANITIZE_FLAGS=${consumer_sanitize}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.cmake)

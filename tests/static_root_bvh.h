@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 
 namespace fg::test {
 

@@ -1,7 +1,7 @@
 // Import settings shared by the tests that read real clips.
 #pragma once
 
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 
 namespace fg::test {
 

@@ -31,7 +31,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FATGRAPH_QUALIT
 file(READ ${FATGRAPH_QUALITY_TABLE} FATGRAPH_QUALITY_CORPORA)
 configure_file(quality_corpora.h.in ${CMAKE_CURRENT_BINARY_DIR}/quality_corpora.h @ONLY)
 target_include_directories(fatgraph PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(fatgraph PRIVATE fatgraph::core fatgraph::runtime fatgraph::offline
+target_link_libraries(fatgraph PRIVATE fatgraph::core fatgraph::io fatgraph::runtime fatgraph::offline
   fatgraph_distance_reference CLI11::CLI11 nlohmann_json::nlohmann_json
   fatgraph_warnings)
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "fatgraph/core/error.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "progress_bar.h"
 
 namespace fg {

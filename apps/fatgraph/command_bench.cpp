@@ -13,8 +13,8 @@
 
 #include "cli_common.h"
 #include "fatgraph/core/atomic_file.h"
-#include "fatgraph/core/bvh_reader.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_reader.h"
+#include "fatgraph/io/bvh_writer.h"
 
 namespace fg::cli {
 

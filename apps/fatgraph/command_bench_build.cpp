@@ -26,8 +26,8 @@
 
 #include "cli_common.h"
 #include "command_build.h"
-#include "fatgraph/core/bvh_writer.h"
-#include "fatgraph/core/resample.h"
+#include "fatgraph/io/bvh_writer.h"
+#include "fatgraph/io/resample.h"
 #include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "progress_bar.h"

@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "cli_common.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_writer.h"
 
 namespace fg::cli {
 

@@ -16,7 +16,7 @@
 
 #include "cli_common.h"
 #include "command_build.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/graph_builder.h"

@@ -11,7 +11,7 @@
 
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/core/body_scale.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/synthetic_walk.h"
 
 namespace fg::cli {

@@ -4,7 +4,7 @@
 
 #include "cli_common.h"
 #include "fatgraph/core/body_root.h"
-#include "fatgraph/core/up_axis.h"
+#include "fatgraph/io/up_axis.h"
 
 namespace fg::cli {
 

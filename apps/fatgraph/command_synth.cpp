@@ -9,7 +9,7 @@
 #include "cli_common.h"
 #include "command_runtime.h"
 #include "fatgraph/core/atomic_file.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/synthesize.h"
 #include "fatgraph/runtime/asset_file.h"

@@ -1,3 +1,6 @@
+# Math, skeleton, motion, forward kinematics and the few file and thread
+# helpers every layer shares. No file format: the readers and writers are
+# fatgraph::io, which the run time does not link.
 add_library(fatgraph_core
   error.cpp
   atomic_file.cpp
@@ -7,20 +10,9 @@ add_library(fatgraph_core
   skeleton.cpp
   motion.cpp
   forward_kinematics.cpp
-  resample.cpp
   body_scale.cpp
   body_root.cpp
-  up_axis.cpp
-  text_scanner.cpp
-  bvh_reader.cpp
-  bvh_writer.cpp
   assert.cpp
-  asf_amc_reader.cpp
-  asf_parser.cpp
-  amc_parser.cpp
-  import.cpp
-  joint_map.cpp
-  character_mapping.cpp
   worker_pool.cpp
 )
 add_library(fatgraph::core ALIAS fatgraph_core)

@@ -52,7 +52,7 @@ target_include_directories(fatgraph_offline PUBLIC $<BUILD_INTERFACE:${PROJECT_S
 # installed package need not find it. The engine uses no BLAS (only the
 # benchmarks compare against one) and keeps its threads inside.
 target_link_libraries(fatgraph_offline
-  PUBLIC fatgraph::core fatgraph::runtime
+  PUBLIC fatgraph::core fatgraph::io fatgraph::runtime
   PRIVATE Threads::Threads PNG::PNG Eigen3::Eigen CGAL::CGAL PkgConfig::CAIRO
   $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:fatgraph_warnings>)
 # sqrt without errno lets the per-pair loops vectorise; results are unchanged

@@ -8,7 +8,7 @@
 
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/forward_kinematics.h"
-#include "fatgraph/core/resample.h"
+#include "fatgraph/io/resample.h"
 #include "fatgraph/core/transform.h"
 #include "fatgraph/offline/dtw.h"
 #include "fatgraph/offline/feet.h"

@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "cairo_picture.h"
-#include "fatgraph/core/bvh_reader.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_reader.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/synthesize.h"
 

@@ -11,7 +11,7 @@
 
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/forward_kinematics.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "static_root_bvh.h"
 #include "test_paths.h"
 

@@ -8,7 +8,7 @@
 #include <random>
 #include <sstream>
 
-#include "fatgraph/core/bvh_reader.h"
+#include "fatgraph/io/bvh_reader.h"
 
 namespace fg {
 namespace {

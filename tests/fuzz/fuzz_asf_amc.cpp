@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "fatgraph/core/asf_amc_reader.h"
+#include "fatgraph/io/asf_amc_reader.h"
 
 namespace {
 constexpr std::string_view kAsf =

@@ -2,14 +2,16 @@
 # translation unit per header, containing nothing but that include.
 #
 # And only with the layers below it (README, "Layout"): a header of core
-# compiles with core alone, one of runtime with core and runtime, one of
-# offline with everything. The source tree's include/ holds every layer, so
+# compiles with core alone, one of io or runtime with core and itself (the
+# run time never sees a file format), one of offline with everything. The source tree's include/ holds every layer, so
 # core and runtime are checked against a staging copy of their own headers
 # (copied at build time, so edits are seen) and link nothing of ours: an
-# offline include in a core header fails here. Neither has a third-party
+# offline include in a core header, or an io include in a runtime header,
+# fails here. Neither has a third-party
 # public dependency today; one that gains one links it below.
-set(layers core runtime offline)
+set(layers core io runtime offline)
 set(core_below "")
+set(io_below core)
 set(runtime_below core)
 
 foreach(layer IN LISTS layers)
@@ -59,7 +61,7 @@ foreach(layer IN LISTS layers)
     endforeach()
   else()
     # Offline: everything, through the real targets.
-    foreach(lib fatgraph::core fatgraph::runtime fatgraph::offline)
+    foreach(lib fatgraph::core fatgraph::io fatgraph::runtime fatgraph::offline)
       if(TARGET ${lib})
         target_link_libraries(fatgraph_header_check_${layer} PRIVATE ${lib})
       endif()
@@ -78,3 +80,15 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fatgraph_core_probe.cpp
 string(REPLACE "." "\\." offline_header_re ${offline_header})
 set_tests_properties(fatgraph_header_check_core_alone PROPERTIES
   PASS_REGULAR_EXPRESSION "${offline_header_re}(: No such file|' file not found)")
+
+# And the run time's staging root lacks the file formats: a runtime header
+# that included an io header would fail to compile.
+list(GET fatgraph_io_header_rels 0 io_header)
+add_test(NAME fatgraph_header_check_runtime_sees_no_io
+  COMMAND ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only -I${CMAKE_CURRENT_BINARY_DIR}/runtime/include
+          -I${CMAKE_CURRENT_BINARY_DIR}/core/include -x c++ ${CMAKE_CURRENT_BINARY_DIR}/fatgraph_runtime_probe.cpp)
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fatgraph_runtime_probe.cpp
+  CONTENT "#include \"fatgraph/runtime/character.h\"\n#include \"${io_header}\"\n")
+string(REPLACE "." "\\." io_header_re ${io_header})
+set_tests_properties(fatgraph_header_check_runtime_sees_no_io PROPERTIES
+  PASS_REGULAR_EXPRESSION "${io_header_re}(: No such file|' file not found)")

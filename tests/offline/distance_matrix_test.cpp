@@ -13,7 +13,7 @@
 #include <thread>
 
 #include "distance_reference.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "fatgraph/core/quat.h"
 #include "fatgraph/offline/heatmap.h"
 #include "fatgraph/offline/synthetic_walk.h"

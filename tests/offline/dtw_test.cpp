@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "fatgraph/core/import.h"
-#include "fatgraph/core/resample.h"
+#include "fatgraph/io/import.h"
+#include "fatgraph/io/resample.h"
 #include "test_import.h"
 #include "test_paths.h"
 

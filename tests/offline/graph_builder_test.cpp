@@ -10,7 +10,7 @@
 #include <cstdio>
 
 #include "fatgraph/core/forward_kinematics.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "fatgraph/offline/dtw.h"
 #include "fatgraph/offline/synthetic_walk.h"
 #include "test_import.h"

@@ -7,7 +7,7 @@
 
 #include <cstdio>
 
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "test_import.h"
 #include "test_paths.h"

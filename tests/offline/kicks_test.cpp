@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "fatgraph/core/body_root.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "fatgraph/offline/build_profile.h"
 #include "fatgraph/offline/fat_edge_stats.h"
 #include "fatgraph/offline/feet.h"

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "fatgraph/core/bvh_reader.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_reader.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/parameter_settings.h"

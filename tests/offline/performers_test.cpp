@@ -14,7 +14,7 @@
 #include <set>
 #include <sstream>
 
-#include "fatgraph/core/character_mapping.h"
+#include "fatgraph/io/character_mapping.h"
 #include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/graph_builder.h"

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/synthetic_walk.h"
 #include "test_paths.h"

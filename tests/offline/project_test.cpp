@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "fatgraph/core/atomic_file.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/synthetic_walk.h"
 
 namespace fg {

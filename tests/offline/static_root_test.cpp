@@ -9,7 +9,7 @@
 #include <cstdio>
 
 #include "distance_reference.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "static_root_bvh.h"

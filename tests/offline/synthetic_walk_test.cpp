@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "fatgraph/core/body_scale.h"
-#include "fatgraph/core/bvh_reader.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_reader.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/core/forward_kinematics.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 
 namespace fg {
 namespace {

@@ -1,7 +1,12 @@
 # ctest fatgraph_package: installs the built project into a fresh prefix,
 # checks what was installed, then configures, builds and runs
 # tests/package/consumer against it with nothing but CMAKE_PREFIX_PATH.
-#   cmake -DBUILD_DIR=... -DWORK_DIR=... -DCONSUMER_DIR=... -DVERSION=...
+# It saves the asset it compiles for the runtime-only consumer below.
+# Then the same for tests/package/runtime_consumer, an engine that asks for
+# COMPONENTS runtime with the authoring dependencies hidden, and for fatgraph
+# itself configured with FATGRAPH_BUILD_OFFLINE=OFF.
+#   cmake -DBUILD_DIR=... -DWORK_DIR=... -DCONSUMER_DIR=... -DRUNTIME_CONSUMER_DIR=...
+#         -DSOURCE_DIR=... [-DSANITIZE=ON|OFF] -DVERSION=...
 #         -DLIBDIR=... -DGENERATOR=... -DCXX=... -DCONFIG=... [-DSANITIZE_FLAGS=...]
 #         -P package_test.cmake
 cmake_minimum_required(VERSION 3.25)
@@ -21,6 +26,7 @@ if(CONFIG)
 endif()
 set(prefix ${WORK_DIR}/prefix)
 set(consumer_build ${WORK_DIR}/consumer)
+set(runtime_consumer_build ${WORK_DIR}/runtime_consumer)
 file(REMOVE_RECURSE ${WORK_DIR})
 
 run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} ${config_args})
@@ -31,13 +37,16 @@ foreach(file
     include/fatgraph/offline/project.h
     ${LIBDIR}/cmake/fatgraph/fatgraphConfig.cmake
     ${LIBDIR}/cmake/fatgraph/fatgraphConfigVersion.cmake
-    ${LIBDIR}/cmake/fatgraph/fatgraphTargets.cmake)
+    ${LIBDIR}/cmake/fatgraph/fatgraph_coreTargets.cmake
+    ${LIBDIR}/cmake/fatgraph/fatgraph_ioTargets.cmake
+    ${LIBDIR}/cmake/fatgraph/fatgraph_runtimeTargets.cmake
+    ${LIBDIR}/cmake/fatgraph/fatgraph_offlineTargets.cmake)
   if(NOT EXISTS ${prefix}/${file})
     message(FATAL_ERROR "package test: the install lacks ${file}")
   endif()
 endforeach()
 file(GLOB_RECURSE stray LIST_DIRECTORIES false RELATIVE ${prefix}/include ${prefix}/include/*)
-list(FILTER stray EXCLUDE REGEX "^fatgraph/(core|runtime|offline)/[a-z0-9_]+\\.h$")
+list(FILTER stray EXCLUDE REGEX "^fatgraph/(core|io|runtime|offline)/[a-z0-9_]+\\.h$")
 if(stray)
   message(FATAL_ERROR "package test: unexpected files under include/: ${stray}")
 endif()
@@ -77,8 +86,79 @@ if(NOT found_dir STREQUAL "fatgraph_DIR:PATH=${prefix}/${LIBDIR}/cmake/fatgraph"
   message(FATAL_ERROR "package test: the consumer found fatgraph elsewhere: ${found_dir}")
 endif()
 run("building the consumer" ${CMAKE_COMMAND} --build ${consumer_build} ${config_args})
-run("running the consumer" ${consumer_build}/fatgraph_consumer)
+run("running the consumer" ${consumer_build}/fatgraph_consumer ${WORK_DIR}/walk.fg)
 message(STATUS "${out}")
 if(NOT out MATCHES "^fatgraph ${version_re}: ")
   message(FATAL_ERROR "package test: the consumer printed '${out}'")
+endif()
+
+# The run time as an engine takes it: COMPONENTS runtime, with every
+# authoring dependency hidden from find_package. It loads the asset the
+# consumer above compiled.
+set(hidden)
+foreach(package CGAL Eigen3 PNG PkgConfig nlohmann_json CLI11)
+  list(APPEND hidden -DCMAKE_DISABLE_FIND_PACKAGE_${package}=ON)
+endforeach()
+run("configuring the runtime-only consumer" ${CMAKE_COMMAND} -S ${RUNTIME_CONSUMER_DIR}
+  -B ${runtime_consumer_build} -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=${CONFIG}
+  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF ${hidden} ${flags})
+message(STATUS "${out}")
+run("building the runtime-only consumer" ${CMAKE_COMMAND} --build ${runtime_consumer_build} ${config_args})
+run("running the runtime-only consumer" ${runtime_consumer_build}/fatgraph_runtime_consumer ${WORK_DIR}/walk.fg)
+message(STATUS "${out}")
+if(NOT out MATCHES "^fatgraph ${version_re} run time: ")
+  message(FATAL_ERROR "package test: the runtime-only consumer printed '${out}'")
+endif()
+
+# fatgraph itself configured for the run time alone (FATGRAPH_BUILD_OFFLINE=OFF)
+# with the same packages hidden: it must configure, build and install with a
+# C++20 compiler, CMake and the thread library, and the runtime-only
+# consumer must build against that install and run.
+set(runtime_only_build ${WORK_DIR}/runtime_only)
+set(runtime_only_prefix ${WORK_DIR}/runtime_only_prefix)
+run("configuring fatgraph with FATGRAPH_BUILD_OFFLINE=OFF" ${CMAKE_COMMAND} -S ${SOURCE_DIR}
+  -B ${runtime_only_build} -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=${CONFIG}
+  -DFATGRAPH_BUILD_OFFLINE=OFF -DFATGRAPH_SANITIZE=${SANITIZE} ${hidden})
+foreach(line "FATGRAPH_BUILD_TOOLS needs FATGRAPH_BUILD_OFFLINE" "FATGRAPH_BUILD_TESTS needs FATGRAPH_BUILD_OFFLINE")
+  if(NOT out MATCHES "${line}")
+    message(FATAL_ERROR "package test: the runtime-only configure did not say '${line}':\n${out}")
+  endif()
+endforeach()
+run("building fatgraph with FATGRAPH_BUILD_OFFLINE=OFF" ${CMAKE_COMMAND} --build ${runtime_only_build}
+  --parallel 2 ${config_args})
+run("installing the runtime-only build" ${CMAKE_COMMAND} --install ${runtime_only_build}
+  --prefix ${runtime_only_prefix} ${config_args})
+foreach(file include/fatgraph/offline bin/fatgraph ${LIBDIR}/cmake/fatgraph/fatgraph_offlineTargets.cmake)
+  if(EXISTS ${runtime_only_prefix}/${file})
+    message(FATAL_ERROR "package test: the runtime-only install has ${file}")
+  endif()
+endforeach()
+run("configuring the runtime-only consumer on the runtime-only install" ${CMAKE_COMMAND}
+  -S ${RUNTIME_CONSUMER_DIR} -B ${runtime_only_build}/consumer -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX}
+  -DCMAKE_BUILD_TYPE=${CONFIG} -DCMAKE_PREFIX_PATH=${runtime_only_prefix}
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF ${hidden} ${flags})
+run("building the runtime-only consumer on the runtime-only install" ${CMAKE_COMMAND}
+  --build ${runtime_only_build}/consumer ${config_args})
+run("running the runtime-only consumer on the runtime-only install"
+  ${runtime_only_build}/consumer/fatgraph_runtime_consumer ${WORK_DIR}/walk.fg)
+message(STATUS "runtime-only install: ${out}")
+# Asking it for offline names the reason.
+file(WRITE ${WORK_DIR}/ask_offline/CMakeLists.txt "cmake_minimum_required(VERSION 3.25)\nproject(ask LANGUAGES CXX)\n"
+  "find_package(fatgraph CONFIG REQUIRED COMPONENTS offline)\n")
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/ask_offline -B ${WORK_DIR}/ask_offline/build
+  -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${runtime_only_prefix}
+  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+if(rc EQUAL 0 OR NOT out MATCHES "installed without 'offline'")
+  message(FATAL_ERROR "package test: COMPONENTS offline of a runtime-only install was not refused (${rc}):\n${out}")
+endif()
+
+# Asking for a component that was not installed, or does not exist, fails
+# at find_package, naming it.
+file(WRITE ${WORK_DIR}/ask/CMakeLists.txt "cmake_minimum_required(VERSION 3.25)\nproject(ask LANGUAGES CXX)\n"
+  "find_package(fatgraph CONFIG REQUIRED COMPONENTS runtime nonexistent)\n")
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/ask -B ${WORK_DIR}/ask/build -G ${GENERATOR}
+  -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+if(rc EQUAL 0 OR NOT out MATCHES "no component 'nonexistent'")
+  message(FATAL_ERROR "package test: COMPONENTS nonexistent was not refused by name (${rc}):\n${out}")
 endif()

@@ -16,8 +16,8 @@
 #include <sstream>
 #include <system_error>
 
-#include "fatgraph/core/bvh_reader.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_reader.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/synthesize.h"
 #include "fatgraph/runtime/asset_file.h"
 #include "fatgraph/runtime/crowd.h"

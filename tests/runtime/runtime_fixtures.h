@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/project.h"

@@ -13,7 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/synthetic_walk.h"

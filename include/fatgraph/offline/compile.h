@@ -4,7 +4,7 @@
 // What it decides:
 // - The character skeleton is the project's (project_character_skeleton:
 //   its skeleton file, else clip 0's from its body root down); every clip
-//   not on it yet is mapped onto it (core/character_mapping.h: joints by
+//   not on it yet is mapped onto it (io/character_mapping.h: joints by
 //   name below the body root, local rotations as recorded, root translation
 //   scaled by the ratio of leg lengths), so the run time plays one skeleton.
 // - The graph is pruned to its largest strongly connected part (hubs joined

@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "fatgraph/core/atomic_file.h"
-#include "fatgraph/core/character_mapping.h"
+#include "fatgraph/io/character_mapping.h"
 #include "fatgraph/core/error.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "fatgraph/core/motion.h"
 #include "fatgraph/offline/fat_graph.h"
 #include "fatgraph/offline/frame_ref.h"  // clip_first_frames, CLIP:FRAME text
@@ -65,13 +65,13 @@ inline constexpr double kMaxRootScale = 1e3;
 struct Project {
   std::vector<ProjectClip> clips;
   // The character skeleton every clip is mapped onto for the metric and
-  // for playing (core/character_mapping.h): a skeleton file (BVH or ASF;
+  // for playing (io/character_mapping.h): a skeleton file (BVH or ASF;
   // absolute in memory, relative in the file like clip paths), or empty
   // for the first clip's skeleton from its body root down.
   std::string skeleton;
   bool skeleton_absolute = false;
   std::optional<double> skeleton_scale;  // metres per unit of that file; nullopt = its own
-  // Clip joint names to the character's (core/joint_map.h), as given.
+  // Clip joint names to the character's (io/joint_map.h), as given.
   JointMap joint_map;
   // Pose metric (PoseFeatureOptions) at the working rate.
   double fps = 30.0;                  // working rate every clip is resampled to

@@ -1,20 +1,25 @@
-// Uses the three libraries of an installed fatgraph: forward kinematics of a
-// hand-built arm (core), the pose distance matrix of a short synthetic walk
-// (offline), and a character walking on that walk compiled into a run-time
-// asset (offline's compiler, runtime). Prints the version and exits 0 when
-// every check holds.
+// Uses the four libraries of an installed fatgraph: forward kinematics of a
+// hand-built arm (core), a synthetic walk written as BVH and read back (io),
+// the pose distance matrix of that walk (offline), and a character walking on
+// a walk compiled into a run-time asset (offline's compiler, runtime).
+// `fatgraph_consumer [ASSET.fg]` also saves that asset, for the runtime-only
+// consumer. Prints the version and exits 0 when every check holds.
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <sstream>
 #include <vector>
 
 #include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/core/version.h"
+#include "fatgraph/io/bvh_reader.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/pose_features.h"
 #include "fatgraph/offline/synthetic_walk.h"
+#include "fatgraph/runtime/asset_file.h"
 #include "fatgraph/runtime/character.h"
 
 namespace {
@@ -32,7 +37,7 @@ bool near(fg::Vec3 a, fg::Vec3 b) { return fg::length(a - b) < 1e-5f; }
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
   check(std::strcmp(FG_VERSION_STRING, FATGRAPH_PACKAGE_VERSION) == 0,
         "version.h agrees with the package version");
 
@@ -59,6 +64,12 @@ int main() {
   auto walk = fg::generate_synthetic_walk(walk_options);
   check(walk.ok(), "synthetic walk");
   if (!walk.ok()) return 1;
+  std::ostringstream bvh;
+  fg::write_bvh(bvh, walk->motion);
+  auto reread = fg::parse_bvh(bvh.str(), "walk.bvh");
+  check(reread.ok() && reread->frame_count == walk->motion.frame_count &&
+            reread->skeleton.joint_count() == walk->motion.skeleton.joint_count(),
+        "the walk written as BVH reads back");
   const fg::Motion* clips[] = {&walk->motion};
   auto features = fg::PoseFeatures::build(clips);
   check(features.ok(), "pose features");
@@ -100,6 +111,7 @@ int main() {
   auto asset = fg::compile_project(project, {long_walk->motion}, *long_features);
   check(asset.ok(), "compiled asset");
   if (!asset.ok()) return 1;
+  if (argc > 1) check(fg::rt::save_asset(argv[1], *asset).ok(), "asset saved");
   auto character = fg::rt::Character::create(*asset);
   check(character.ok(), "character");
   if (!character.ok()) return 1;

@@ -1,4 +1,4 @@
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_writer.h"
 
 #include <charconv>
 #include <string>

@@ -1,7 +1,7 @@
 // Acclaim ASF/AMC reader: the public entry points. The ASF parser and rig
 // are in asf_parser.*, the AMC parser in amc_parser.*, what they share (and
 // the axis conventions) in acclaim_common.h.
-#include "fatgraph/core/asf_amc_reader.h"
+#include "fatgraph/io/asf_amc_reader.h"
 
 #include <algorithm>
 #include <cmath>

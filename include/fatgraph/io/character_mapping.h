@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "fatgraph/core/error.h"
-#include "fatgraph/core/import.h"
-#include "fatgraph/core/joint_map.h"
+#include "fatgraph/io/import.h"
+#include "fatgraph/io/joint_map.h"
 #include "fatgraph/core/motion.h"
 
 namespace fg {

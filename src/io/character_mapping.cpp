@@ -1,11 +1,11 @@
-#include "fatgraph/core/character_mapping.h"
+#include "fatgraph/io/character_mapping.h"
 
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <unordered_map>
 
-#include "fatgraph/core/asf_amc_reader.h"
+#include "fatgraph/io/asf_amc_reader.h"
 #include "fatgraph/core/body_root.h"
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/transform.h"

@@ -1,5 +1,5 @@
 // Z-up files: telling which way is up, and turning them to Y-up on import.
-#include "fatgraph/core/up_axis.h"
+#include "fatgraph/io/up_axis.h"
 
 #include <gtest/gtest.h>
 
@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "fatgraph/core/body_scale.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/core/forward_kinematics.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "test_paths.h"
 
 namespace fg {

@@ -1,4 +1,4 @@
-#include "fatgraph/core/bvh_reader.h"
+#include "fatgraph/io/bvh_reader.h"
 
 #include <gtest/gtest.h>
 

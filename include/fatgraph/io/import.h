@@ -8,7 +8,7 @@
 
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/motion.h"
-#include "fatgraph/core/up_axis.h"
+#include "fatgraph/io/up_axis.h"
 
 namespace fg {
 

@@ -1,4 +1,4 @@
-#include "fatgraph/core/joint_map.h"
+#include "fatgraph/io/joint_map.h"
 
 #include <map>
 

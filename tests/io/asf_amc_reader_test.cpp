@@ -1,4 +1,4 @@
-#include "fatgraph/core/asf_amc_reader.h"
+#include "fatgraph/io/asf_amc_reader.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

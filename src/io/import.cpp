@@ -1,15 +1,15 @@
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
 
-#include "fatgraph/core/asf_amc_reader.h"
+#include "fatgraph/io/asf_amc_reader.h"
 #include "fatgraph/core/body_scale.h"
-#include "fatgraph/core/bvh_reader.h"
+#include "fatgraph/io/bvh_reader.h"
 #include "fatgraph/core/frame_count.h"
-#include "fatgraph/core/resample.h"
+#include "fatgraph/io/resample.h"
 
 namespace fg {
 

@@ -10,10 +10,10 @@
 #include <map>
 #include <sstream>
 
-#include "fatgraph/core/bvh_reader.h"
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_reader.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/core/forward_kinematics.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "test_paths.h"
 
 namespace fg {

@@ -1,7 +1,7 @@
 // Clips of several performers mapped onto one character skeleton: real
 // HDM05 actors of one topology and other proportions, a static root above
 // the same body, clips of another topology refused, and joint-name maps.
-#include "fatgraph/core/character_mapping.h"
+#include "fatgraph/io/character_mapping.h"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 #include <string>
 
 #include "fatgraph/core/forward_kinematics.h"
-#include "fatgraph/core/import.h"
+#include "fatgraph/io/import.h"
 #include "static_root_bvh.h"
 #include "test_paths.h"
 

@@ -1,4 +1,4 @@
-#include "fatgraph/core/up_axis.h"
+#include "fatgraph/io/up_axis.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "fatgraph/core/resample.h"
+#include "fatgraph/io/resample.h"
 
 #include <gtest/gtest.h>
 

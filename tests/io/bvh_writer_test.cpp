@@ -1,4 +1,4 @@
-#include "fatgraph/core/bvh_writer.h"
+#include "fatgraph/io/bvh_writer.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "fatgraph/core/bvh_reader.h"
+#include "fatgraph/io/bvh_reader.h"
 #include "fatgraph/core/forward_kinematics.h"
 
 namespace fg {

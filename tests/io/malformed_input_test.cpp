@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "fatgraph/core/bvh_reader.h"
+#include "fatgraph/io/bvh_reader.h"
 #include "test_paths.h"
 
 namespace fg {
