@@ -80,6 +80,7 @@ add_executable(fatgraph_runtime_tests
   runtime/asset_file_test.cpp
   runtime/character_test.cpp
   runtime/two_bone_ik_test.cpp
+  runtime/jobs_test.cpp
   runtime/hardening_test.cpp
   runtime/allocation_counter.cpp
   test_paths.cpp
@@ -105,6 +106,10 @@ target_compile_definitions(fatgraph_cli_tests PRIVATE
   FATGRAPH_CLI="$<TARGET_FILE:fatgraph>"
   $<$<BOOL:${FATGRAPH_SANITIZE}>:FATGRAPH_SANITIZED>)
 add_dependencies(fatgraph_cli_tests fatgraph)
+if(TARGET engine_loop)
+  target_compile_definitions(fatgraph_cli_tests PRIVATE FATGRAPH_ENGINE_LOOP="$<TARGET_FILE:engine_loop>")
+  add_dependencies(fatgraph_cli_tests engine_loop)
+endif()
 gtest_discover_tests(fatgraph_cli_tests DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(header_check)

@@ -4,6 +4,9 @@ add_library(fatgraph_runtime
   asset.cpp
   asset_file.cpp
   blend.cpp
+  blend_job.cpp
+  forward_kinematics_job.cpp
+  pose_kernels.cpp
   character.cpp
   crowd.cpp
   parameter_space.cpp

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fatgraph/core/assert.h"
 #include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/runtime/blend.h"
+#include "fatgraph/runtime/forward_kinematics_job.h"
 #include "fatgraph/runtime/two_bone_ik.h"
+#include "pose_kernels.h"
 #include "quat_ops.h"
 
 namespace fg::rt {
@@ -15,6 +18,14 @@ namespace {
 // Rotation about +Y by `angle`: x' = c x + s z, z' = -s x + c z.
 Quat yaw_rotation(float angle) {
   return {std::cos(0.5f * angle), 0.0f, std::sin(0.5f * angle), 0.0f};
+}
+
+// An angle brought into (-pi, pi].
+float wrap_angle(float a) {
+  constexpr float kPi = 3.14159265358979f;
+  if (a > kPi || a <= -kPi) a -= 2.0f * kPi * std::floor((a + kPi) / (2.0f * kPi));
+  if (a <= -kPi) a += 2.0f * kPi;  // floor's rounding at the boundary
+  return a;
 }
 
 // Past this many half-lives an offset is below 1e-3 of where it started
@@ -32,43 +43,6 @@ inline Quat soa_get(const std::vector<float>& b, std::size_t stride, std::size_t
 #else
 #define FG_SIMD_CLONES
 #endif
-
-// acc += w (q·v) q for every joint, q the member's rotation between frames
-// a and b at fraction u: one power-iteration term (blend.h), all joints at once.
-FG_SIMD_CLONES void accumulate_member(const float* __restrict a, const float* __restrict b, float u,
-                                      float w, const float* __restrict v, float* __restrict acc,
-                                      std::size_t stride) {
-  const float *aw = a, *ax = a + stride, *ay = a + 2 * stride, *az = a + 3 * stride;
-  const float *bw = b, *bx = b + stride, *by = b + 2 * stride, *bz = b + 3 * stride;
-  const float *vw = v, *vx = v + stride, *vy = v + 2 * stride, *vz = v + 3 * stride;
-  float *cw = acc, *cx = acc + stride, *cy = acc + 2 * stride, *cz = acc + 3 * stride;
-  for (std::size_t j = 0; j < stride; ++j) {
-    const float qw = aw[j] + u * (bw[j] - aw[j]);
-    const float qx = ax[j] + u * (bx[j] - ax[j]);
-    const float qy = ay[j] + u * (by[j] - ay[j]);
-    const float qz = az[j] + u * (bz[j] - az[j]);
-    const float d = w * (qw * vw[j] + qx * vx[j] + qy * vy[j] + qz * vz[j]);
-    cw[j] += d * qw;
-    cx[j] += d * qx;
-    cy[j] += d * qy;
-    cz[j] += d * qz;
-  }
-}
-
-FG_SIMD_CLONES void normalize_all(const float* __restrict acc, float* __restrict out,
-                                  std::size_t stride) {
-  for (std::size_t j = 0; j < stride; ++j) {
-    const float n2 = acc[j] * acc[j] + acc[stride + j] * acc[stride + j] +
-                     acc[2 * stride + j] * acc[2 * stride + j] +
-                     acc[3 * stride + j] * acc[3 * stride + j];
-    // A zero sum (impossible for a start near the samples) gives identity.
-    const float s = n2 > 0.0f ? 1.0f / std::sqrt(n2) : 0.0f;
-    out[j] = n2 > 0.0f ? acc[j] * s : 1.0f;
-    out[stride + j] = acc[stride + j] * s;
-    out[2 * stride + j] = acc[2 * stride + j] * s;
-    out[3 * stride + j] = acc[3 * stride + j] * s;
-  }
-}
 
 // Critically damped decay of every offset (see decay_offsets).
 FG_SIMD_CLONES void decay_all(float* __restrict x, float* __restrict v, std::size_t n, float y,
@@ -292,6 +266,7 @@ Status Character::set_control(float u, float v) {
   const bool was_on = control_on_;
   control_on_ = true;
   const float cu = std::clamp(u, -1.0f, 1.0f), cv = std::clamp(v, -1.0f, 1.0f);
+  control_box_clamped_ = cu != u || cv != v;
   if (was_on && cu == control_u_ && cv == control_v_) return Ok{};
   control_u_ = cu;
   control_v_ = cv;
@@ -465,17 +440,73 @@ void Character::start_edge(int fat_edge, bool transition) {
   }
   edge_start_position_ = {root_position_.x, 0.0f, root_position_.z};
   edge_start_heading_ = heading_;
-  if (target_pending_ && spaces_[static_cast<std::size_t>(edge_)]) {
+  const ParameterSpace* space = spaces_[static_cast<std::size_t>(edge_)];
+  bool resolved = false, clamped = false;
+  float clamped_by = 0.0f;
+  if (target_pending_ && space) {
     target_pending_ = false;
     target_report_ = resolve_target(edge_, target_, edge_start_position_, edge_start_heading_);
     apply_control(target_report_.u, target_report_.v);
+    resolved = true;
   } else if (control_on_) {
     apply_control(control_u_, control_v_);
+    if (space) {
+      const PlanePoint p = control_to_plane(*space, control_u_, control_v_);
+      clamped = control_box_clamped_ || !is_reachable(*asset_, *space, p);
+      if (clamped) nearest_hull_point(*asset_, *space, p, clamped_by);
+    }
   }
   control_settled_ = true;
   std::fill(weight_speed_.begin(), weight_speed_.end(), 0.0f);
   rebuild_active();
   edge_start_clock_ = clock_;
+
+  Event& started = raise(EventType::kEdgeStarted, edge_, hub());
+  started.member_count = static_cast<int>(active_.size());
+  // The heaviest kEventMembers, heaviest first (selection: the count is small).
+  for (int slot = 0; slot < std::min(started.member_count, kEventMembers); ++slot) {
+    int best = -1;
+    for (int k = 0; k < started.member_count; ++k) {
+      bool taken = false;
+      for (int t = 0; t < slot && !taken; ++t)
+        taken =
+            started.members[static_cast<std::size_t>(t)] == active_[static_cast<std::size_t>(k)];
+      if (!taken && (best < 0 || std::fabs(active_weight_[static_cast<std::size_t>(k)]) >
+                                     std::fabs(active_weight_[static_cast<std::size_t>(best)])))
+        best = k;
+    }
+    started.members[static_cast<std::size_t>(slot)] = active_[static_cast<std::size_t>(best)];
+    started.weights[static_cast<std::size_t>(slot)] =
+        active_weight_[static_cast<std::size_t>(best)];
+  }
+  if (resolved) {
+    Event& e = raise(EventType::kTargetResolved, edge_, hub());
+    e.u = target_report_.u;
+    e.v = target_report_.v;
+    e.outside = target_report_.outside;
+    e.expected = target_report_.expected;
+  }
+  if (clamped) {
+    Event& e = raise(EventType::kControlClamped, edge_, hub());
+    e.u = control_u_;
+    e.v = control_v_;
+    e.outside = clamped_by;
+  }
+}
+
+Event& Character::raise(EventType type, int fat_edge, int hub) {
+  Event* e = &dropped_event_;
+  if (event_count_ < kEventCapacity)
+    e = &events_[static_cast<std::size_t>(event_count_++)];
+  else
+    ++events_dropped_;
+  *e = Event{};
+  e->type = type;
+  e->time = event_time_;
+  e->fat_edge = fat_edge;
+  e->hub = hub;
+  e->edge_serial = edges_started_;
+  return *e;
 }
 
 int Character::next_edge() const {
@@ -527,20 +558,6 @@ struct RootAt {
   float x, z, cos_h, sin_h, heading, height;
 };
 
-// Member `m` at reference frame t: its fractional frame, as an asset-wide
-// frame index and a fraction towards the next frame.
-inline void locate(const Asset& a, int m, float t, int ref_last, std::int32_t& frame,
-                   float& fraction) {
-  const Member& mem = a.members[static_cast<std::size_t>(m)];
-  const Segment& seg = a.segments[static_cast<std::size_t>(mem.segment)];
-  const float* map = a.time_maps.data() + mem.time_map_first;
-  const int r = std::min(static_cast<int>(t), ref_last - 1);
-  const float f = map[r] + (t - static_cast<float>(r)) * (map[r + 1] - map[r]);
-  const int k = std::clamp(static_cast<int>(f), 0, seg.frame_count - 2);
-  frame = seg.first_frame + k;
-  fraction = std::clamp(f - static_cast<float>(k), 0.0f, 1.0f);
-}
-
 inline RootAt root_at(const Asset& a, std::int32_t frame, float b) {
   const RootSample& p = a.roots[static_cast<std::size_t>(frame)];
   const RootSample& q = a.roots[static_cast<std::size_t>(frame) + 1];
@@ -563,8 +580,8 @@ inline void member_root_delta(const Asset& a, int m, float t0, float t1, int ref
                               float& dz, float& dh) {
   std::int32_t f0, f1;
   float b0, b1;
-  locate(a, m, t0, ref_last, f0, b0);
-  locate(a, m, t1, ref_last, f1, b1);
+  detail::locate(a, m, t0, ref_last, f0, b0);
+  detail::locate(a, m, t1, ref_last, f1, b1);
   const RootAt p = root_at(a, f0, b0);
   const RootAt q = root_at(a, f1, b1);
   const float wx = q.x - p.x, wz = q.z - p.z;
@@ -622,40 +639,15 @@ void Character::advance_root(float t0, float t1) {
   const float c = std::cos(heading_), s = std::sin(heading_);
   root_position_.x += c * dx + s * dz;
   root_position_.z += -s * dx + c * dz;
-  heading_ += dh;
   // Keep the heading in (-pi, pi] so float precision does not drain away on
   // a character that turns for hours.
-  constexpr float kPi = 3.14159265358979f;
-  if (heading_ > kPi) heading_ -= 2.0f * kPi;
-  if (heading_ <= -kPi) heading_ += 2.0f * kPi;
+  heading_ = wrap_angle(heading_ + dh);
 }
 
 void Character::blend_pose(float t, const float* start, float* out, float& height, int iterations) {
-  const std::size_t n = active_.size();
-  float h = 0.0f;
-  for (std::size_t k = 0; k < n; ++k) {
-    locate(*asset_, active_[k], t, ref_last_, sample_frame_[k], sample_fraction_[k]);
-    const RootSample& p = asset_->roots[static_cast<std::size_t>(sample_frame_[k])];
-    const RootSample& q = asset_->roots[static_cast<std::size_t>(sample_frame_[k]) + 1];
-    h += active_weight_[k] * (p.height + sample_fraction_[k] * (q.height - p.height));
-  }
-  height = h;
-  // Consecutive frames of a segment share a hemisphere (the compiler makes
-  // it so), so the lerp between them needs no sign test; the power step is
-  // indifferent to the sign across members.
-  const float* v = start;
-  const std::size_t frame_floats = 4 * stride_;
-  for (int it = 0; it < iterations; ++it) {
-    std::fill(accumulator_.begin(), accumulator_.end(), 0.0f);
-    for (std::size_t k = 0; k < n; ++k) {
-      const float* a =
-          asset_->rotations.data() + static_cast<std::size_t>(sample_frame_[k]) * frame_floats;
-      accumulate_member(a, a + frame_floats, sample_fraction_[k], active_weight_[k], v,
-                        accumulator_.data(), stride_);
-    }
-    normalize_all(accumulator_.data(), out, stride_);
-    v = out;
-  }
+  height = detail::blend_members(*asset_, active_.data(), active_weight_.data(), active_.size(), t,
+                                 ref_last_, start, out, accumulator_.data(), sample_frame_.data(),
+                                 sample_fraction_.data(), iterations);
 }
 
 void Character::decay_offsets(float dt) {
@@ -713,7 +705,13 @@ void Character::follow_control(float dt) {
 
 void Character::transition() {
   const int next = next_edge();
-  if (next == queued_) queued_ = -1;
+  raise(EventType::kHubReached, edge_, asset_->fat_edges[static_cast<std::size_t>(edge_)].to_hub);
+  if (next == queued_) {
+    queued_ = -1;
+    Event& action = raise(EventType::kActionStarted, next,
+                          asset_->fat_edges[static_cast<std::size_t>(next)].from_hub);
+    action.edge_serial = edges_started_ + 1;  // the serial its edge is about to get
+  }
   const bool inertialize = options_.inertialization_halflife > 0.0f;
   if (!inertialize) {
     start_edge(next, true);
@@ -750,6 +748,11 @@ void Character::update(float dt) {
   if (!(dt > 0.0f)) dt = 0.0f;  // also NaN
   dt = std::min(dt, kMaxUpdateSeconds);
   clock_ += dt;
+  const Vec3 floor_before{root_position_.x, 0.0f, root_position_.z};
+  const float heading_before = heading_;
+  if (!events_from_create_) event_count_ = events_dropped_ = 0;
+  events_from_create_ = first_frame_;  // create()'s own update(0) keeps them
+  event_time_ = 0.0f;
   const float fps = static_cast<float>(asset_->fps);
   float frames_left = dt * fps;
   // Every member's time map is linear between reference frames, so Eq. (2)
@@ -781,6 +784,7 @@ void Character::update(float dt) {
     }
     decay_offsets(used / fps);
     if (time_ >= static_cast<float>(ref_last_)) {
+      event_time_ = dt - frames_left / fps;
       transition();
       edge_start_clock_ = clock_ - static_cast<double>(frames_left / fps);
     }
@@ -801,6 +805,38 @@ void Character::update(float dt) {
   rotations_[0] = yaw_rotation(heading_) * rotations_[0];
   root_position_.y = height_ + (offsets ? height_offset_ : 0.0f);
   lock_feet(dt);
+
+  // Root motion in the frame the update started in; the yaw is the wrapped
+  // difference (one update turns far less than half a turn).
+  const float wx = root_position_.x - floor_before.x, wz = root_position_.z - floor_before.z;
+  const float c = std::cos(heading_before), s = std::sin(heading_before);
+  root_motion_.translation = {c * wx - s * wz, 0.0f, s * wx + c * wz};
+  root_motion_.yaw = wrap_angle(heading_ - heading_before);
+}
+
+Status Character::set_root(Vec3 floor_position, float heading) {
+  if (!is_finite(floor_position) || !std::isfinite(heading))
+    return Error{"", 0, "the root's new position and heading must be finite"};
+  // The rigid floor motion taking the old placement to the new one:
+  // world' = R(turn) (world - old) + new.
+  const float turn = wrap_angle(heading - heading_);
+  const Quat yaw = yaw_rotation(turn);
+  const Vec3 from{root_position_.x, 0.0f, root_position_.z};
+  const Vec3 to{floor_position.x, 0.0f, floor_position.z};
+  const auto place = [&](Vec3 p) { return rotate(yaw, p - from) + to; };
+  for (Foot& foot : feet_) {
+    foot.lock = place(foot.lock);
+    foot.last = place(foot.last);
+    foot.offset = rotate(yaw, foot.offset);
+    foot.offset_velocity = rotate(yaw, foot.offset_velocity);
+  }
+  edge_start_position_ = place(edge_start_position_);
+  edge_start_heading_ = wrap_angle(edge_start_heading_ + turn);
+  target_report_.expected = place(target_report_.expected);
+  root_position_ = {to.x, root_position_.y, to.z};
+  heading_ = wrap_angle(heading_ + turn);
+  rotations_[0] = yaw * rotations_[0];
+  return Ok{};
 }
 
 void Character::leg_globals() {
@@ -956,15 +992,11 @@ std::span<const Transform> Character::forward_kinematics() {
 }
 
 void Character::forward_kinematics(std::span<Transform> out) const {
-  // The root's translation is its world position; every other joint sits at
-  // its rest offset (the asset stores rotations only below the root).
-  const std::span<const Vec3> offsets = asset_->skeleton.offsets;
-  const Skeleton& s = asset_->skeleton;
-  out[0] = {rotations_[0], root_position_};
-  for (std::size_t j = 1; j < rotations_.size(); ++j) {
-    out[j] =
-        detail::compose(out[static_cast<std::size_t>(s.parents[j])], rotations_[j], offsets[j]);
-  }
+  const ForwardKinematicsJob job{
+      .asset = asset_, .rotations = rotations_, .root_position = root_position_, .out = out};
+  const Status done = job.run();
+  FG_ASSERT(done.ok(), "Character::forward_kinematics: `out` holds joint_count transforms");
+  (void)done;
 }
 
 }  // namespace fg::rt

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "fatgraph/core/assert.h"
+
 namespace fg::rt {
 
 namespace {
@@ -66,6 +68,15 @@ void Crowd::work() {
       std::lock_guard lock(mutex_);
       if (--busy_ == 0) done_.notify_one();
     }
+  }
+}
+
+void Crowd::update_range(std::size_t first, std::size_t count, float dt, bool world_transforms) {
+  FG_ASSERT(first <= characters_.size() && count <= characters_.size() - first,
+            "update_range: the range lies within characters()");
+  for (std::size_t i = first; i < first + count; ++i) {
+    characters_[i].update(dt);
+    if (world_transforms) characters_[i].forward_kinematics();
   }
 }
 

@@ -19,14 +19,15 @@ struct CliRun {
   std::string err;
 };
 
-// Runs the CLI with `args` (already shell-quoted), capturing both streams.
+// Runs `program` with `args` (already shell-quoted), capturing both streams.
 // `shell_before` runs first in the same shell (e.g. "ulimit -v N; ").
-inline CliRun run_cli(const std::string& args, const std::string& shell_before = {}) {
+inline CliRun run_program(const std::string& program, const std::string& args,
+                          const std::string& shell_before = {}) {
   namespace fs = std::filesystem;
   const fs::path err_file =
       fs::temp_directory_path() / ("fatgraph_cli_err_" + std::to_string(::getpid()));
   const std::string cmd =
-      shell_before + "'" + FATGRAPH_CLI + "' " + args + " 2>'" + err_file.string() + "' </dev/null";
+      shell_before + "'" + program + "' " + args + " 2>'" + err_file.string() + "' </dev/null";
   CliRun r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -39,6 +40,11 @@ inline CliRun run_cli(const std::string& args, const std::string& shell_before =
   r.err.assign(std::istreambuf_iterator<char>(e), {});
   fs::remove(err_file);
   return r;
+}
+
+// Runs the CLI with `args`, as run_program().
+inline CliRun run_cli(const std::string& args, const std::string& shell_before = {}) {
+  return run_program(FATGRAPH_CLI, args, shell_before);
 }
 
 // Single-quoted for the shell (paths in tests hold no quote).

@@ -4,7 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli_run.h"
 
@@ -132,6 +134,53 @@ TEST_F(CliRuntime, BadAssetsAndScriptsAreOneLineErrors) {
   EXPECT_EQ(same.status, 2);  // a usage error, as every output over an input (issue 20)
   EXPECT_FALSE(fs::exists(path("x.bvh")));
 }
+
+#ifdef FATGRAPH_ENGINE_LOOP
+// examples/engine_loop (the run time alone, as an engine links it): its
+// transform moved by the root motion ends where the character is, and its
+// events are JSON lines that say what the walk did.
+TEST_F(CliRuntime, EngineLoopExampleMovesItsTransformAndPrintsEvents) {
+  const CliRun c =
+      run_cli("compile " + shq(path("walk.fgproj")) + " -o " + shq(path("engine.fg")) + " --quiet");
+  ASSERT_EQ(c.status, 0) << c.err;
+  const CliRun r = run_program(FATGRAPH_ENGINE_LOOP, shq(path("engine.fg")) + " --seconds 20");
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  std::map<std::string, int> seen;
+  nlohmann::json summary;
+  double last_time = 0.0;
+  while (std::getline(lines, line)) {
+    const auto j = nlohmann::json::parse(line);  // every line is JSON
+    if (j.contains("summary")) {
+      summary = j;
+      continue;
+    }
+    ++seen[j["event"].get<std::string>()];
+    EXPECT_GE(j["time"].get<double>(), last_time - 1e-6);
+    last_time = j["time"].get<double>();
+  }
+  ASSERT_FALSE(summary.is_null()) << r.out;
+  EXPECT_EQ(summary["frames"], 1200);
+  EXPECT_GT(summary["walked"].get<double>(), 5.0);  // it walked
+  EXPECT_LT(summary["engine_off_character"].get<double>(), 1e-3);
+  // About a step a second: an edge start per hub, and the stick pushed past
+  // the pad's edge is reported.
+  EXPECT_GE(seen["edge_started"], 10);
+  EXPECT_EQ(seen["hub_reached"] + 1, seen["edge_started"]);
+  EXPECT_GE(seen["control_clamped"], 1);
+  EXPECT_EQ(summary["events"].get<int>(), seen["edge_started"] + seen["hub_reached"] +
+                                              seen["control_clamped"] + seen["target_resolved"] +
+                                              seen["action_started"]);
+
+  // Its errors: a missing asset is one line and exit 1, a bad flag exit 2.
+  const CliRun missing = run_program(FATGRAPH_ENGINE_LOOP, shq(path("none.fg")));
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.err.find("none.fg"), std::string::npos) << missing.err;
+  EXPECT_EQ(run_program(FATGRAPH_ENGINE_LOOP, shq(path("engine.fg")) + " --seconds x").status, 2);
+  EXPECT_EQ(run_program(FATGRAPH_ENGINE_LOOP, "--frobnicate").status, 2);
+}
+#endif
 
 TEST_F(CliRuntime, HelpOnEveryRuntimeCommand) {
   for (const char* sub : {"compile", "synth", "evaluate", "bench runtime"}) {

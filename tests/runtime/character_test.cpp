@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <thread>
 
 #include "allocation_counter.h"
 #include "fatgraph/core/forward_kinematics.h"
@@ -175,8 +176,8 @@ TEST(Character, NothingIsAllocatedPerFrame) {
   std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
   std::vector<Quat> pose(static_cast<std::size_t>(a.joint_count()));
   std::vector<Transform> world(static_cast<std::size_t>(a.joint_count()));
-  Vec3 root{};
-  std::uint64_t started = 0;
+  Vec3 root{}, moved{};
+  std::uint64_t started = 0, events = 0;
   test::start_counting_allocations();
   for (int f = 0; f < 10000; ++f) {
     // Weights change every frame, sometimes all members; queue actions too.
@@ -187,7 +188,10 @@ TEST(Character, NothingIsAllocatedPerFrame) {
     if (!ch->set_weights(0, w)) break;
     if (f % 50 == 0 && !ch->set_weights_at_next_start(0, w)) break;
     if (f % 333 == 0 && !ch->queue_action(0)) break;
+    if (f % 1000 == 500 && !ch->set_root({float(f % 7), 0.0f, 1.0f}, 0.001f * float(f))) break;
     ch->update(1.0f / 30.0f);
+    moved = moved + ch->root_motion().translation;
+    for (const Event& e : ch->events()) events += e.type == EventType::kEdgeStarted ? 1 : 0;
     ch->pose(pose, root);
     ch->forward_kinematics();
     ch->forward_kinematics(world);
@@ -196,6 +200,8 @@ TEST(Character, NothingIsAllocatedPerFrame) {
   EXPECT_EQ(test::stop_counting_allocations(), 0);
   EXPECT_GT(started, 100u);  // many hub transitions happened
   EXPECT_TRUE(is_finite(root));
+  EXPECT_TRUE(is_finite(moved));
+  EXPECT_EQ(events, started);  // every edge start was reported, create()'s too
   // Foot locking ran in that loop: the walk has two legs and plants them.
   ASSERT_EQ(a.legs.size(), 2u);
   EXPECT_TRUE(ch->foot_planted(0) || ch->foot_planted(1) || ch->foot_contact(0) < 0.5f ||
@@ -456,6 +462,227 @@ TEST(Character, CrossesHubsWithoutAPop) {
   EXPECT_LE(smooth, source * 1.05);
 }
 
+// Root motion as an engine uses it: an engine transform moved by each
+// update's root_motion(), and teleported with set_root() as the character
+// is, stays on the character's own floor position and heading.
+TEST(Character, RootMotionSummedIsWhereTheCharacterIs) {
+  const test::CompiledCorpus& c = walk();
+  auto ch =
+      Character::create(c.asset, {.start_position = {1.0f, 0.0f, -2.0f}, .start_heading = 0.5f});
+  ASSERT_TRUE(ch);
+  EXPECT_EQ(ch->root_motion().translation.x, 0.0f);
+  EXPECT_EQ(ch->root_motion().yaw, 0.0f);
+  Vec3 engine{1.0f, 0.0f, -2.0f};
+  float engine_heading = 0.5f;
+  double walked = 0.0, worst = 0.0, worst_yaw = 0.0;
+  std::uint64_t rng = 9;
+  for (int f = 0; f < 30 * 40; ++f) {
+    if (f % 301 == 150) {  // the engine corrects its capsule now and then
+      rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+      engine = {float((rng >> 40) % 100) * 0.1f - 5.0f, 0.0f, float((rng >> 20) % 100) * 0.1f};
+      engine_heading = float((rng >> 33) % 628) * 0.01f - 3.14f;
+      ASSERT_TRUE(ch->set_root(engine, engine_heading));
+    }
+    ch->update(1.0f / 30.0f);
+    const RootMotion& m = ch->root_motion();
+    EXPECT_EQ(m.translation.y, 0.0f);
+    // The displacement in the frame the update started in.
+    const float co = std::cos(engine_heading), si = std::sin(engine_heading);
+    engine.x += co * m.translation.x + si * m.translation.z;
+    engine.z += -si * m.translation.x + co * m.translation.z;
+    engine_heading += m.yaw;
+    walked += double(length(m.translation));
+    const Vec3 at = ch->root().translation;
+    worst = std::max(worst, double(std::hypot(at.x - engine.x, at.z - engine.z)));
+    worst_yaw = std::max(
+        worst_yaw,
+        double(std::fabs(std::remainder(ch->heading() - engine_heading, 2.0f * 3.14159265f))));
+  }
+  std::printf("root motion: %.1f m walked, engine transform off by %.2g m and %.2g rad at most\n",
+              walked, worst, worst_yaw);
+  EXPECT_GT(walked, 30.0);  // it walked (about 1 m/s for 40 s)
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_LT(worst_yaw, 1e-4);
+  EXPECT_FALSE(ch->set_root({std::nanf(""), 0.0f, 0.0f}, 0.0f));
+  EXPECT_FALSE(ch->set_root({}, INFINITY));
+}
+
+// set_root() moves the character rigidly: the pose does not pop, and from
+// then on it plays what an unmoved twin plays, carried by the same floor
+// motion, planted feet included.
+TEST(Character, SetRootTeleportsWithoutAPop) {
+  const test::CompiledCorpus& c = walk();
+  auto a = Character::create(c.asset);
+  auto b = Character::create(c.asset);
+  ASSERT_TRUE(a && b);
+  const int joints = c.asset.joint_count();
+  std::vector<float> w(static_cast<std::size_t>(c.asset.fat_edges[0].member_count), 0.0f);
+  for (int f = 0; f < 100; ++f) {
+    a->update(1.0f / 30.0f);
+    b->update(1.0f / 30.0f);
+  }
+  ASSERT_TRUE(a->foot_planted(0) || a->foot_planted(1));
+  const Vec3 from{a->root().translation.x, 0.0f, a->root().translation.z};
+  const Vec3 to{-7.0f, 0.0f, 3.0f};
+  const float turn = 2.0f;
+  ASSERT_TRUE(b->set_root(to, a->heading() + turn));
+  for (int j = 1; j < joints; ++j) {  // the very same local pose
+    const Quat qa = a->local_rotations()[static_cast<std::size_t>(j)];
+    const Quat qb = b->local_rotations()[static_cast<std::size_t>(j)];
+    EXPECT_TRUE(qa.w == qb.w && qa.x == qb.x && qa.y == qb.y && qa.z == qb.z) << "joint " << j;
+  }
+  const float co = std::cos(turn), si = std::sin(turn);
+  const auto place = [&](Vec3 p) {
+    const Vec3 d = p - from;
+    return Vec3{co * d.x + si * d.z, d.y, -si * d.x + co * d.z} + to;
+  };
+  double worst = 0.0, worst_motion = 0.0;
+  std::uint64_t seen = a->edges_started();
+  std::uint64_t rng = 5;
+  for (int f = 0; f < 30 * 20; ++f) {
+    if (a->edges_started() != seen) {  // both get the same new mix at each hub
+      seen = a->edges_started();
+      rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+      std::fill(w.begin(), w.end(), 0.0f);
+      w[(rng >> 33) % w.size()] = 1.0f;
+      w[(rng >> 40) % w.size()] += 0.5f;
+      ASSERT_TRUE(a->set_weights_at_next_start(0, w));
+      ASSERT_TRUE(b->set_weights_at_next_start(0, w));
+    }
+    a->update(1.0f / 30.0f);
+    b->update(1.0f / 30.0f);
+    const auto wa = a->forward_kinematics();
+    const auto wb = b->forward_kinematics();
+    for (int j = 0; j < joints; ++j)
+      worst = std::max(worst, double(length(place(wa[static_cast<std::size_t>(j)].translation) -
+                                            wb[static_cast<std::size_t>(j)].translation)));
+    worst_motion = std::max(
+        worst_motion, double(length(a->root_motion().translation - b->root_motion().translation)));
+  }
+  std::printf("set_root: twin's joints %.2g m from the moved character's, root motion %.2g m\n",
+              worst, worst_motion);
+  EXPECT_LT(worst, 2e-4);         // float rounding (2.6e-5 m measured) of positions metres away
+  EXPECT_LT(worst_motion, 5e-5);  // 2.9e-6 m measured: the same step, turned by other sin/cos
+}
+
+// Events: every edge start, hub, action, resolved target and clamped control
+// is reported once, in order, with the time within the frame it happened.
+TEST(Character, EventsSayWhatHappenedAndWhenInTheFrame) {
+  const Asset& a = walk().asset;
+  auto ch = Character::create(a);
+  ASSERT_TRUE(ch);
+  const float dt = 1.0f / 30.0f;
+  ch->update(dt);
+  ASSERT_FALSE(ch->events().empty());
+  const Event& first = ch->events()[0];  // create()'s, kept for the first update
+  EXPECT_EQ(first.type, EventType::kEdgeStarted);
+  EXPECT_EQ(first.time, 0.0f);
+  EXPECT_EQ(first.edge_serial, 1u);
+  EXPECT_EQ(first.fat_edge, ch->fat_edge());
+  EXPECT_EQ(first.member_count, 1);  // the reference member alone, by default
+  EXPECT_EQ(first.weights[0], 1.0f);
+
+  std::uint64_t starts = 1, hubs = 0, actions = 0, resolved = 0, clamped = 0;
+  std::uint64_t action_serial = 0;
+  std::vector<float> w(static_cast<std::size_t>(a.fat_edges[0].member_count), 0.0f);
+  for (int f = 0; f < 30 * 120; ++f) {
+    const int phase = (f / 600) % 3;  // weights, then a target now and then, then a stick
+    if (phase == 0 && f % 90 == 0) {
+      std::fill(w.begin(), w.end(), 0.0f);
+      for (std::size_t i = 0; i < w.size(); i += 1 + static_cast<std::size_t>(f % 3)) w[i] = 1.0f;
+      ASSERT_TRUE(ch->set_weights_at_next_start(0, w));
+    }
+    if (f % 200 == 0) {
+      ASSERT_TRUE(ch->queue_action(0));
+    }
+    if (phase == 1 && f % 45 == 0) {
+      ASSERT_TRUE(ch->set_target(ch->root().translation + Vec3{0.1f, 0.0f, 0.7f}));
+    }
+    const float stick = f % 600 < 300 ? 0.2f : 3.0f;  // 3: clamped to the box
+    if (phase == 2) {
+      ASSERT_TRUE(ch->set_control(stick, 0.0f));
+    } else {
+      ch->clear_control();
+    }
+    const std::uint64_t before = ch->edges_started();
+    const double clock_before = ch->time();
+    // Now and then a long frame that crosses several hubs.
+    const float step = f % 500 == 499 ? 0.9f : dt;
+    ch->update(step);
+    EXPECT_EQ(ch->events_dropped(), 0);
+    float last_time = 0.0f;
+    const Event* last_start = nullptr;
+    for (std::size_t k = 0; k < ch->events().size(); ++k) {
+      const Event& e = ch->events()[k];
+      EXPECT_GE(e.time, last_time);
+      EXPECT_LE(e.time, step);
+      last_time = e.time;
+      switch (e.type) {
+        case EventType::kHubReached:
+          ++hubs;
+          EXPECT_EQ(e.hub, a.fat_edges[static_cast<std::size_t>(e.fat_edge)].to_hub);
+          ASSERT_LT(k + 1, ch->events().size());  // an edge starts at once
+          break;
+        case EventType::kActionStarted:
+          ++actions;
+          action_serial = e.edge_serial;
+          break;
+        case EventType::kEdgeStarted: {
+          ++starts;
+          EXPECT_EQ(e.edge_serial, starts);
+          EXPECT_EQ(e.hub, a.fat_edges[static_cast<std::size_t>(e.fat_edge)].from_hub);
+          ASSERT_GE(k, 1u);
+          EXPECT_TRUE(ch->events()[k - 1].type == EventType::kHubReached ||
+                      ch->events()[k - 1].type == EventType::kActionStarted);
+          float sum = 0.0f;
+          for (int m = 0; m < std::min(e.member_count, kEventMembers); ++m) {
+            sum += e.weights[static_cast<std::size_t>(m)];
+            if (m > 0) {
+              EXPECT_GE(e.weights[static_cast<std::size_t>(m - 1)],
+                        e.weights[static_cast<std::size_t>(m)]);
+            }
+          }
+          EXPECT_LE(sum, 1.0f + 1e-5f);
+          if (e.member_count <= kEventMembers) {
+            EXPECT_NEAR(sum, 1.0f, 1e-5f);
+          }
+          last_start = &e;
+          break;
+        }
+        case EventType::kTargetResolved:
+          ++resolved;
+          EXPECT_EQ(e.edge_serial, ch->target_report().edge_serial);
+          EXPECT_GE(e.outside, 0.0f);
+          break;
+        case EventType::kControlClamped:
+          EXPECT_EQ(phase, 2);
+          if (stick > 1.0f) {
+            ++clamped;
+            EXPECT_EQ(e.u, 1.0f);
+          }
+          break;
+      }
+    }
+    EXPECT_EQ(ch->edges_started() - before,
+              static_cast<std::uint64_t>(
+                  std::count_if(ch->events().begin(), ch->events().end(),
+                                [](const Event& e) { return e.type == EventType::kEdgeStarted; })));
+    if (last_start) {  // the time within the frame is the edge's start time
+      EXPECT_NEAR(clock_before + double(last_start->time), ch->edge_start_time(), 1e-6);
+    }
+  }
+  std::printf("events: %llu edges started, %llu hubs, %llu actions, %llu targets, %llu clamped\n",
+              static_cast<unsigned long long>(starts), static_cast<unsigned long long>(hubs),
+              static_cast<unsigned long long>(actions), static_cast<unsigned long long>(resolved),
+              static_cast<unsigned long long>(clamped));
+  EXPECT_EQ(starts, ch->edges_started());
+  EXPECT_EQ(hubs + 1, starts);
+  EXPECT_GE(actions, 10u);
+  EXPECT_GT(action_serial, 0u);
+  EXPECT_GE(resolved, 10u);
+  EXPECT_GE(clamped, 10u);
+}
+
 TEST(Character, QueuedActionsStartAtTheNextHubAndErrorsAreRefused) {
   const Asset& a = walk().asset;
   auto ch = Character::create(a);
@@ -494,19 +721,25 @@ TEST(Crowd, UpdatesEveryCharacterAsAloneWouldOnAnyThreadCount) {
     }
     return v;
   };
-  Crowd one(make(77), 1), many(make(77), 3);
+  Crowd one(make(77), 1), many(make(77), 3), ranged(make(77), 1);
   std::vector<Character> alone = make(77);
   for (int f = 0; f < 200; ++f) {
     const float dt = 1.0f / 30.0f + 0.001f * static_cast<float>(f % 5);
     one.update(dt);
     many.update(dt);
     for (Character& c : alone) c.update(dt);
+    // An engine's job system: two disjoint ranges on two threads at once.
+    std::thread job([&] { ranged.update_range(0, 40, dt); });
+    ranged.update_range(40, 37, dt);
+    job.join();
   }
   for (std::size_t i = 0; i < alone.size(); ++i) {
     const Vec3 p = alone[i].root().translation;
     EXPECT_EQ(one.characters()[i].root().translation.x, p.x);
     EXPECT_EQ(many.characters()[i].root().translation.z, p.z);
     EXPECT_EQ(many.characters()[i].edges_started(), alone[i].edges_started());
+    EXPECT_EQ(ranged.characters()[i].root().translation.z, p.z);
+    EXPECT_EQ(ranged.characters()[i].edges_started(), alone[i].edges_started());
   }
   EXPECT_EQ(many.threads(), 3);
 }

@@ -10,6 +10,7 @@
 // threads) share one asset.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -105,6 +106,63 @@ struct TargetReport {
   std::uint64_t edge_serial = 0;
 };
 
+// The root's motion over one Character::update(), for an engine that moves
+// its own transform (a physics capsule) with the character.
+struct RootMotion {
+  // Floor displacement (metres; y is always 0) in the character's frame at
+  // the start of the update: +Z is where it faced then, +X its left.
+  Vec3 translation{};
+  // Heading change (radians about +Y, counter-clockwise seen from above).
+  float yaw = 0.0f;
+};
+
+// What happened during an update (Character::events()).
+enum class EventType : std::uint8_t {
+  // A hub was reached: `hub`, at the end of `fat_edge` (the edge that ended).
+  kHubReached,
+  // The edge queued by queue_action() started: `fat_edge` from `hub`.
+  kActionStarted,
+  // `fat_edge` started from `hub` (also the first edge, at create()); its
+  // non-zero weights are `members` / `weights`.
+  kEdgeStarted,
+  // A target (set_target) was resolved for `fat_edge` as it started: the
+  // control (u, v) it maps to, the expected landing and how far that lies
+  // from the target (`outside`, metres; 0: reached).
+  kTargetResolved,
+  // The stick control (set_control) applied to `fat_edge` as it started was
+  // clamped: outside [-1, 1]^2, or where the edge cannot reach (outside its
+  // reachable region; `outside` is then the plane distance to the samples'
+  // hull, metres, 0 when inside it). (u, v) is the control applied.
+  kControlClamped,
+};
+
+// At most this many member weights are carried by one kEdgeStarted event.
+inline constexpr int kEventMembers = 8;
+
+struct Event {
+  EventType type = EventType::kEdgeStarted;
+  // Seconds after the start of the update() that raised it, in [0, dt]:
+  // where in the frame it happened.
+  float time = 0.0f;
+  int fat_edge = -1;
+  int hub = -1;
+  // Character::edges_started() of the edge concerned (kHubReached: of the
+  // edge that ended).
+  std::uint64_t edge_serial = 0;
+  // kEdgeStarted: how many members have a non-zero weight, and the heaviest
+  // kEventMembers of them (asset-wide member index, weight), heaviest first.
+  int member_count = 0;
+  std::array<std::int32_t, kEventMembers> members{};
+  std::array<float, kEventMembers> weights{};
+  // kTargetResolved and kControlClamped.
+  float u = 0.0f, v = 0.0f;
+  float outside = 0.0f;
+  Vec3 expected{};  // kTargetResolved: world position the joint should reach
+};
+
+// Events kept per update; later ones are dropped (and counted).
+inline constexpr int kEventCapacity = 16;
+
 // Longest time one update() may advance (seconds); longer steps are clamped
 // so a hitch of the caller cannot make one call walk thousands of edges.
 inline constexpr float kMaxUpdateSeconds = 1.0f;
@@ -168,6 +226,30 @@ class Character {
 
   // Advances by dt seconds (clamped to [0, kMaxUpdateSeconds]).
   void update(float dt);
+
+  // The root's motion over the last update() (zero before the first and
+  // for dt = 0). Applied to an engine transform that started where the
+  // character did, the sum over updates is the character's own floor
+  // position and heading (to float rounding), whatever set_root() did.
+  const RootMotion& root_motion() const { return root_motion_; }
+
+  // What happened during the last update(), in order (the first update's
+  // list begins with create()'s kEdgeStarted, at time 0). A fixed-capacity
+  // queue, refilled by each update: read it before the next. No allocation.
+  std::span<const Event> events() const {
+    return {events_.data(), static_cast<std::size_t>(event_count_)};
+  }
+  // Events the last update() raised beyond kEventCapacity (not kept).
+  int events_dropped() const { return events_dropped_; }
+
+  // Places the character at a floor position (y ignored) and heading
+  // (radians about +Y; 0 faces +Z), now: a teleport, or an engine's
+  // correction after its capsule met a wall. The pose, the edge, its time
+  // and weights are unchanged, so the body does not pop; what the character
+  // holds in the world moves with it (planted feet, the current edge's
+  // start frame and its expected target landing). A pending target keeps
+  // its world point. Errors: a position or heading that is not finite.
+  [[nodiscard]] Status set_root(Vec3 floor_position, float heading);
 
   // State after the last update.
   int fat_edge() const { return edge_; }
@@ -255,6 +337,7 @@ class Character {
   void leg_globals();  // globals_ of ik_joints_ from rotations_
   void follow_control(float dt);
   int next_edge() const;
+  Event& raise(EventType type, int fat_edge, int hub);  // a slot (a dummy when full)
 
   const Asset* asset_ = nullptr;
   CharacterOptions options_;
@@ -276,6 +359,7 @@ class Character {
 
   Vec3 root_position_{};
   float heading_ = 0.0f;
+  RootMotion root_motion_;
   float height_ = 0.0f;
   std::size_t stride_ = 0;  // Asset::joint_stride()
   std::vector<float> raw_;  // last blend without offsets (structure of arrays)
@@ -304,8 +388,8 @@ class Character {
     float contact = 0.0f;
     bool planted = false;
     bool seen = false;
-    bool armed = true;               // may plant at the next touch-down
-    bool moves_later_leg = false;    // a later leg hangs below this hip
+    bool armed = true;             // may plant at the next touch-down
+    bool moves_later_leg = false;  // a later leg hangs below this hip
     Vec3 lock{}, last{}, offset{}, offset_velocity{};
   };
   std::vector<Foot> feet_;
@@ -326,6 +410,14 @@ class Character {
   Vec3 edge_start_position_{};
   float edge_start_heading_ = 0.0f;
   std::vector<const ParameterSpace*> spaces_;  // per fat edge, or null
+
+  bool control_box_clamped_ = false;  // set_control() clamped its (u, v)
+
+  std::array<Event, kEventCapacity> events_{};
+  Event dropped_event_{};
+  int event_count_ = 0, events_dropped_ = 0;
+  bool events_from_create_ = true;  // the first update keeps create()'s events
+  float event_time_ = 0.0f;         // seconds into the current update
 
   double clock_ = 0.0, edge_start_clock_ = 0.0;
   std::uint64_t edges_started_ = 0;

@@ -32,6 +32,12 @@ class Crowd {
   // kinematics (Character::forward_kinematics()).
   void update(float dt, bool world_transforms = true);
 
+  // The same for characters [first, first + count) only, on the calling
+  // thread: for an engine's own job system, which may run disjoint ranges
+  // on its threads at once (characters share nothing but the asset). Not
+  // while update() runs. Precondition: the range lies within characters().
+  void update_range(std::size_t first, std::size_t count, float dt, bool world_transforms = true);
+
   std::span<Character> characters() { return characters_; }
   std::span<const Character> characters() const { return characters_; }
   int threads() const { return static_cast<int>(workers_.size()) + 1; }

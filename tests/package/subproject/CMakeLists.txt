@@ -7,7 +7,7 @@ project(fatgraph_parent LANGUAGES CXX)
 
 add_subdirectory(${FATGRAPH_SOURCE_DIR} fatgraph)
 
-foreach(option FATGRAPH_BUILD_TOOLS FATGRAPH_BUILD_VIEWER FATGRAPH_BUILD_TESTS FATGRAPH_BUILD_BENCH FATGRAPH_WERROR
+foreach(option FATGRAPH_BUILD_TOOLS FATGRAPH_BUILD_VIEWER FATGRAPH_BUILD_EXAMPLES FATGRAPH_BUILD_TESTS FATGRAPH_BUILD_BENCH FATGRAPH_WERROR
         FATGRAPH_INSTALL)
   if(${option})
     message(FATAL_ERROR "${option} is ${${option}} in a subproject; expected OFF")
@@ -18,7 +18,7 @@ foreach(target fatgraph::core fatgraph::io fatgraph::runtime fatgraph::offline)
     message(FATAL_ERROR "add_subdirectory(fatgraph) gives no ${target}")
   endif()
 endforeach()
-foreach(target fatgraph fatgraph-viewer fatgraph_core_tests fatgraph_runtime_tests fatgraph_bench_core fatgraph_bench_runtime fatgraph_header_check_core)
+foreach(target fatgraph fatgraph-viewer engine_loop fatgraph_core_tests fatgraph_runtime_tests fatgraph_bench_core fatgraph_bench_runtime fatgraph_header_check_core)
   if(TARGET ${target})
     message(FATAL_ERROR "${target} is built in a subproject")
   endif()
