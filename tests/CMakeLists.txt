@@ -60,6 +60,7 @@ add_executable(fatgraph_offline_tests
   offline/registration_curve_test.cpp
   offline/foot_contacts_test.cpp
   offline/performers_test.cpp
+  offline/build_test.cpp
   test_paths.cpp
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).

@@ -202,7 +202,7 @@ Command add_bench_build_command(CLI::App& bench) {
 
         // The build, as `fatgraph build` runs it.
         WorkerPool pool(args->threads);  // the build's and the baseline's
-        BuildRequest request;
+        BuildArgs request;
         request.files = corpus;
         request.import.fps = kBenchFps;
         request.graph.pool = &pool;
@@ -214,7 +214,7 @@ Command add_bench_build_command(CLI::App& bench) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double rss_mib = peak_rss_mib();
         std::size_t blendable = 0;
-        for (const FatEdge& fe : built->graph.fat_edges)
+        for (const FatEdge& fe : built->project.graph.fat_edges)
           blendable += fe.members.size() >= 2 ? 1 : 0;
 
         // Baseline: the full distance matrix alone, streamed and dropped.
@@ -250,9 +250,9 @@ Command add_bench_build_command(CLI::App& bench) {
         j["seconds"] = build_s;
         j["stage_seconds"] = reporter.stage_seconds();
         j["peak_rss_mib"] = rss_mib;
-        j["hubs"] = built->graph.hubs.size();
-        j["edges"] = built->graph.edges.size();
-        j["fat_edges"] = built->graph.fat_edges.size();
+        j["hubs"] = built->project.graph.hubs.size();
+        j["edges"] = built->project.graph.edges.size();
+        j["fat_edges"] = built->project.graph.fat_edges.size();
         j["fat_edges_blendable"] = blendable;
         j["threads"] = pool.size();
         j["cpu"] = cpu_model_name();

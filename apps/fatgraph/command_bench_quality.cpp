@@ -316,7 +316,7 @@ Command add_bench_quality_command(CLI::App& bench) {
           if (row.profile != "general") r.name += " (" + row.profile + ")";
           say(r.name + ": building");
           const auto t0 = std::chrono::steady_clock::now();
-          BuildRequest request;
+          BuildArgs request;
           request.files = expand_motion_inputs({row.folder});
           request.import.fps = 30.0;
           request.profile = row.profile;
@@ -330,7 +330,7 @@ Command add_bench_quality_command(CLI::App& bench) {
             if (!built) return built.error();
             r.clips = static_cast<int>(built->clips.size());
             const std::string project_path = (scratch / "corpus.fgproj").string();
-            if (Status s = save_build_run(project_path, request, *built); !s) return s;
+            if (Status s = save_project(project_path, built->project); !s) return s;
             auto project = load_project(project_path);
             if (!project) return project.error();
             auto takes = import_project_clips(*project);

@@ -21,28 +21,6 @@ namespace fg::cli {
 
 namespace {
 
-// The clips of a build as a project's clips, so that --base reads CLIP:FRAME
-// with the parser `edit` uses.
-Project project_of_clips(const std::vector<std::string>& files, const ImportOptions& import,
-                         const PoseFeatures& features) {
-  Project p;
-  for (std::size_t c = 0; c < files.size(); ++c) {
-    ProjectClip clip;
-    clip.path = std::filesystem::absolute(files[c]).lexically_normal().string();
-    clip.path_absolute = std::filesystem::path(files[c]).is_absolute();
-    clip.scale = import.scale;
-    clip.source_fps = import.source_fps;
-    if (!import.asf_path.empty()) {
-      clip.asf = std::filesystem::absolute(import.asf_path).lexically_normal().string();
-      clip.asf_absolute = std::filesystem::path(import.asf_path).is_absolute();
-    }
-    clip.frames =
-        features.clip_first(static_cast<int>(c) + 1) - features.clip_first(static_cast<int>(c));
-    p.clips.push_back(std::move(clip));
-  }
-  return p;
-}
-
 // Per clip, how it was mapped onto the character skeleton.
 nlohmann::json mapping_summary(const std::vector<std::string>& files,
                                const std::vector<MappingReport>& mapping) {
@@ -162,115 +140,29 @@ void warn_if_the_loop_is_thin(const nlohmann::json& summary, double pose_thresho
   std::cerr << line;
 }
 
-Status save_built_project(const std::string& path, const std::vector<std::string>& files,
-                          const ImportArgs& import, const PoseFeatures& features,
-                          const GraphBuildOptions& options, const FatGraph& graph,
-                          const Project& character, const std::vector<MappingReport>& mapping,
-                          const std::vector<double>& joint_weights) {
-  auto import_options = to_import_options(import);
-  if (!import_options) return import_options.error();
-  Project p = project_of_clips(files, *import_options, features);
-  p.skeleton = character.skeleton;
-  p.skeleton_absolute = character.skeleton_absolute;
-  p.skeleton_scale = character.skeleton_scale;
-  p.joint_map = character.joint_map;
-  for (std::size_t c = 0; c < p.clips.size() && c < mapping.size(); ++c)
-    p.clips[c].root_scale = mapping[c].root_scale;
-  p.fps = import_options->fps.value_or(30.0);
-  p.window = features.window();
-  p.height = features.height();
-  p.joint_weights = joint_weights;
-  p.pose_threshold = graph.pose_threshold;
-  p.edge_threshold = graph.edge_threshold;
-  p.hubs = options.hubs;
-  p.min_matches = options.min_matches;
-  p.min_gap_s = options.min_gap_s > 0.0 ? options.min_gap_s : kDefaultMinGapSeconds;
-  p.graph = graph;
-  return save_project(path, p);
-}
-
-Result<BuildRun> run_build(const BuildRequest& request, StageReporter& reporter) {
-  const std::vector<std::string>& files = request.files;
-  auto import_options = to_import_options(request.import);
-  if (!import_options) return import_options.error();
-  BuildRun run;
-  reporter.update(kStageLoad, 0.0, static_cast<double>(files.size()), "files");
-  for (std::size_t k = 0; k < files.size(); ++k) {
-    auto m = load(files[k], request.import);
-    if (!m) return m.error();
-    run.clips.push_back(std::move(m->motion));
-    reporter.update(kStageLoad, static_cast<double>(k + 1) / static_cast<double>(files.size()));
-  }
-  // One character skeleton: every clip is mapped onto it.
-  if (!request.skeleton.empty()) {
-    run.character.skeleton =
-        std::filesystem::absolute(request.skeleton).lexically_normal().string();
-    run.character.skeleton_absolute = std::filesystem::path(request.skeleton).is_absolute();
-    run.character.skeleton_scale = import_options->scale;
-  }
-  if (!request.joint_map.empty()) {
-    auto map = read_joint_map(request.joint_map);
-    if (!map) return map.error();
-    run.character.joint_map = std::move(map).value();
-  }
-  auto mapping = map_project_clips(run.character, run.clips);
-  if (!mapping) return mapping.error();
-  run.mapping = std::move(*mapping);
-
-  reporter.update(kStageFeatures, 0.0);
-  run.options = request.graph;
-  const std::optional<BuildProfile> profile_kind = parse_build_profile(request.profile);
-  if (!profile_kind)
-    return Error{"", 0, "--profile " + request.profile + ": expected general or kicks"};
-  const BuildProfileSettings profile = build_profile_settings(*profile_kind);
-  if (profile.legs_only) {
-    run.joint_weights = leg_chain_weights(run.clips[0].skeleton, find_body_root(run.clips[0]));
-    if (run.joint_weights.empty())
-      return Error{files[0], 0,
-                   "--profile " + request.profile +
-                       " needs a left and a right foot (joints named foot, toe or ankle with a "
-                       "left/right prefix); found none on one side"};
-  }
-  // The profile's thresholds unless given on the command line.
-  if (run.options.pose_threshold == 0.0) run.options.pose_threshold = profile.pose_threshold;
-  if (run.options.edge_threshold == 0.0) run.options.edge_threshold = profile.edge_threshold;
-  std::vector<const Motion*> pointers;
-  for (const Motion& m : run.clips) pointers.push_back(&m);
-  PoseFeatureOptions fo;
-  fo.window = request.window;
-  fo.joint_weights = run.joint_weights;
-  auto features = PoseFeatures::build(pointers, fo);
-  if (!features) return features.error();
-  run.features = std::move(*features);
-  reporter.update(kStageFeatures, 1.0);
-
-  const Project refs = project_of_clips(files, *import_options, run.features);
-  for (const std::string& b : request.bases) {
-    auto g = parse_frame_ref(refs, b);
-    if (!g) return Error{"", 0, "--base " + g.error().message};
-    if (std::find(run.options.base_frames.begin(), run.options.base_frames.end(), *g) !=
-        run.options.base_frames.end())
-      return Error{"", 0,
-                   "--base " + b + ": frame " + format_frame_ref(refs, *g) +
-                       " is already a base (each hub needs its own)"};
-    run.options.base_frames.push_back(*g);
-  }
-  run.options.stage_progress = reporter.stages();
-  auto graph = build_fat_graph(run.features, run.options);
+Result<BuiltProject> run_build(const BuildArgs& args, StageReporter& reporter) {
+  BuildRequest request;
+  request.files = args.files;
+  auto import = to_import_options(args.import);
+  if (!import) return import.error();
+  request.import = std::move(*import);
+  request.window = args.window;
+  request.graph = args.graph;
+  request.bases = args.bases;
+  const std::optional<BuildProfile> profile = parse_build_profile(args.profile);
+  if (!profile) return Error{"", 0, "--profile " + args.profile + ": expected general or kicks"};
+  request.profile = *profile;
+  request.skeleton = args.skeleton;
+  request.joint_map = args.joint_map;
+  reporter.update(kStageLoad, 0.0, static_cast<double>(args.files.size()), "files");
+  request.graph.stage_progress = reporter.stages();
+  auto built = build_project(request);
   reporter.finish();
-  run.options.stage_progress = {};
-  if (!graph) return graph.error();
-  run.graph = std::move(*graph);
-  return run;
-}
-
-Status save_build_run(const std::string& path, const BuildRequest& request, const BuildRun& run) {
-  return save_built_project(path, request.files, request.import, run.features, run.options,
-                            run.graph, run.character, run.mapping, run.joint_weights);
+  return built;
 }
 
 Command add_build_command(CLI::App& root) {
-  struct Args : BuildRequest {
+  struct Args : BuildArgs {
     std::string output;
     bool json = false, quiet = false;
     int threads = 0;
@@ -327,7 +219,7 @@ Command add_build_command(CLI::App& root) {
             // Errors about an option carry no file: print them as they are.
             if (!built) return fail(built.error());
             const PoseFeatures* features = &built->features;
-            const FatGraph* graph = &built->graph;
+            const FatGraph* graph = &built->project.graph;
             const double seconds =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             nlohmann::json summary = graph_summary(*features, *graph);
@@ -335,7 +227,7 @@ Command add_build_command(CLI::App& root) {
             summary["mapping"] = mapping_summary(args->files, built->mapping);
             summary["stage_seconds"] = reporter.stage_seconds();
             if (!args->output.empty()) {
-              auto saved = save_build_run(args->output, *args, *built);
+              auto saved = save_project(args->output, built->project);
               if (!saved) return fail(saved.error());
             }
             if (args->json) {

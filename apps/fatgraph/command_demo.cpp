@@ -147,17 +147,17 @@ Command add_demo_command(CLI::App& root) {
 
         // Build: the same calls as `fatgraph build`, saved as a project.
         say("building the fat graph of " + std::to_string(files.size()) + " clips");
-        BuildRequest request;
+        BuildArgs request;
         request.files = files;
         request.import = args->import;
         request.graph.pool = &pool;
         StageReporter reporter(args->quiet);
         auto built = run_build(request, reporter);
         if (!built) return fail(built.error());
-        const FatGraph* graph = &built->graph;
+        const FatGraph* graph = &built->project.graph;
         const PoseFeatures* features = &built->features;
         const std::string project_path = (out / "demo.fgproj").string();
-        if (auto s = save_build_run(project_path, request, *built); !s) return fail(s.error());
+        if (auto s = save_project(project_path, built->project); !s) return fail(s.error());
         say(std::to_string(graph->hubs.size()) + " hubs, " +
             std::to_string(graph->fat_edges.size()) + " fat edges: " + project_path);
 

@@ -42,6 +42,7 @@ add_library(fatgraph_offline
   feet.cpp
   foot_contacts.cpp
   build_profile.cpp
+  build.cpp
   graph_parts.cpp
 )
 add_library(fatgraph::offline ALIAS fatgraph_offline)

@@ -1,0 +1,60 @@
+// A fresh build from motion files (Shin & Oh section 3), as `fatgraph
+// build`, `bench build`, `bench quality` and `demo` run it: load every file,
+// map the clips onto one character skeleton, their pose features with the
+// profile's metric, then hubs, edges and fat edges. Any tool that links
+// fatgraph::offline builds exactly what the command line builds.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "fatgraph/core/error.h"
+#include "fatgraph/io/character_mapping.h"
+#include "fatgraph/io/import.h"
+#include "fatgraph/offline/build_profile.h"
+#include "fatgraph/offline/graph_builder.h"
+#include "fatgraph/offline/pose_features.h"
+#include "fatgraph/offline/project.h"
+
+namespace fg {
+
+// The stages a build reports through GraphBuildOptions::stage_progress
+// before build_fat_graph's own (kStageMatchSearch and the rest).
+inline constexpr std::string_view kStageLoad = "load";
+inline constexpr std::string_view kStageFeatures = "features";
+
+struct BuildRequest {
+  std::vector<std::string> files;  // .bvh or .amc, at least one
+  ImportOptions import;            // one setting for every file (io/import.h)
+  int window = 0;                  // pose window in frames; 0 = a third of a second
+  // Thresholds and counts (a threshold of 0 = the profile's, else the
+  // default), the worker pool, and the progress callback, which also hears
+  // kStageLoad (fraction of the files read) and kStageFeatures.
+  GraphBuildOptions graph;
+  // Base frames you choose, "CLIP:FRAME" (frame_ref.h; clips numbered as
+  // `files`), each becoming a hub of its own.
+  std::vector<std::string> bases;
+  BuildProfile profile = BuildProfile::kGeneral;
+  std::string skeleton;   // character skeleton file (.bvh, .asf); empty = the first clip's
+  std::string joint_map;  // joint map file (io/joint_map.h); empty = names as they are
+};
+
+struct BuiltProject {
+  // Ready for save_project(): the clips (absolute paths, with their import
+  // settings and root scales), the character, the metric and thresholds
+  // used, and the graph.
+  Project project;
+  std::vector<Motion> clips;           // mapped onto the character skeleton
+  std::vector<MappingReport> mapping;  // per clip
+  PoseFeatures features;
+  GraphBuildOptions options;  // as used: the bases resolved, the profile's thresholds
+};
+
+// Errors: an empty file list; a file that cannot be read or mapped (its
+// own error); a base that names no frame or repeats one (field "base"); a
+// legs-only profile on a skeleton without two named feet (field "profile");
+// the graph builder's errors.
+[[nodiscard]] Result<BuiltProject> build_project(const BuildRequest& request);
+
+}  // namespace fg

@@ -1,0 +1,134 @@
+#include "fatgraph/offline/build.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "fatgraph/core/body_root.h"
+#include "fatgraph/io/joint_map.h"
+#include "fatgraph/offline/frame_ref.h"
+
+namespace fg {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The clips of a build as a project's clips (so that a base reads
+// CLIP:FRAME with the parser the project editor uses).
+Project project_of_clips(const std::vector<std::string>& files, const ImportOptions& import,
+                         const PoseFeatures& features) {
+  Project p;
+  for (std::size_t c = 0; c < files.size(); ++c) {
+    ProjectClip clip;
+    clip.path = fs::absolute(files[c]).lexically_normal().string();
+    clip.path_absolute = fs::path(files[c]).is_absolute();
+    clip.scale = import.scale;
+    clip.source_fps = import.source_fps;
+    if (!import.asf_path.empty()) {
+      clip.asf = fs::absolute(import.asf_path).lexically_normal().string();
+      clip.asf_absolute = fs::path(import.asf_path).is_absolute();
+    }
+    clip.frames =
+        features.clip_first(static_cast<int>(c) + 1) - features.clip_first(static_cast<int>(c));
+    p.clips.push_back(std::move(clip));
+  }
+  return p;
+}
+
+}  // namespace
+
+Result<BuiltProject> build_project(const BuildRequest& request) {
+  const std::vector<std::string>& files = request.files;
+  if (files.empty()) return Error{"", 0, "a build needs at least one motion file"};
+  const auto progress = [&](std::string_view stage, double fraction) {
+    if (request.graph.stage_progress) request.graph.stage_progress(stage, fraction);
+  };
+  BuiltProject built;
+  progress(kStageLoad, 0.0);
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    auto m = import_motion(files[k], request.import);
+    if (!m) return m.error();
+    built.clips.push_back(std::move(m->motion));
+    progress(kStageLoad, static_cast<double>(k + 1) / static_cast<double>(files.size()));
+  }
+  // One character skeleton: every clip is mapped onto it.
+  Project& p = built.project;
+  if (!request.skeleton.empty()) {
+    p.skeleton = fs::absolute(request.skeleton).lexically_normal().string();
+    p.skeleton_absolute = fs::path(request.skeleton).is_absolute();
+    p.skeleton_scale = request.import.scale;
+  }
+  if (!request.joint_map.empty()) {
+    auto map = read_joint_map(request.joint_map);
+    if (!map) return map.error();
+    p.joint_map = std::move(map).value();
+  }
+  auto mapping = map_project_clips(p, built.clips);
+  if (!mapping) return mapping.error();
+  built.mapping = std::move(*mapping);
+
+  progress(kStageFeatures, 0.0);
+  built.options = request.graph;
+  const BuildProfileSettings profile = build_profile_settings(request.profile);
+  std::vector<double> joint_weights;
+  if (profile.legs_only) {
+    joint_weights = leg_chain_weights(built.clips[0].skeleton, find_body_root(built.clips[0]));
+    if (joint_weights.empty())
+      return Error{files[0], 0,
+                   std::string("the ") + build_profile_name(request.profile) +
+                       " profile needs a left and a right foot (joints named foot, toe or ankle "
+                       "with a left/right prefix); found none on one side",
+                   ErrorCode::kInvalidInput, "profile"};
+  }
+  // The profile's thresholds unless the request gives its own.
+  if (built.options.pose_threshold == 0.0) built.options.pose_threshold = profile.pose_threshold;
+  if (built.options.edge_threshold == 0.0) built.options.edge_threshold = profile.edge_threshold;
+  std::vector<const Motion*> pointers;
+  for (const Motion& m : built.clips) pointers.push_back(&m);
+  PoseFeatureOptions fo;
+  fo.window = request.window;
+  fo.joint_weights = joint_weights;
+  auto features = PoseFeatures::build(pointers, fo);
+  if (!features) return features.error();
+  built.features = std::move(*features);
+  progress(kStageFeatures, 1.0);
+
+  const Project refs = project_of_clips(files, request.import, built.features);
+  for (const std::string& b : request.bases) {
+    auto g = parse_frame_ref(refs, b);
+    if (!g)
+      return with_code(Error{"", 0, "base " + g.error().message}, ErrorCode::kInvalidArgument,
+                       "base");
+    if (std::find(built.options.base_frames.begin(), built.options.base_frames.end(), *g) !=
+        built.options.base_frames.end())
+      return Error{"", 0,
+                   "base " + b + ": frame " + format_frame_ref(refs, *g) +
+                       " is already a base (each hub needs its own)",
+                   ErrorCode::kInvalidArgument, "base"};
+    built.options.base_frames.push_back(*g);
+  }
+  auto graph = build_fat_graph(built.features, built.options);
+  if (!graph) return graph.error();
+
+  // The project to save: the clips with their import settings and root
+  // scales, the character, the metric and thresholds used, the graph.
+  Project clips = project_of_clips(files, request.import, built.features);
+  p.clips = std::move(clips.clips);
+  for (std::size_t c = 0; c < p.clips.size() && c < built.mapping.size(); ++c)
+    p.clips[c].root_scale = built.mapping[c].root_scale;
+  p.fps = request.import.fps.value_or(30.0);
+  p.window = built.features.window();
+  p.height = built.features.height();
+  p.joint_weights = joint_weights;
+  p.pose_threshold = graph->pose_threshold;
+  p.edge_threshold = graph->edge_threshold;
+  p.hubs = built.options.hubs;
+  p.min_matches = built.options.min_matches;
+  p.min_gap_s = built.options.min_gap_s > 0.0 ? built.options.min_gap_s : kDefaultMinGapSeconds;
+  p.graph = std::move(*graph);
+  built.options.stage_progress = {};
+  built.options.pool = nullptr;  // the caller's, not kept
+  return built;
+}
+
+}  // namespace fg

@@ -1,0 +1,113 @@
+// build_project() (offline/build.h), the build `fatgraph build` runs, from
+// files on disk: the synthetic walk gives its known answer, the project it
+// returns saves and loads back to the same graph, progress is reported
+// stage by stage, and bad requests are refused naming what is wrong.
+#include "fatgraph/offline/build.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "fatgraph/io/bvh_writer.h"
+#include "fatgraph/offline/synthetic_walk.h"
+
+namespace fg {
+namespace {
+
+namespace fs = std::filesystem;
+
+class Build : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("fg_build_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    for (int seed = 21; seed < 24; ++seed) {
+      SyntheticWalkOptions o;
+      o.steps = 16;
+      o.seed = static_cast<std::uint64_t>(seed);
+      auto walk = generate_synthetic_walk(o);
+      ASSERT_TRUE(walk);
+      files_.push_back((dir_ / ("walk_" + std::to_string(seed) + ".bvh")).string());
+      ASSERT_TRUE(save_bvh(files_.back(), walk->motion));
+    }
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+  std::vector<std::string> files_;
+};
+
+TEST_F(Build, WalkFilesGiveOneHubAndOneFatEdgeAndAProjectThatLoadsBack) {
+  BuildRequest request;
+  request.files = files_;
+  request.import.fps = 30.0;
+  std::vector<std::string> stages;
+  double last_load = -1.0;
+  request.graph.stage_progress = [&](std::string_view stage, double fraction) {
+    if (stages.empty() || stages.back() != stage) stages.emplace_back(stage);
+    if (stage == kStageLoad) last_load = fraction;
+  };
+  auto built = build_project(request);
+  ASSERT_TRUE(built) << built.error().to_string();
+  const Project& p = built->project;
+  EXPECT_EQ(p.graph.hubs.size(), 1u);
+  ASSERT_EQ(p.graph.fat_edges.size(), 1u);
+  // 3 walks of 16 steps, 8 gait cycles each: the 7 whole ones between hub
+  // frames of each walk, all but one at most.
+  EXPECT_GE(p.graph.fat_edges[0].members.size(), 20u);
+  ASSERT_EQ(p.clips.size(), 3u);
+  ASSERT_EQ(built->clips.size(), 3u);
+  ASSERT_EQ(built->mapping.size(), 3u);
+  for (std::size_t c = 0; c < p.clips.size(); ++c) {
+    EXPECT_TRUE(fs::path(p.clips[c].path).is_absolute());
+    EXPECT_EQ(p.clips[c].frames, built->clips[c].frame_count);
+  }
+  EXPECT_EQ(p.pose_threshold, kDefaultPoseThreshold);
+  EXPECT_FALSE(static_cast<bool>(built->options.stage_progress));  // the caller's, not kept
+  // Load and features first, then the graph builder's own stages.
+  ASSERT_GE(stages.size(), 3u);
+  EXPECT_EQ(stages[0], kStageLoad);
+  EXPECT_EQ(stages[1], kStageFeatures);
+  EXPECT_EQ(last_load, 1.0);
+
+  const std::string saved = (dir_ / "walk.fgproj").string();
+  ASSERT_TRUE(save_project(saved, p));
+  auto loaded = load_project(saved);
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
+  EXPECT_EQ(loaded->graph.hubs.size(), p.graph.hubs.size());
+  EXPECT_EQ(loaded->graph.fat_edges[0].members.size(), p.graph.fat_edges[0].members.size());
+  EXPECT_EQ(loaded->graph.edges.size(), p.graph.edges.size());
+}
+
+TEST_F(Build, ABaseYouChooseBecomesAHubAndBadRequestsAreRefused) {
+  BuildRequest request;
+  request.files = files_;
+  request.import.fps = 30.0;
+  request.bases = {"1:40"};
+  auto built = build_project(request);
+  ASSERT_TRUE(built) << built.error().to_string();
+  ASSERT_FALSE(built->options.base_frames.empty());
+  EXPECT_EQ(built->options.base_frames[0], built->features.clip_first(1) + 40);
+
+  BuildRequest none;
+  EXPECT_FALSE(build_project(none));
+  request.bases = {"1:40", "1:40"};
+  auto twice = build_project(request);
+  ASSERT_FALSE(twice);
+  EXPECT_EQ(twice.error().field, "base");
+  EXPECT_NE(twice.error().message.find("already a base"), std::string::npos);
+  request.bases = {"7:10"};
+  auto nowhere = build_project(request);
+  ASSERT_FALSE(nowhere);
+  EXPECT_EQ(nowhere.error().field, "base");
+  request.bases = {};
+  request.files.push_back((dir_ / "missing.bvh").string());
+  auto missing = build_project(request);
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().to_string().find("missing.bvh"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fg
