@@ -175,7 +175,7 @@ Command add_build_command(CLI::App& root) {
   app->add_option("-o,--output", args->output, "Project file to write (.fgproj)");
   add_import_options(*app, args->import);
   app->add_option("--window", args->window, "Pose window in frames (default: 1/3 s)")
-      ->check(count_in(0, 1000));
+      ->check(count_in(0, kMaxWindowFrames));
   app->add_option("--pose-threshold", args->graph.pose_threshold,
                   "Match threshold on D (default 0.05)")
       ->check(positive_number(1e300, "a threshold"));

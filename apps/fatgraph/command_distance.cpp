@@ -17,6 +17,7 @@
 #include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/heatmap.h"
+#include "fatgraph/offline/pose_features.h"
 #include "progress_bar.h"
 
 namespace fg::cli {
@@ -41,7 +42,7 @@ Command add_distance_command(CLI::App& root) {
       ->required();
   app->add_option("--window", args->window,
                   "Frames per window (default: round(fps / 3), 10 at 30 fps)")
-      ->check(count_in(1, 100000));
+      ->check(count_in(1, kMaxWindowFrames));
   app->add_option("--png", args->png, "Write the matrix as a heat-map PNG");
   app->add_option("--png-size", args->png_size,
                   "Largest PNG side in pixels (frames are averaged above it)")

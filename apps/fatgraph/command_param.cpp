@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "cli_common.h"
 #include "command_runtime.h"
@@ -56,10 +57,10 @@ Command add_param_command(CLI::App& root) {
   struct Args {
     std::string project, edge = "0", joint, png, svg;
     double time = -1.0;
-    int samples = 300, grid = 32;
+    int samples = kDefaultParameterSamples, grid = kDefaultParameterGrid;
     std::uint64_t seed = 1;
     bool json = false, quiet = false, extrapolate = false;
-    double bound = 0.3;
+    double bound = kDefaultExtrapolationBound;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand(
@@ -70,16 +71,27 @@ Command add_param_command(CLI::App& root) {
   app->add_option("--time", args->time,
                   "Time instance, reference frame at the project's rate (default: automatic)")
       ->check(number_in(0.0, 1e7, "a reference frame"));
-  app->add_option("--samples", args->samples, "Weight vectors sampled (default 300)")
-      ->check(count_in(3, 100000));
-  app->add_option("--grid", args->grid, "Grid points per side (default 32)")
+  app->add_option(
+         "--samples", args->samples,
+         "Weight vectors sampled (default " + std::to_string(kDefaultParameterSamples) + ")")
+      ->check(count_in(kMinParameterSamples, kMaxParameterSamples));
+  app->add_option("--grid", args->grid,
+                  "Grid points per side (default " + std::to_string(kDefaultParameterGrid) + ")")
       ->check(count_in(rt::kMinGrid, rt::kMaxGrid));
   app->add_option("--seed", args->seed, "Sampling seed (default 1)")
       ->check(seed_number(static_cast<std::uint64_t>(INT64_MAX)));  // the project keeps it
   app->add_flag("--extrapolate", args->extrapolate,
                 "Reach past the members with negative weights where no convex blend reaches");
-  app->add_option("--bound", args->bound, "Most negative weight when extrapolating (default 0.3)")
-      ->check(number_in(0.01, 1.0, "a weight bound"));
+  app->add_option(
+         "--bound", args->bound,
+         "Most negative weight when extrapolating (default " +
+             [] {
+               std::ostringstream text;
+               text << kDefaultExtrapolationBound;
+               return text.str();
+             }() +
+             ")")
+      ->check(positive_number(kMaxExtrapolationBound, "a weight bound"));
   app->add_option("--png", args->png, "Draw the parameter space (Figure 4 of the paper) as PNG");
   app->add_option("--svg", args->svg, "The same picture as SVG");
   app->add_flag("--json", args->json, "Print the joint, time, residual, axes and extent as JSON");

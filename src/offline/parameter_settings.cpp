@@ -24,12 +24,12 @@ Error bad(std::string message) { return Error{"", 0, std::move(message)}; }
 
 // The ranges, shared by the file's reader and validate_parameter_settings so
 // that both say the same thing about the same value.
-constexpr long long kMinSamples = 3, kMaxSamples = 100000;
+constexpr long long kMinSamples = kMinParameterSamples, kMaxSamples = kMaxParameterSamples;
 constexpr long long kMaxSeed = std::numeric_limits<long long>::max();
 constexpr double kMaxTime = 1e7;
 
 bool valid_time(double t) { return std::isfinite(t) && t >= 0.0 && t <= kMaxTime; }
-bool valid_bound(double b) { return b > 0.0 && b <= 1.0; }
+bool valid_bound(double b) { return b > 0.0 && b <= kMaxExtrapolationBound; }
 
 Status in_range(long long v, const std::string& where, long long lo, long long hi) {
   if (v < lo || v > hi)

@@ -332,8 +332,9 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
   if (!(std::isfinite(options.time) && options.time <= frames - 1))
     return fail("time " + std::to_string(options.time) + " lies past the edge's last frame (" +
                 std::to_string(frames - 1) + ")");
-  if (options.samples < 3 || options.samples > 100000)
-    return fail("samples must be between 3 and 100000");
+  if (options.samples < kMinParameterSamples || options.samples > kMaxParameterSamples)
+    return fail("samples must be between " + std::to_string(kMinParameterSamples) + " and " +
+                std::to_string(kMaxParameterSamples));
   if (options.grid < rt::kMinGrid || options.grid > rt::kMaxGrid)
     return fail("the grid must have " + std::to_string(rt::kMinGrid) + " to " +
                 std::to_string(rt::kMaxGrid) + " points per side");
@@ -341,7 +342,7 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
       options.kept_weights > rt::kMaxGridEntries)
     return fail("bad weight pruning settings");
   if (options.extrapolate &&
-      !(options.extrapolation_bound > 0.0 && options.extrapolation_bound <= 1.0))
+      !(options.extrapolation_bound > 0.0 && options.extrapolation_bound <= kMaxExtrapolationBound))
     return fail("the extrapolation bound must be in (0, 1]");
 
   Result<Choice> choice = choose_joint_and_time(asset, fat_edge, options.joint, options.time);

@@ -115,6 +115,12 @@ TEST_F(CliHardening, NumbersAndSeedsAreStrict) {
         "bench runtime " + walk_fg() + " --characters 0x10",
         "param " + shq(path("w.fgproj")) + " --time nan --quiet",
         "param " + shq(path("w.fgproj")) + " --seed -1 --quiet",
+        // The library's own limits, not looser ones (issue 18): a pose
+        // window past kMaxWindowFrames, an extrapolation bound past 1.
+        "build " + shq(clip(0)) + " --window 513 -o " + shq(path("n.fgproj")),
+        "distance " + shq(clip(0)) + " --window 513",
+        "param " + shq(path("w.fgproj")) + " --extrapolate --bound 1.5 --quiet",
+        "param " + shq(path("w.fgproj")) + " --samples 2 --quiet",
         "evaluate-param " + walk_fg() + " --seed -1"}) {
     const CliRun r = run_cli(args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.err;

@@ -13,17 +13,28 @@
 
 namespace fg {
 
+// Defaults and limits of a parameter space's sampling: the one place they
+// are written (ParameterizeOptions, the project file's reader and `fatgraph
+// param` use these).
+inline constexpr int kDefaultParameterSamples = 300;
+inline constexpr int kMinParameterSamples = 3;  // a triangle's worth
+inline constexpr int kMaxParameterSamples = 100000;
+inline constexpr int kDefaultParameterGrid = 32;  // rt::kMinGrid .. rt::kMaxGrid
+// Extrapolation lets weights go down to -bound, bound in (0, kMaxExtrapolationBound].
+inline constexpr double kDefaultExtrapolationBound = 0.3;
+inline constexpr double kMaxExtrapolationBound = 1.0;
+
 struct EdgeParameterSettings {
   int fat_edge = 0;  // index into the project's fat edges
   bool enabled = true;
   std::string joint;   // a joint's name; empty = automatic
   double time = -1.0;  // reference frame; < 0 = automatic
-  int samples = 300;
-  int grid = 32;
+  int samples = kDefaultParameterSamples;
+  int grid = kDefaultParameterGrid;
   std::uint64_t seed = 1;
   // Extrapolation beyond convex blends, weights down to -extrapolation_bound.
   bool extrapolate = false;
-  double extrapolation_bound = 0.3;
+  double extrapolation_bound = kDefaultExtrapolationBound;
 
   friend bool operator==(const EdgeParameterSettings&, const EdgeParameterSettings&) = default;
 };

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "fatgraph/core/error.h"
+#include "fatgraph/offline/parameter_settings.h"
 #include "fatgraph/runtime/asset.h"
 
 namespace fg {
@@ -34,8 +35,10 @@ inline constexpr double kLocomotionTurn = 0.5;  // about 29 degrees
 struct ParameterizeOptions {
   int joint = -1;      // joint of interest; -1 = automatic
   double time = -1.0;  // reference frame; < 0 = automatic
-  int samples = 300;   // weight vectors (at least the member count: every one-hot is one)
-  int grid = 32;       // points per side (rt::kMinGrid .. rt::kMaxGrid)
+  // Weight vectors (kMinParameterSamples .. kMaxParameterSamples, and at
+  // least the member count: every one-hot is one).
+  int samples = kDefaultParameterSamples;
+  int grid = kDefaultParameterGrid;  // points per side (rt::kMinGrid .. rt::kMaxGrid)
   std::uint64_t seed = 1;
   // Grid weights below this are dropped (and the rest renormalised), and at
   // most kept_weights are kept per grid point: fewer members to blend at run
@@ -56,7 +59,7 @@ struct ParameterizeOptions {
   // Extrapolation beyond the convex blends (off by default): grid points no
   // convex blend reaches may take weights down to -extrapolation_bound.
   bool extrapolate = false;
-  double extrapolation_bound = 0.3;
+  double extrapolation_bound = kDefaultExtrapolationBound;
 };
 
 struct ParameterSample {
