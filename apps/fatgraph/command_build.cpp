@@ -116,30 +116,6 @@ std::string connected_parts_text(const nlohmann::json& summary) {
   return out;
 }
 
-// Below this share of the motion the largest strongly connected part is
-// not a graph worth playing: a character loops one short piece (ten short
-// takes of HDM05's sneaking give a 0.33 s self-loop, 1% of the motion, at
-// the default threshold).
-constexpr double kThinLoopShare = 0.2;
-
-void warn_if_the_loop_is_thin(const nlohmann::json& summary, double pose_threshold) {
-  const auto& parts = summary["connected_parts"];
-  const double share = parts.empty() ? 0.0 : parts[0]["share"].get<double>();
-  if (share >= kThinLoopShare) return;
-  const std::string what =
-      parts.empty() ? "no cycle at all"
-                    : parts[0]["segments"].dump() +
-                          (parts[0]["segments"].get<int>() == 1 ? " segment" : " segments");
-  char line[512];
-  std::snprintf(line, sizeof line,
-                "warning: the largest loop a character can play holds %.0f%% of the motion "
-                "(%s): the takes rarely come back to a pose within the pose threshold %g. A "
-                "larger --pose-threshold or --base frames join more of them (docs/graph.md, "
-                "\"Short takes\").\n",
-                100.0 * share, what.c_str(), pose_threshold);
-  std::cerr << line;
-}
-
 Result<BuiltProject> run_build(const BuildArgs& args, StageReporter& reporter) {
   BuildRequest request;
   request.files = args.files;
@@ -247,9 +223,9 @@ Command add_build_command(CLI::App& root) {
                           << graph->fat_edges[e].members.size() << " segments\n";
               std::cout << connected_parts_text(summary);
             }
-            warn_if_the_loop_is_thin(summary, built->options.pose_threshold > 0.0
-                                                  ? built->options.pose_threshold
-                                                  : kDefaultPoseThreshold);
+            // The library's warnings, with the options that act on them.
+            for (const std::string& w : built->warnings)
+              std::cerr << "warning: " << w << " (options --pose-threshold, --base)\n";
             return 0;
           }};
 }

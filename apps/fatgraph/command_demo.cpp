@@ -16,8 +16,8 @@
 
 #include "cli_common.h"
 #include "command_build.h"
-#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/core/worker_pool.h"
+#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/graph_builder.h"
 #include "fatgraph/offline/parameter_picture.h"
@@ -154,6 +154,7 @@ Command add_demo_command(CLI::App& root) {
         StageReporter reporter(args->quiet);
         auto built = run_build(request, reporter);
         if (!built) return fail(built.error());
+        for (const std::string& w : built->warnings) std::cerr << "warning: " << w << "\n";
         const FatGraph* graph = &built->project.graph;
         const PoseFeatures* features = &built->features;
         const std::string project_path = (out / "demo.fgproj").string();

@@ -1,11 +1,13 @@
 #include "fatgraph/offline/build.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 
 #include "fatgraph/core/body_root.h"
 #include "fatgraph/io/joint_map.h"
 #include "fatgraph/offline/frame_ref.h"
+#include "fatgraph/offline/graph_parts.h"
 
 namespace fg {
 
@@ -33,6 +35,24 @@ Project project_of_clips(const std::vector<std::string>& files, const ImportOpti
     p.clips.push_back(std::move(clip));
   }
   return p;
+}
+
+// The warning for a largest loop under kThinLoopShare of the motion, or "".
+std::string thin_loop_warning(const FatGraph& graph, long long frames) {
+  const std::vector<GraphPart> parts = strongly_connected_parts(graph, frames);
+  const double share = parts.empty() ? 0.0 : parts[0].share;
+  if (share >= kThinLoopShare) return {};
+  const std::string what = parts.empty() ? "no cycle at all"
+                                         : std::to_string(parts[0].segments) +
+                                               (parts[0].segments == 1 ? " segment" : " segments");
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "the largest loop a character can play holds %.0f%% of the motion (%s): the "
+                "takes rarely come back to a pose within the pose threshold %g. A larger pose "
+                "threshold or base frames you choose join more of them (docs/graph.md, \"Short "
+                "takes\").",
+                100.0 * share, what.c_str(), graph.pose_threshold);
+  return line;
 }
 
 }  // namespace
@@ -126,6 +146,8 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
   p.min_matches = built.options.min_matches;
   p.min_gap_s = built.options.min_gap_s > 0.0 ? built.options.min_gap_s : kDefaultMinGapSeconds;
   p.graph = std::move(*graph);
+  if (std::string w = thin_loop_warning(p.graph, built.features.frame_count()); !w.empty())
+    built.warnings.push_back(std::move(w));
   built.options.stage_progress = {};
   built.options.pool = nullptr;  // the caller's, not kept
   return built;

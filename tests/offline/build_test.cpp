@@ -65,6 +65,7 @@ TEST_F(Build, WalkFilesGiveOneHubAndOneFatEdgeAndAProjectThatLoadsBack) {
     EXPECT_EQ(p.clips[c].frames, built->clips[c].frame_count);
   }
   EXPECT_EQ(p.pose_threshold, kDefaultPoseThreshold);
+  EXPECT_TRUE(built->warnings.empty());  // the loop holds nearly all of the walk
   EXPECT_FALSE(static_cast<bool>(built->options.stage_progress));  // the caller's, not kept
   // Load and features first, then the graph builder's own stages.
   ASSERT_GE(stages.size(), 3u);
@@ -90,6 +91,17 @@ TEST_F(Build, ABaseYouChooseBecomesAHubAndBadRequestsAreRefused) {
   ASSERT_TRUE(built) << built.error().to_string();
   ASSERT_FALSE(built->options.base_frames.empty());
   EXPECT_EQ(built->options.base_frames[0], built->features.clip_first(1) + 40);
+
+  // A threshold so tight that no pose recurs: no loop worth playing, said so.
+  BuildRequest tight = request;
+  tight.bases = {};
+  tight.graph.pose_threshold = 1e-6;
+  auto thin = build_project(tight);
+  ASSERT_TRUE(thin) << thin.error().to_string();
+  ASSERT_EQ(thin->warnings.size(), 1u);
+  EXPECT_NE(thin->warnings[0].find("the largest loop a character can play holds"),
+            std::string::npos)
+      << thin->warnings[0];
 
   BuildRequest none;
   EXPECT_FALSE(build_project(none));

@@ -40,6 +40,11 @@ struct BuildRequest {
   std::string joint_map;  // joint map file (io/joint_map.h); empty = names as they are
 };
 
+// Below this share of the motion in the largest strongly connected part
+// (graph_parts.h), a build warns: the loop a character can play forever is a
+// small piece of the corpus (docs/graph.md, "Short takes").
+inline constexpr double kThinLoopShare = 0.2;
+
 struct BuiltProject {
   // Ready for save_project(): the clips (absolute paths, with their import
   // settings and root scales), the character, the metric and thresholds
@@ -49,6 +54,9 @@ struct BuiltProject {
   std::vector<MappingReport> mapping;  // per clip
   PoseFeatures features;
   GraphBuildOptions options;  // as used: the bases resolved, the profile's thresholds
+  // What a user should know about the result, one sentence each (today:
+  // a loop thinner than kThinLoopShare). The build still succeeded.
+  std::vector<std::string> warnings;
 };
 
 // Errors: an empty file list; a file that cannot be read or mapped (its
