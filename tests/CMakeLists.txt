@@ -147,7 +147,9 @@ if(FATGRAPH_INSTALL)
     -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER}
     -DCONFIG=$<CONFIG> -DSANITIZE_FLAGS=${consumer_sanitize}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.cmake)
-  set_tests_properties(fatgraph_package PROPERTIES TIMEOUT 600)
+  # It builds fatgraph a second time (runtime only): under ASan on two busy
+  # cores that alone can take minutes.
+  set_tests_properties(fatgraph_package PROPERTIES TIMEOUT 1500)
 endif()
 
 # fatgraph under add_subdirectory: libraries only (tests/package/subproject).
