@@ -19,6 +19,36 @@ function(run what)
   set(out "${out}" PARENT_SCOPE)
 endfunction()
 
+# The runtime-only consumer against the install at `install_prefix`, built in
+# `build_dir` with the authoring packages hidden (`hidden`), on the asset
+# the full consumer saved.
+function(run_runtime_consumer where install_prefix build_dir)
+  run("configuring the runtime-only consumer on ${where}" ${CMAKE_COMMAND} -S ${RUNTIME_CONSUMER_DIR}
+    -B ${build_dir} -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=${CONFIG}
+    -DCMAKE_PREFIX_PATH=${install_prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF ${hidden} ${flags})
+  message(STATUS "${out}")
+  run("building the runtime-only consumer on ${where}" ${CMAKE_COMMAND} --build ${build_dir} ${config_args})
+  run("running the runtime-only consumer on ${where}" ${build_dir}/fatgraph_runtime_consumer ${WORK_DIR}/walk.fg)
+  message(STATUS "${where}: ${out}")
+  if(NOT out MATCHES "^fatgraph ${version_re} run time: ")
+    message(FATAL_ERROR "package test: the runtime-only consumer on ${where} printed '${out}'")
+  endif()
+endfunction()
+
+# A project asking `install_prefix` for `components` must fail at
+# find_package with a message matching `expected`.
+function(expect_refused name install_prefix components expected)
+  file(WRITE ${WORK_DIR}/${name}/CMakeLists.txt "cmake_minimum_required(VERSION 3.25)\nproject(ask LANGUAGES CXX)\n"
+    "find_package(fatgraph CONFIG REQUIRED COMPONENTS ${components})\n")
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/${name} -B ${WORK_DIR}/${name}/build
+    -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${install_prefix}
+    -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  if(rc EQUAL 0 OR NOT out MATCHES "${expected}")
+    message(FATAL_ERROR "package test: COMPONENTS ${components} of ${install_prefix} was not refused "
+      "with '${expected}' (${rc}):\n${out}")
+  endif()
+endfunction()
+
 string(REPLACE "." "\\." version_re ${VERSION})
 set(config_args)
 if(CONFIG)
@@ -99,16 +129,7 @@ set(hidden)
 foreach(package CGAL Eigen3 PNG PkgConfig nlohmann_json CLI11)
   list(APPEND hidden -DCMAKE_DISABLE_FIND_PACKAGE_${package}=ON)
 endforeach()
-run("configuring the runtime-only consumer" ${CMAKE_COMMAND} -S ${RUNTIME_CONSUMER_DIR}
-  -B ${runtime_consumer_build} -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=${CONFIG}
-  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF ${hidden} ${flags})
-message(STATUS "${out}")
-run("building the runtime-only consumer" ${CMAKE_COMMAND} --build ${runtime_consumer_build} ${config_args})
-run("running the runtime-only consumer" ${runtime_consumer_build}/fatgraph_runtime_consumer ${WORK_DIR}/walk.fg)
-message(STATUS "${out}")
-if(NOT out MATCHES "^fatgraph ${version_re} run time: ")
-  message(FATAL_ERROR "package test: the runtime-only consumer printed '${out}'")
-endif()
+run_runtime_consumer("the full install" ${prefix} ${runtime_consumer_build})
 
 # fatgraph itself configured for the run time alone (FATGRAPH_BUILD_OFFLINE=OFF)
 # with the same packages hidden: it must configure, build and install with a
@@ -133,32 +154,10 @@ foreach(file include/fatgraph/offline bin/fatgraph ${LIBDIR}/cmake/fatgraph/fatg
     message(FATAL_ERROR "package test: the runtime-only install has ${file}")
   endif()
 endforeach()
-run("configuring the runtime-only consumer on the runtime-only install" ${CMAKE_COMMAND}
-  -S ${RUNTIME_CONSUMER_DIR} -B ${runtime_only_build}/consumer -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX}
-  -DCMAKE_BUILD_TYPE=${CONFIG} -DCMAKE_PREFIX_PATH=${runtime_only_prefix}
-  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF ${hidden} ${flags})
-run("building the runtime-only consumer on the runtime-only install" ${CMAKE_COMMAND}
-  --build ${runtime_only_build}/consumer ${config_args})
-run("running the runtime-only consumer on the runtime-only install"
-  ${runtime_only_build}/consumer/fatgraph_runtime_consumer ${WORK_DIR}/walk.fg)
-message(STATUS "runtime-only install: ${out}")
+run_runtime_consumer("the runtime-only install" ${runtime_only_prefix} ${runtime_only_build}/consumer)
 # Asking it for offline names the reason.
-file(WRITE ${WORK_DIR}/ask_offline/CMakeLists.txt "cmake_minimum_required(VERSION 3.25)\nproject(ask LANGUAGES CXX)\n"
-  "find_package(fatgraph CONFIG REQUIRED COMPONENTS offline)\n")
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/ask_offline -B ${WORK_DIR}/ask_offline/build
-  -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${runtime_only_prefix}
-  -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
-if(rc EQUAL 0 OR NOT out MATCHES "installed without 'offline'")
-  message(FATAL_ERROR "package test: COMPONENTS offline of a runtime-only install was not refused (${rc}):\n${out}")
-endif()
+expect_refused(ask_offline ${runtime_only_prefix} offline "installed without 'offline'")
 
 # Asking for a component that was not installed, or does not exist, fails
 # at find_package, naming it.
-file(WRITE ${WORK_DIR}/ask/CMakeLists.txt "cmake_minimum_required(VERSION 3.25)\nproject(ask LANGUAGES CXX)\n"
-  "find_package(fatgraph CONFIG REQUIRED COMPONENTS runtime nonexistent)\n")
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/ask -B ${WORK_DIR}/ask/build -G ${GENERATOR}
-  -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
-  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
-if(rc EQUAL 0 OR NOT out MATCHES "no component 'nonexistent'")
-  message(FATAL_ERROR "package test: COMPONENTS nonexistent was not refused by name (${rc}):\n${out}")
-endif()
+expect_refused(ask ${prefix} "runtime nonexistent" "no component 'nonexistent'")
