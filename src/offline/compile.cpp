@@ -8,8 +8,8 @@
 
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/forward_kinematics.h"
-#include "fatgraph/io/resample.h"
 #include "fatgraph/core/transform.h"
+#include "fatgraph/io/resample.h"
 #include "fatgraph/offline/dtw.h"
 #include "fatgraph/offline/feet.h"
 #include "fatgraph/offline/foot_contacts.h"
@@ -222,12 +222,16 @@ Status build_parameter_spaces(const Project& project, double ratio, CompileRepor
     o.extrapolation_bound = s.extrapolation_bound;
     if (!s.joint.empty()) {
       const std::optional<int> j = asset.skeleton.find(s.joint);
-      if (!j) return Error{"", 0, where + ": the skeleton has no joint \"" + s.joint + "\""};
+      if (!j)
+        return Error{"", 0, where + ": the skeleton has no joint \"" + s.joint + "\"",
+                     ErrorCode::kNotFound, "joint"};
       o.joint = *j;
     }
     if (s.time >= 0.0) o.time = s.time * ratio;
     Result<Parameterization> p = parameterize_edge(asset, a, o);
-    if (!p) return Error{"", 0, where + ": " + p.error().message};
+    if (!p)
+      return with_code(Error{"", 0, where + ": " + p.error().message}, p.error().code,
+                       p.error().field);
     install_parameterization(asset, *p);
     rep.spaces.push_back(
         {a, p->space.joint, p->space.time, p->locomotion, p->space.residual / asset.height});

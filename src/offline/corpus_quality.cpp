@@ -212,12 +212,16 @@ Result<CorpusQuality> measure_corpus_quality(const rt::Asset& asset,
                                              const CorpusQualityOptions& o,
                                              const std::string& scratch_dir,
                                              const std::function<void(double)>& progress) {
-  if (takes.empty()) return Error{"", 0, "no takes to measure against"};
+  if (takes.empty())
+    return Error{"", 0, "no takes to measure against", ErrorCode::kInvalidArgument};
   if (!(o.seconds > 0.0 && o.seconds <= 86400.0))
-    return Error{"", 0, "the length must be between 0 and 86400 seconds"};
-  if (o.seeds < 1 || o.seeds > 1000) return Error{"", 0, "seeds must be between 1 and 1000"};
+    return Error{"", 0, "the length must be between 0 and 86400 seconds",
+                 ErrorCode::kInvalidArgument, "seconds"};
+  if (o.seeds < 1 || o.seeds > 1000)
+    return Error{"", 0, "seeds must be between 1 and 1000", ErrorCode::kInvalidArgument, "seeds"};
   if (!(o.circle_radius > 0.0 && o.circle_radius < 1e4))
-    return Error{"", 0, "the circle's radius must be between 0 and 1e4 metres"};
+    return Error{"", 0, "the circle's radius must be between 0 and 1e4 metres",
+                 ErrorCode::kInvalidArgument, "circle_radius"};
   for (const Motion& m : takes)
     if (std::fabs(m.fps() - asset.fps) > 1e-6 * asset.fps)
       return Error{"", 0,

@@ -41,7 +41,8 @@ double floor_height(const std::vector<Vec3>& track, std::size_t sites, int frame
 Result<std::vector<FatEdgeStats>> fat_edge_stats(const std::vector<const Motion*>& clips,
                                                  const FatGraph& g, double height) {
   if (!(height > 0.0) || !std::isfinite(height))
-    return Error{"", 0, "the body height must be positive and finite"};
+    return Error{"", 0, "the body height must be positive and finite", ErrorCode::kInvalidArgument,
+                 "height"};
   std::vector<int> first(clips.size() + 1, 0);
   for (std::size_t c = 0; c < clips.size(); ++c) first[c + 1] = first[c] + clips[c]->frame_count;
   for (const Edge& e : g.edges) {

@@ -68,7 +68,8 @@ Result<int> parse_frame_ref(const Project& project, std::string_view text) {
     return Error{"", 0,
                  quoted + ": clips " + std::to_string(named[0]) + " and " +
                      std::to_string(named[1]) + " both have the stem " + printable(clip_text) +
-                     (is_digits(clip_text) ? "; rename one of the files" : "; use the clip index")};
+                     (is_digits(clip_text) ? "; rename one of the files" : "; use the clip index"),
+                 ErrorCode::kInvalidArgument};
   int clip = -1;
   if (is_digits(clip_text)) {
     parse_int(clip_text, clip);
@@ -76,18 +77,21 @@ Result<int> parse_frame_ref(const Project& project, std::string_view text) {
       return Error{"", 0,
                    quoted + ": '" + std::string(clip_text) + "' is both clip index " +
                        std::string(clip_text) + " and the stem of clip " +
-                       std::to_string(named[0]) + "; rename the file or give the other clip"};
+                       std::to_string(named[0]) + "; rename the file or give the other clip",
+                   ErrorCode::kInvalidArgument};
     if (clip >= clips)
       return Error{"", 0,
                    quoted + ": clip index " + std::string(clip_text) + " out of range (" +
-                       std::to_string(clips) + " clips)"};
+                       std::to_string(clips) + " clips)",
+                   ErrorCode::kInvalidArgument};
   } else {
     if (named.empty()) {
       std::string stems;
       for (const ProjectClip& c : project.clips)
         stems += (stems.empty() ? "" : ", ") + clip_stem(c);
       return Error{"", 0,
-                   quoted + ": no clip named " + printable(clip_text) + " (clips: " + stems + ")"};
+                   quoted + ": no clip named " + printable(clip_text) + " (clips: " + stems + ")",
+                   ErrorCode::kNotFound};
     }
     clip = named[0];
   }
@@ -98,7 +102,8 @@ Result<int> parse_frame_ref(const Project& project, std::string_view text) {
     return Error{"", 0,
                  quoted + ": frame " + std::to_string(frame) + " out of range for clip " +
                      std::to_string(clip) + " (" + std::to_string(frames) + " frames: 0.." +
-                     std::to_string(frames - 1) + ")"};
+                     std::to_string(frames - 1) + ")",
+                 ErrorCode::kInvalidArgument};
   return clip_first_frames(project)[static_cast<std::size_t>(clip)] + frame;
 }
 

@@ -309,7 +309,8 @@ bool grid_weights(const Delaunay& dt, const Parameterization& out, rt::PlanePoin
 Result<Vec3> reached_position(const rt::Asset& asset, int fat_edge, std::span<const float> weights,
                               int joint, double time) {
   if (joint < 0 || joint >= asset.joint_count())
-    return Error{"", 0, "joint " + std::to_string(joint) + " does not exist"};
+    return Error{"", 0, "joint " + std::to_string(joint) + " does not exist",
+                 ErrorCode::kInvalidArgument, "joint"};
   Result<rt::Character> c = edge_player(asset, fat_edge);
   if (!c) return c.error();
   if (Status s = c->set_weights(fat_edge, weights); !s) return s.error();
@@ -319,7 +320,9 @@ Result<Vec3> reached_position(const rt::Asset& asset, int fat_edge, std::span<co
 
 Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
                                            const ParameterizeOptions& options) {
-  auto fail = [](std::string m) -> Result<Parameterization> { return Error{"", 0, std::move(m)}; };
+  auto fail = [](std::string m) -> Result<Parameterization> {
+    return Error{"", 0, std::move(m), ErrorCode::kInvalidArgument};
+  };
   if (fat_edge < 0 || fat_edge >= static_cast<int>(asset.fat_edges.size()))
     return fail("fat edge " + std::to_string(fat_edge) + " does not exist");
   const rt::FatEdge& e = asset.fat_edges[static_cast<std::size_t>(fat_edge)];
@@ -770,8 +773,10 @@ Result<ParameterEvaluation> evaluate_parameterization(const rt::Asset& asset, in
                                                       int targets, std::uint64_t seed) {
   const rt::ParameterSpace* space = rt::find_parameter_space(asset, fat_edge);
   if (!space)
-    return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " has no parameter space"};
-  if (targets < 1 || targets > 1000000) return Error{"", 0, "targets must be 1 to 1000000"};
+    return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " has no parameter space",
+                 ErrorCode::kInvalidArgument};
+  if (targets < 1 || targets > 1000000)
+    return Error{"", 0, "targets must be 1 to 1000000", ErrorCode::kInvalidArgument, "targets"};
   const rt::FatEdge& e = asset.fat_edges[static_cast<std::size_t>(fat_edge)];
   std::vector<float> weights(static_cast<std::size_t>(e.member_count));
   const double h = asset.height;

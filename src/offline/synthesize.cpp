@@ -105,7 +105,8 @@ Result<std::vector<ScriptEvent>> parse_script(std::string_view text, const std::
 Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEvent>& script,
                              const SynthesisOptions& options, const std::string& script_file) {
   if (!(options.seconds > 0.0 && options.seconds <= 86400.0))
-    return Error{"", 0, "the length must be between 0 and 86400 seconds"};
+    return Error{"", 0, "the length must be between 0 and 86400 seconds",
+                 ErrorCode::kInvalidArgument, "seconds"};
   // Every action name before any work: a typo late in the script (or past
   // its end) is as wrong as one at its start.
   for (const ScriptEvent& e : script)

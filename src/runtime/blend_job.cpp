@@ -20,40 +20,51 @@ std::size_t BlendJob::scratch_floats(const Asset& asset, std::size_t member_coun
 }
 
 Status BlendJob::validate() const {
-  if (!asset) return Error{"", 0, "BlendJob: no asset"};
+  if (!asset) return Error{"", 0, "BlendJob: no asset", ErrorCode::kInvalidArgument};
   if (fat_edge < 0 || fat_edge >= static_cast<int>(asset->fat_edges.size()))
-    return Error{"", 0, "BlendJob: fat edge " + std::to_string(fat_edge) + " does not exist"};
+    return Error{"", 0, "BlendJob: fat edge " + std::to_string(fat_edge) + " does not exist",
+                 ErrorCode::kInvalidArgument};
   const FatEdge& e = asset->fat_edges[static_cast<std::size_t>(fat_edge)];
   if (members.empty() || members.size() != weights.size())
-    return Error{"", 0, "BlendJob: members and weights must be non-empty and of one size"};
+    return Error{"", 0, "BlendJob: members and weights must be non-empty and of one size",
+                 ErrorCode::kInvalidArgument};
   float sum = 0.0f;
   for (std::size_t k = 0; k < members.size(); ++k) {
     if (members[k] < 0 || members[k] >= e.member_count)
       return Error{"", 0,
                    "BlendJob: member " + std::to_string(members[k]) + " is not one of edge " +
-                       std::to_string(fat_edge) + "'s " + std::to_string(e.member_count)};
+                       std::to_string(fat_edge) + "'s " + std::to_string(e.member_count),
+                   ErrorCode::kInvalidArgument};
     if (!std::isfinite(weights[k]) || weights[k] < -1.0f)
-      return Error{"", 0, "BlendJob: weights must be finite and >= -1"};
+      return Error{"", 0, "BlendJob: weights must be finite and >= -1",
+                   ErrorCode::kInvalidArgument};
     sum += weights[k];
   }
-  if (!(sum > 0.0f)) return Error{"", 0, "BlendJob: the weights' sum must be positive"};
+  if (!(sum > 0.0f))
+    return Error{"", 0, "BlendJob: the weights' sum must be positive", ErrorCode::kInvalidArgument};
   const int ref_last = asset->reference_segment(fat_edge).frame_count - 1;
   if (!(reference_frame >= 0.0f && reference_frame <= static_cast<float>(ref_last)))
     return Error{"", 0,
-                 "BlendJob: the reference frame must lie in [0, " + std::to_string(ref_last) + "]"};
-  if (iterations < 1 || iterations > 8)
-    return Error{"", 0, "BlendJob: iterations must be between 1 and 8"};
+                 "BlendJob: the reference frame must lie in [0, " + std::to_string(ref_last) + "]",
+                 ErrorCode::kInvalidArgument};
+  if (iterations < 1 || iterations > kMaxBlendIterations)
+    return Error{
+        "", 0, "BlendJob: iterations must be between 1 and " + std::to_string(kMaxBlendIterations),
+        ErrorCode::kInvalidArgument};
   const auto joints = static_cast<std::size_t>(asset->joint_count());
   if (!seed.empty() && seed.size() != joints)
-    return Error{"", 0, "BlendJob: the seed must be empty or hold every joint's rotation"};
+    return Error{"", 0, "BlendJob: the seed must be empty or hold every joint's rotation",
+                 ErrorCode::kInvalidArgument};
   if (rotations.size() != joints)
     return Error{
         "", 0,
-        "BlendJob: the output must hold every joint's rotation (" + std::to_string(joints) + ")"};
+        "BlendJob: the output must hold every joint's rotation (" + std::to_string(joints) + ")",
+        ErrorCode::kInvalidArgument};
   if (scratch.size() < scratch_floats(*asset, members.size()) ||
       index_scratch.size() < scratch_indices(members.size()))
     return Error{"", 0,
-                 "BlendJob: the scratch is smaller than scratch_floats() / scratch_indices()"};
+                 "BlendJob: the scratch is smaller than scratch_floats() / scratch_indices()",
+                 ErrorCode::kInvalidArgument};
   return Ok{};
 }
 

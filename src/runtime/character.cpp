@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "fatgraph/core/assert.h"
 #include "fatgraph/core/forward_kinematics.h"
@@ -113,22 +114,35 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
     return Error{"", 0,
                  "start hub " + std::to_string(options.start_hub) +
                      " does not exist (the asset has " + std::to_string(asset.hubs.size()) +
-                     " hubs)"};
+                     " hubs)",
+                 ErrorCode::kInvalidArgument, "start_hub"};
   if (!(std::isfinite(options.inertialization_halflife) &&
         options.inertialization_halflife >= 0.0f))
-    return Error{"", 0, "the inertialization half-life must be finite and >= 0"};
+    return Error{"", 0, "the inertialization half-life must be finite and >= 0",
+                 ErrorCode::kInvalidArgument, "inertialization_halflife"};
   if (!(options.max_negative_weight >= 0.0f && options.max_negative_weight <= 1.0f))
-    return Error{"", 0, "the most negative weight must be between 0 and 1"};
-  if (options.blend_iterations < 1 || options.blend_iterations > 8)
-    return Error{"", 0, "blend iterations must be between 1 and 8"};
+    return Error{"", 0, "the most negative weight must be between 0 and 1",
+                 ErrorCode::kInvalidArgument, "max_negative_weight"};
+  if (options.blend_iterations < 1 || options.blend_iterations > kMaxBlendIterations)
+    return Error{"", 0,
+                 "blend iterations must be between 1 and " + std::to_string(kMaxBlendIterations),
+                 ErrorCode::kInvalidArgument, "blend_iterations"};
+  if (!(std::isfinite(options.control_halflife) && options.control_halflife >= 0.0f))
+    return Error{"", 0, "the control half-life must be finite and >= 0",
+                 ErrorCode::kInvalidArgument, "control_halflife"};
   if (!is_finite(options.start_position) || !std::isfinite(options.start_heading))
-    return Error{"", 0, "the start position and heading must be finite"};
+    return Error{"", 0, "the start position and heading must be finite",
+                 ErrorCode::kInvalidArgument, "start_position"};
   if (options.start_edge < -1 || options.start_edge >= static_cast<int>(asset.fat_edges.size()))
-    return Error{"", 0, "start edge " + std::to_string(options.start_edge) + " does not exist"};
-  if (!(std::isfinite(options.foot_release_halflife) && options.foot_release_halflife > 0.0f) ||
-      !(std::isfinite(options.foot_plant_halflife) && options.foot_plant_halflife > 0.0f) ||
-      !(std::isfinite(options.foot_unlock_distance) && options.foot_unlock_distance > 0.0f))
-    return Error{"", 0, "the foot half-lives and unlock distance must be finite and > 0"};
+    return Error{"", 0, "start edge " + std::to_string(options.start_edge) + " does not exist",
+                 ErrorCode::kInvalidArgument, "start_edge"};
+  for (const auto& [value, field] :
+       {std::pair{options.foot_release_halflife, "foot_release_halflife"},
+        std::pair{options.foot_plant_halflife, "foot_plant_halflife"},
+        std::pair{options.foot_unlock_distance, "foot_unlock_distance"}})
+    if (!(std::isfinite(value) && value > 0.0f))
+      return Error{"", 0, std::string(field) + " must be finite and > 0",
+                   ErrorCode::kInvalidArgument, field};
 
   Character c;
   c.asset_ = &asset;
@@ -197,12 +211,14 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
 Status Character::store_weights(int fat_edge, std::span<const float> weights,
                                 std::vector<float>& into) const {
   if (fat_edge < 0 || fat_edge >= static_cast<int>(asset_->fat_edges.size()))
-    return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " does not exist"};
+    return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " does not exist",
+                 ErrorCode::kInvalidArgument};
   const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
   if (static_cast<int>(weights.size()) != e.member_count)
     return Error{"", 0,
                  "fat edge " + std::to_string(fat_edge) + " has " + std::to_string(e.member_count) +
-                     " members, " + std::to_string(weights.size()) + " weights given"};
+                     " members, " + std::to_string(weights.size()) + " weights given",
+                 ErrorCode::kInvalidArgument};
   double sum = 0.0;
   for (float w : weights) {
     if (!(std::isfinite(w) && w >= -options_.max_negative_weight))
@@ -210,11 +226,13 @@ Status Character::store_weights(int fat_edge, std::span<const float> weights,
           "", 0,
           options_.max_negative_weight > 0.0f
               ? "weights must be finite and >= -" + std::to_string(options_.max_negative_weight)
-              : std::string("weights must be finite and >= 0")};
+              : std::string("weights must be finite and >= 0"),
+          ErrorCode::kInvalidArgument};
     sum += w;
   }
   if (!(sum > 0.0) || !std::isfinite(sum))
-    return Error{"", 0, "the weights are all 0 (or their sum is not positive)"};
+    return Error{"", 0, "the weights are all 0 (or their sum is not positive)",
+                 ErrorCode::kInvalidArgument};
   for (std::size_t i = 0; i < weights.size(); ++i)
     into[static_cast<std::size_t>(e.first_member) + i] = static_cast<float>(weights[i] / sum);
   return Ok{};
@@ -234,19 +252,22 @@ Status Character::set_weights(int fat_edge, std::span<const float> weights) {
 
 Status Character::queue_action(int fat_edge) {
   if (fat_edge < -1 || fat_edge >= static_cast<int>(asset_->fat_edges.size()))
-    return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " does not exist"};
+    return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " does not exist",
+                 ErrorCode::kInvalidArgument};
   queued_ = fat_edge;
   return Ok{};
 }
 
 Status Character::set_default_action(int hub, int fat_edge) {
   if (hub < 0 || hub >= static_cast<int>(asset_->hubs.size()))
-    return Error{"", 0, "hub " + std::to_string(hub) + " does not exist"};
+    return Error{"", 0, "hub " + std::to_string(hub) + " does not exist",
+                 ErrorCode::kInvalidArgument};
   if (fat_edge < 0 || fat_edge >= static_cast<int>(asset_->fat_edges.size()) ||
       asset_->fat_edges[static_cast<std::size_t>(fat_edge)].from_hub != hub)
     return Error{
         "", 0,
-        "fat edge " + std::to_string(fat_edge) + " does not leave hub " + std::to_string(hub)};
+        "fat edge " + std::to_string(fat_edge) + " does not leave hub " + std::to_string(hub),
+        ErrorCode::kInvalidArgument};
   default_action_[static_cast<std::size_t>(hub)] = fat_edge;
   return Ok{};
 }
@@ -262,7 +283,8 @@ bool Character::apply_control(float u, float v) {
 }
 
 Status Character::set_control(float u, float v) {
-  if (!std::isfinite(u) || !std::isfinite(v)) return Error{"", 0, "the control must be finite"};
+  if (!std::isfinite(u) || !std::isfinite(v))
+    return Error{"", 0, "the control must be finite", ErrorCode::kInvalidArgument};
   const bool was_on = control_on_;
   control_on_ = true;
   const float cu = std::clamp(u, -1.0f, 1.0f), cv = std::clamp(v, -1.0f, 1.0f);
@@ -357,10 +379,12 @@ TargetReport Character::resolve_target(int fat_edge, Vec3 world, Vec3 frame_posi
 }
 
 Result<TargetReport> Character::set_target(Vec3 world_point, bool now) {
-  if (!is_finite(world_point)) return Error{"", 0, "the target must be finite"};
+  if (!is_finite(world_point))
+    return Error{"", 0, "the target must be finite", ErrorCode::kInvalidArgument};
   if (now) {
     if (!spaces_[static_cast<std::size_t>(edge_)])
-      return Error{"", 0, "fat edge " + std::to_string(edge_) + " has no parameter space to aim"};
+      return Error{"", 0, "fat edge " + std::to_string(edge_) + " has no parameter space to aim",
+                   ErrorCode::kInvalidArgument};
     target_report_ = resolve_target(edge_, world_point, edge_start_position_, edge_start_heading_);
     apply_control(target_report_.u, target_report_.v);
     rebuild_active();
@@ -816,7 +840,8 @@ void Character::update(float dt) {
 
 Status Character::set_root(Vec3 floor_position, float heading) {
   if (!is_finite(floor_position) || !std::isfinite(heading))
-    return Error{"", 0, "the root's new position and heading must be finite"};
+    return Error{"", 0, "the root's new position and heading must be finite",
+                 ErrorCode::kInvalidArgument};
   // The rigid floor motion taking the old placement to the new one:
   // world' = R(turn) (world - old) + new.
   const float turn = wrap_angle(heading - heading_);

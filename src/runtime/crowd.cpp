@@ -43,9 +43,10 @@ void Crowd::stop_workers() {
 
 void Crowd::run_chunks() {
   const std::size_t n = characters_.size();
-  for (;;) {
+  for (bool took_one = false;; took_one = true) {
     const std::size_t first = next_.fetch_add(kChunk, std::memory_order_relaxed);
     if (first >= n) return;
+    if (!took_one) threads_used_.fetch_add(1, std::memory_order_relaxed);
     const std::size_t last = std::min(n, first + kChunk);
     for (std::size_t i = first; i < last; ++i) {
       characters_[i].update(dt_);
@@ -85,6 +86,7 @@ void Crowd::update(float dt, bool world_transforms) {
     dt_ = dt;
     fk_ = world_transforms;
     next_.store(0, std::memory_order_relaxed);
+    threads_used_.store(0, std::memory_order_relaxed);
     run_chunks();
     return;
   }
@@ -93,6 +95,7 @@ void Crowd::update(float dt, bool world_transforms) {
     dt_ = dt;
     fk_ = world_transforms;
     next_.store(0, std::memory_order_relaxed);
+    threads_used_.store(0, std::memory_order_relaxed);
     busy_ = static_cast<int>(workers_.size());
     ++generation_;
   }

@@ -5,14 +5,16 @@
 namespace fg::rt {
 
 Status ForwardKinematicsJob::validate() const {
-  if (!asset) return Error{"", 0, "ForwardKinematicsJob: no asset"};
+  if (!asset) return Error{"", 0, "ForwardKinematicsJob: no asset", ErrorCode::kInvalidArgument};
   const auto joints = static_cast<std::size_t>(asset->joint_count());
   if (rotations.size() != joints || out.size() != joints)
     return Error{"", 0,
                  "ForwardKinematicsJob: rotations and output must hold every joint (" +
-                     std::to_string(joints) + ")"};
+                     std::to_string(joints) + ")",
+                 ErrorCode::kInvalidArgument};
   if (!is_finite(root_position))
-    return Error{"", 0, "ForwardKinematicsJob: the root position must be finite"};
+    return Error{"", 0, "ForwardKinematicsJob: the root position must be finite",
+                 ErrorCode::kInvalidArgument};
   return Ok{};
 }
 

@@ -182,14 +182,6 @@ TEST_F(CliRuntime, EngineLoopExampleMovesItsTransformAndPrintsEvents) {
 }
 #endif
 
-TEST_F(CliRuntime, HelpOnEveryRuntimeCommand) {
-  for (const char* sub : {"compile", "synth", "evaluate", "bench runtime"}) {
-    const CliRun r = run_cli(std::string(sub) + " --help");
-    EXPECT_EQ(r.status, 0) << sub;
-    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
-  }
-}
-
 TEST_F(CliRuntime, ParamDrawsSavesAndEvaluatesAndSynthAimsTargets) {
   // param: picture, JSON, and the choice kept in the project.
   ASSERT_TRUE(fs::copy_file(path("walk.fgproj"), path("param.fgproj"),

@@ -7,10 +7,14 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli_run.h"
@@ -48,14 +52,72 @@ class Cli : public ::testing::Test {
   std::string tiny_;
 };
 
-TEST_F(Cli, HelpOnEverySubcommand) {
-  for (const char* sub :
-       {"", "info", "convert", "positions", "bench", "bench parse", "bench distance", "distance",
-        "generate-walk", "build", "report", "edit"}) {
-    const CliRun r = run_cli(std::string(sub) + " --help");
-    EXPECT_EQ(r.status, 0) << sub;
-    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
+// The subcommands a --help lists: CLI11 prints each under "Subcommands:" as
+// its name at column 2 (a description that wraps goes deeper).
+std::vector<std::string> listed_subcommands(const std::string& help) {
+  std::vector<std::string> names;
+  std::istringstream in(help);
+  bool inside = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("Subcommands:", 0) == 0) {
+      inside = true;
+      continue;
+    }
+    if (!inside) continue;
+    if (line.size() < 3 || line[0] != ' ' || line[1] != ' ') break;
+    if (line[2] == ' ') continue;
+    names.push_back(line.substr(2, line.find(' ', 2) - 2));
   }
+  return names;
+}
+
+// Every subcommand, found by walking the help itself (so a new one is
+// covered without editing this list): its --help exits 0 with a usage line
+// naming it, and the options it takes.
+TEST_F(Cli, HelpOnEverySubcommand) {
+  struct Command {
+    std::string name;  // "edit show"
+    std::string argv;  // "edit PROJECT show": edit's positionals come first
+  };
+  std::vector<Command> pending{{"", ""}};
+  std::vector<std::string> seen;
+  while (!pending.empty()) {
+    const Command command = pending.back();
+    pending.pop_back();
+    SCOPED_TRACE("fatgraph " + command.argv + " --help");
+    const CliRun r = run_cli(command.argv + (command.argv.empty() ? "" : " ") + "--help");
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    const std::size_t at = r.out.find("Usage: ");
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const std::string usage = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_NE(usage.find("fatgraph" + (command.name.empty() ? "" : " " + command.name) + " "),
+              std::string::npos)
+        << usage;
+    EXPECT_NE(r.out.find("Options:"), std::string::npos) << r.out;
+    // Positionals the usage asks for before SUBCOMMAND ("project"): a
+    // placeholder each, for the subcommands' own --help.
+    std::string before_sub;
+    if (const std::size_t sub_at = usage.find(" SUBCOMMAND"); sub_at != std::string::npos) {
+      std::istringstream words(usage.substr(0, sub_at));
+      std::string word;
+      bool after_options = false;
+      while (words >> word) {
+        if (after_options) before_sub += " " + word;
+        if (word == "[OPTIONS]") after_options = true;
+      }
+    }
+    for (const std::string& sub : listed_subcommands(r.out))
+      pending.push_back({command.name.empty() ? sub : command.name + " " + sub,
+                         command.argv + before_sub + (command.argv.empty() ? "" : " ") + sub});
+    seen.push_back(command.name);
+  }
+  // The tree as it stands: the top level, 15 commands, bench's 5 and edit's
+  // 10. A command that vanishes from the help fails here.
+  EXPECT_GE(seen.size(), 31u);
+  for (const char* known : {"info", "build", "compile", "synth", "param", "evaluate-param", "demo",
+                            "bench runtime", "bench quality", "edit show", "edit thresholds"})
+    EXPECT_NE(std::find(seen.begin(), seen.end(), known), seen.end()) << known;
 }
 
 TEST_F(Cli, UnknownOptionAndMissingArgumentsAreUsageErrors) {
@@ -117,13 +179,31 @@ TEST_F(Cli, InfoTellsWhichWayIsUp) {
 }
 
 TEST_F(Cli, PositionsJsonInMetres) {
-  const CliRun r = run_cli("positions --json --frame 1 " + shq(tiny_));
+  // kTinyBvh with its last frame's hips turned 90 degrees about +X, and its
+  // forward kinematics by hand: the hips at (20, 90, 0) cm take the head's
+  // offset (0, 70, 0) to (0, 0, 70) and the foot's (0, -90, 0) to
+  // (0, 0, -90); centimetres (a 1.8 m figure) read as metres.
+  std::string text = kTinyBvh;
+  const std::string last = "20 90 0 0 0 90 0 0 0 0 0 0\n";
+  ASSERT_NE(text.find(last), std::string::npos);
+  text.replace(text.find(last), last.size(), "20 90 0 0 90 0 0 0 0 0 0 0\n");
+  const std::string tilted = (dir_ / "tilted.bvh").string();
+  std::ofstream(tilted) << text;
+  const CliRun r = run_cli("positions --json --frame 2 " + shq(tilted));
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("\"frame\": 1"), std::string::npos);
-  EXPECT_NE(r.out.find("\"name\": \"Head\""), std::string::npos);
-  // Hips at x = 10 cm, y = 90 cm.
-  EXPECT_NE(r.out.find("0.1"), std::string::npos) << r.out;
-  EXPECT_EQ(run_cli("positions --frame 3 " + shq(tiny_)).status, 1);
+  const auto json = nlohmann::json::parse(r.out);
+  EXPECT_EQ(json["frame"], 2);
+  const std::vector<std::pair<std::string, std::array<double, 3>>> expected = {
+      {"Hips", {0.2, 0.9, 0.0}}, {"Head", {0.2, 0.9, 0.7}}, {"Foot", {0.2, 0.9, -0.9}}};
+  ASSERT_EQ(json["joints"].size(), expected.size()) << r.out;
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    const auto& joint = json["joints"][k];
+    EXPECT_EQ(joint["name"], expected[k].first);
+    for (int axis = 0; axis < 3; ++axis)
+      EXPECT_NEAR(joint["position"][axis].get<double>(), expected[k].second[axis], 1e-5)
+          << expected[k].first << " axis " << axis;
+  }
+  EXPECT_EQ(run_cli("positions --frame 3 " + shq(tilted)).status, 1);
 }
 
 TEST_F(Cli, ConvertWritesReadableBvhAndCutsFrames) {
@@ -147,9 +227,34 @@ TEST_F(Cli, GenerateBuildAndReportTheDemoCorpus) {
                             " " + shq(corpus + "/walk_5_2.bvh");
   const CliRun build = run_cli("build " + clips + " -o " + shq(project) + " --json --quiet");
   ASSERT_EQ(build.status, 0) << build.err;
-  for (const char* key : {"\"frames\"", "\"hubs\"", "\"base\"", "\"match_count\"", "\"edges\"",
-                          "\"fat_edges\"", "\"from\"", "\"to\"", "\"members\"", "\"seconds\""})
-    EXPECT_NE(build.out.find(key), std::string::npos) << key;
+  // The graph against the generator's ground truth: one hub, and one fat
+  // edge from it to itself holding every full gait cycle, each member one
+  // cycle long (a hub at any phase cuts each clip at one frame per cycle).
+  const auto summary = nlohmann::json::parse(build.out);
+  std::ifstream truth_file(corpus + "/ground_truth.json");
+  const auto truth = nlohmann::json::parse(truth_file);
+  int cycles = 0, shortest = 1 << 30, longest = 0;
+  for (const auto& clip : truth["clips"]) {
+    cycles += clip["full_cycles"].get<int>();
+    for (const auto& cycle : clip["cycles"]) {
+      const int frames = cycle[1].get<int>() - cycle[0].get<int>();
+      shortest = std::min(shortest, frames);
+      longest = std::max(longest, frames);
+    }
+  }
+  ASSERT_EQ(summary["hubs"].size(), 1u) << build.out;
+  ASSERT_EQ(summary["fat_edges"].size(), 1u) << build.out;
+  const auto& walk = summary["fat_edges"][0];
+  EXPECT_EQ(walk["from"], 0);
+  EXPECT_EQ(walk["to"], 0);
+  const int members = walk["members"].get<int>();
+  EXPECT_GE(members, cycles);
+  EXPECT_LE(members, cycles + 3);  // at most a cycle more per clip
+  EXPECT_EQ(summary["edges"].get<int>(), members);
+  // Each clip's matches bound its edges: one more match than edges per clip.
+  EXPECT_EQ(summary["hubs"][0]["match_count"].get<int>(), members + 3);
+  EXPECT_GE(walk["frames_min"].get<int>(), shortest - 2);
+  EXPECT_LE(walk["frames_max"].get<int>(), longest + 2);
   ASSERT_TRUE(fs::exists(project));
   const std::string report = (dir_ / "report").string();
   const CliRun rep = run_cli("report " + shq(project) + " -o " + shq(report) + " --quiet");
@@ -180,13 +285,34 @@ TEST_F(Cli, DistanceWritesPictureCsvAndJson) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("\"clips\""), std::string::npos) << r.out;
   EXPECT_GT(fs::file_size(png), 100u);
-  // One CSV row per frame of both clips, and the diagonal is zero.
+  // One CSV row per frame of both clips, one column per frame: a square
+  // matrix whose diagonal is zero (a pose is at distance 0 from itself),
+  // which is symmetric, and whose largest entry is the one --json reports.
   std::ifstream in(csv);
-  std::string line;
-  int rows = 0;
-  while (std::getline(in, line))
-    if (!line.empty() && line[0] != '#') ++rows;
-  EXPECT_GT(rows, 100);
+  std::vector<std::vector<double>> d;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<double>& row = d.emplace_back();
+    std::stringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+  }
+  const auto json = nlohmann::json::parse(r.out);
+  int frames = 0;
+  for (const auto& c : json["clips"]) frames += c["frames"].get<int>();
+  ASSERT_GT(frames, 100);
+  ASSERT_EQ(static_cast<int>(d.size()), frames);
+  double largest = 0.0, asymmetry = 0.0;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    ASSERT_EQ(d[i].size(), d.size()) << "row " << i;
+    EXPECT_EQ(d[i][i], 0.0) << "frame " << i;
+    for (std::size_t j = 0; j < i; ++j) {
+      largest = std::max(largest, d[i][j]);
+      asymmetry = std::max(asymmetry, std::abs(d[i][j] - d[j][i]));
+    }
+  }
+  EXPECT_GT(largest, 0.0);
+  EXPECT_LE(asymmetry, 1e-6 * largest);
+  EXPECT_NEAR(largest, json["max_distance"].get<double>(), 1e-6 * largest);
   EXPECT_EQ(run_cli("distance /no/such.bvh --quiet").status, 1);
 }
 

@@ -6,11 +6,16 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include "allocation_counter.h"
 #include "fatgraph/core/forward_kinematics.h"
@@ -457,9 +462,14 @@ TEST(Character, CrossesHubsWithoutAPop) {
             source, double(angle_between(m.frame_rotations(f)[static_cast<std::size_t>(j)],
                                          m.frame_rotations(f + 1)[static_cast<std::size_t>(j)])));
   const double smooth = largest_step(0.05f);
+  const double off = largest_step(0.0f);
   std::printf("largest joint step: source %.4f rad, inertialized %.4f rad, off %.4f rad\n", source,
-              smooth, largest_step(0.0f));
+              smooth, off);
   EXPECT_LE(smooth, source * 1.05);
+  // Switched off, the hub mismatch shows: measured 0.57 rad against 0.42
+  // inertialized and 0.42 in the source.
+  EXPECT_GT(off, 1.2 * smooth);
+  EXPECT_GT(off, 1.2 * source);
 }
 
 // Root motion as an engine uses it: an engine transform moved by each
@@ -683,25 +693,100 @@ TEST(Character, EventsSayWhatHappenedAndWhenInTheFrame) {
   EXPECT_GE(clamped, 10u);
 }
 
+// On a graph of two hubs, an action queued for the hub the current edge
+// does not go to waits there, through the other hub, and starts at the
+// first arrival at its own hub.
 TEST(Character, QueuedActionsStartAtTheNextHubAndErrorsAreRefused) {
-  const Asset& a = walk().asset;
-  auto ch = Character::create(a);
+  static const test::CompiledCorpus two = test::two_hub_walk_asset();
+  const Asset& a = two.asset;
+  ASSERT_EQ(a.hubs.size(), 2u);
+  std::array<std::vector<int>, 2> leaving;
+  for (std::size_t f = 0; f < a.fat_edges.size(); ++f)
+    leaving[static_cast<std::size_t>(a.fat_edges[f].from_hub)].push_back(static_cast<int>(f));
+  ASSERT_FALSE(leaving[0].empty());
+  ASSERT_FALSE(leaving[1].empty());
+
+  auto ch = Character::create(a, {.start_hub = 0});
   ASSERT_TRUE(ch);
-  EXPECT_FALSE(ch->queue_action(5));
-  EXPECT_FALSE(ch->set_weights(0, std::vector<float>{1.0f}));
-  std::vector<float> w(static_cast<std::size_t>(a.fat_edges[0].member_count), 0.0f);
+  ASSERT_EQ(ch->hub(), 0);
+  const int first_stop = a.fat_edges[static_cast<std::size_t>(ch->fat_edge())].to_hub;
+  const int action_hub = 1 - first_stop;
+  // The smallest edge leaving that hub: not what plays there by default
+  // (the largest) whenever there is a choice.
+  std::vector<int> candidates = leaving[static_cast<std::size_t>(action_hub)];
+  std::sort(candidates.begin(), candidates.end(), [&](int x, int y) {
+    return a.fat_edges[static_cast<std::size_t>(x)].member_count <
+           a.fat_edges[static_cast<std::size_t>(y)].member_count;
+  });
+  const int action = candidates.front();
+  // A newer request replaces an older one.
+  ASSERT_TRUE(ch->queue_action(leaving[static_cast<std::size_t>(first_stop)].front()));
+  ASSERT_TRUE(ch->queue_action(action));
+  EXPECT_EQ(ch->queued_action(), action);
+
+  int hubs_passed = 0;
+  bool started = false;
+  for (int f = 0; f < 30 * 30 && !started; ++f) {
+    ch->update(1.0f / 30.0f);
+    for (const Event& e : ch->events()) {
+      if (e.type == EventType::kHubReached && !started) {
+        ++hubs_passed;
+        // Passing the other hub leaves the action queued.
+        if (e.hub != action_hub) {
+          EXPECT_EQ(ch->queued_action(), action);
+        }
+      }
+      if (e.type == EventType::kActionStarted) {
+        EXPECT_EQ(e.fat_edge, action);
+        EXPECT_EQ(e.hub, action_hub);
+        started = true;
+      }
+    }
+  }
+  ASSERT_TRUE(started) << "the queued action never started in 30 s";
+  std::printf("%zu fat edges; action %d from hub %d started after %d hubs\n", a.fat_edges.size(),
+              action, action_hub, hubs_passed);
+  EXPECT_GE(hubs_passed, 2);  // the other hub first, then its own
+  EXPECT_EQ(ch->queued_action(), -1);
+  EXPECT_EQ(ch->hub(), action_hub);
+  EXPECT_EQ(ch->fat_edge(), action);
+  // -1 clears a request.
+  ASSERT_TRUE(ch->queue_action(action));
+  ASSERT_TRUE(ch->queue_action(-1));
+  EXPECT_EQ(ch->queued_action(), -1);
+
+  // Errors change nothing.
+  EXPECT_FALSE(ch->queue_action(static_cast<int>(a.fat_edges.size())));
+  const std::size_t members = static_cast<std::size_t>(a.fat_edges[0].member_count);
+  EXPECT_FALSE(ch->set_weights(0, std::vector<float>(members + 1, 1.0f)));  // wrong count
+  std::vector<float> w(members, 0.0f);
   EXPECT_FALSE(ch->set_weights(0, w));  // all zero
   w[0] = -1.0f;
   EXPECT_FALSE(ch->set_weights(0, w));
   w[0] = std::nanf("");
   EXPECT_FALSE(ch->set_weights(0, w));
-  EXPECT_FALSE(ch->set_default_action(1, 0));
-  EXPECT_FALSE(Character::create(a, {.start_hub = 3}));
-  EXPECT_FALSE(Character::create(a, {.inertialization_halflife = -1.0f}));
-  ASSERT_TRUE(ch->queue_action(0));
-  EXPECT_EQ(ch->queued_action(), 0);
-  while (ch->edges_started() == 1) ch->update(0.1f);
-  EXPECT_EQ(ch->queued_action(), -1);
+  // An edge that leaves the other hub is no default for this one.
+  EXPECT_FALSE(ch->set_default_action(first_stop, action));
+  EXPECT_TRUE(ch->set_default_action(action_hub, action));
+  // Bad options are option errors naming their field.
+  auto refused = [&](const CharacterOptions& o, const char* field) {
+    auto c = Character::create(a, o);
+    ASSERT_FALSE(c) << field;
+    EXPECT_EQ(c.error().code, ErrorCode::kInvalidArgument) << c.error().message;
+    EXPECT_EQ(c.error().field, field) << c.error().message;
+  };
+  refused({.start_hub = 3}, "start_hub");
+  refused({.start_edge = 99}, "start_edge");
+  refused({.inertialization_halflife = -1.0f}, "inertialization_halflife");
+  refused({.blend_iterations = kMaxBlendIterations + 1}, "blend_iterations");
+  refused({.control_halflife = std::nanf("")}, "control_halflife");
+  refused({.max_negative_weight = 2.0f}, "max_negative_weight");
+  refused({.foot_plant_halflife = 0.0f}, "foot_plant_halflife");
+  refused({.foot_unlock_distance = -1.0f}, "foot_unlock_distance");
+  refused({.start_heading = std::numeric_limits<float>::infinity()}, "start_position");
+  const Status bad_weights = ch->set_weights(0, w);
+  ASSERT_FALSE(bad_weights);
+  EXPECT_EQ(bad_weights.error().code, ErrorCode::kInvalidArgument);
   // A huge or NaN step is clamped, never walks without bound.
   ch->update(1e30f);
   ch->update(std::nanf(""));
@@ -733,14 +818,39 @@ TEST(Crowd, UpdatesEveryCharacterAsAloneWouldOnAnyThreadCount) {
     ranged.update_range(40, 37, dt);
     job.join();
   }
-  for (std::size_t i = 0; i < alone.size(); ++i) {
-    const Vec3 p = alone[i].root().translation;
-    EXPECT_EQ(one.characters()[i].root().translation.x, p.x);
-    EXPECT_EQ(many.characters()[i].root().translation.z, p.z);
-    EXPECT_EQ(many.characters()[i].edges_started(), alone[i].edges_started());
-    EXPECT_EQ(ranged.characters()[i].root().translation.z, p.z);
-    EXPECT_EQ(ranged.characters()[i].edges_started(), alone[i].edges_started());
-  }
+  // The whole state an engine reads, bit for bit: every joint's rotation,
+  // the root, the heading, the clock, the edge, its weights, the root motion
+  // and the world transforms.
+  auto same_bits = [](auto x, auto y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size_bytes()) == 0;
+  };
+  const std::size_t joints = static_cast<std::size_t>(a.joint_count());
+  std::vector<Transform> world_alone(joints), world_crowd(joints);
+  for (const Crowd* crowd : {&one, &many, &ranged})
+    for (std::size_t i = 0; i < alone.size(); ++i) {
+      SCOPED_TRACE(::testing::Message()
+                   << "character " << i << " of the crowd on " << crowd->threads() << " thread(s)");
+      const Character& c = crowd->characters()[i];
+      const Character& s = alone[i];
+      EXPECT_TRUE(same_bits(c.local_rotations(), s.local_rotations()));
+      const Transform rc = c.root(), rs = s.root();
+      EXPECT_TRUE(same_bits(std::span(&rc, 1), std::span(&rs, 1)));
+      EXPECT_EQ(std::bit_cast<std::uint32_t>(c.heading()),
+                std::bit_cast<std::uint32_t>(s.heading()));
+      EXPECT_EQ(c.time(), s.time());
+      EXPECT_EQ(c.edges_started(), s.edges_started());
+      EXPECT_EQ(c.fat_edge(), s.fat_edge());
+      EXPECT_EQ(std::bit_cast<std::uint32_t>(c.reference_frame()),
+                std::bit_cast<std::uint32_t>(s.reference_frame()));
+      EXPECT_TRUE(same_bits(c.active_member_indices(), s.active_member_indices()));
+      EXPECT_TRUE(same_bits(c.active_member_weights(), s.active_member_weights()));
+      const RootMotion mc = c.root_motion(), ms = s.root_motion();
+      EXPECT_TRUE(same_bits(std::span(&mc, 1), std::span(&ms, 1)));
+      c.forward_kinematics(world_crowd);
+      s.forward_kinematics(world_alone);
+      EXPECT_TRUE(same_bits(std::span<const Transform>(world_crowd),
+                            std::span<const Transform>(world_alone)));
+    }
   EXPECT_EQ(many.threads(), 3);
 }
 

@@ -4,11 +4,14 @@
 #include <gtest/gtest.h>
 #include <stb_image.h>  // Debian's libstb provides the implementation
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
+#include <vector>
 
 #include "camera.h"
 #include "fatgraph/runtime/asset_file.h"
@@ -118,12 +121,40 @@ TEST(ViewerPlay, ActionSlotsAndAGroundClickMakeTheNextStepLandThere) {
 }
 
 TEST(ViewerPlay, CrowdWalksOnAllCores) {
+  // Enough characters for ten chunks a frame (the crowd hands out 32 at a
+  // time), so that every thread has work to claim.
   PlayModel play(walk().asset);
-  play.set_crowd(50, 3);
-  EXPECT_EQ(play.crowd_size(), 50);
-  for (int f = 0; f < 120; ++f) play.update(1.0f / 60.0f);
-  for (const rt::Character& ch : play.crowd()->characters())
-    EXPECT_TRUE(is_finite(ch.root().translation));
+  play.set_crowd(300, 3);
+  ASSERT_EQ(play.crowd_size(), 300);
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  EXPECT_EQ(play.crowd()->threads(), cores);
+  std::vector<Vec3> start;
+  for (const rt::Character& ch : play.crowd()->characters()) start.push_back(ch.root().translation);
+  int most_threads = 0;
+  for (int f = 0; f < 180; ++f) {
+    play.update(1.0f / 60.0f);
+    most_threads = std::max(most_threads, play.crowd()->threads_used());
+  }
+  // Three seconds of walking: every character has left its spot (the
+  // synthetic walk goes 1.1 to 1.6 m/s; a tight turn still ends 0.8 m away)
+  // and its hips stay up.
+  const auto chars = play.crowd()->characters();
+  for (std::size_t i = 0; i < chars.size(); ++i) {
+    const Vec3 p = chars[i].root().translation;
+    ASSERT_TRUE(is_finite(p)) << i;
+    EXPECT_GT(std::hypot(p.x - start[i].x, p.z - start[i].z), 0.8f) << i;
+    EXPECT_GT(p.y, 0.3f * walk().asset.height) << i;
+  }
+  // The workers took chunks: not everything ran on the calling thread. A
+  // worker woken late (other tests share the cores) may find every chunk
+  // gone, so some frames use one thread; a few more frames settle it.
+  for (int f = 0; cores > 1 && most_threads < 2 && f < 600; ++f) {
+    play.update(1.0f / 60.0f);
+    most_threads = std::max(most_threads, play.crowd()->threads_used());
+  }
+  if (cores > 1) {
+    EXPECT_GT(most_threads, 1);
+  }
   play.set_crowd(0);
   EXPECT_EQ(play.crowd_size(), 0);
 }

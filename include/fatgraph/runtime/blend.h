@@ -17,6 +17,10 @@
 
 namespace fg::rt {
 
+// Most power-iteration steps a blend may take per joint and frame
+// (CharacterOptions::blend_iterations, BlendJob::iterations).
+inline constexpr int kMaxBlendIterations = 8;
+
 // `iterations` power steps from `start` (which must not be orthogonal to
 // every sample). Weights >= 0, not all 0; sizes equal. Returns a unit
 // quaternion in the hemisphere of `start`.

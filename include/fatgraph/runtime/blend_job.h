@@ -12,6 +12,7 @@
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/quat.h"
 #include "fatgraph/runtime/asset.h"
+#include "fatgraph/runtime/blend.h"
 
 namespace fg::rt {
 
@@ -28,7 +29,7 @@ struct BlendJob {
   // On the edge's reference: [0, reference frame count - 1]. Each member is
   // sampled through its time map at this time (Shin & Oh section 5.1).
   float reference_frame = 0.0f;
-  // Power-iteration steps (1..8), started from `seed` (joint_count
+  // Power-iteration steps ([Limit] 1..kMaxBlendIterations), started from `seed` (joint_count
   // rotations, in the layout of `rotations`: last frame's output is ideal,
   // one step then suffices) or, when `seed` is empty, from the edge's
   // reference member at that time (then take 4).

@@ -18,6 +18,7 @@
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/transform.h"
 #include "fatgraph/runtime/asset.h"
+#include "fatgraph/runtime/blend.h"
 
 namespace fg::rt {
 
@@ -38,9 +39,10 @@ enum class BlendTiming : std::uint8_t {
 
 struct CharacterOptions {
   // Hub to start at; its default continuation plays first.
+  // [Limit] 0..hubs - 1.
   int start_hub = 0;
-  // Fat edge to play first instead (it must exist; start_hub is then the
-  // hub it leaves); -1 = start_hub's default.
+  // Fat edge to play first instead (start_hub is then the hub it leaves), or
+  // -1 for start_hub's default. [Limit] -1..fat edges - 1.
   int start_edge = -1;
   // Half-life (seconds) of the decaying offset that removes the pose and
   // root-height mismatch at a hub (a critically damped spring towards 0,
@@ -49,23 +51,23 @@ struct CharacterOptions {
   // CMU 69 and the sneaking); the slide a long offset gives planted feet is
   // what foot locking removes. docs/runtime.md and docs/quality.md have the
   // measured trade-off. 0 turns inertialization off (the mismatch then
-  // shows as a pop).
+  // shows as a pop). [Units] seconds. [Limit] >= 0, finite.
   float inertialization_halflife = 0.07f;
   // Power-iteration steps per joint and frame (see blend.h); the first frame
-  // of a character takes 4 whatever this says.
+  // of a character takes 4 whatever this says. [Limit] 1..kMaxBlendIterations.
   int blend_iterations = 1;
   // Half-life (seconds) of the springs that carry the blend weights towards
   // a new set_control() value's while an edge plays, so a stick flicked
   // from long to short steps changes the blend over a few frames, not in
   // one (a pop). At an edge's start the control applies at once. 0 = at
-  // once always.
+  // once always. [Units] seconds. [Limit] >= 0, finite.
   float control_halflife = 0.08f;
   // Most negative weight set_weights() accepts (0 = none: convex blends
   // only). Negative weights extrapolate beyond the members (a parameter
   // space built with extrapolation stores some; its grid applies them
   // whatever this says). The blended frames per reference frame are kept at
   // or above half the shortest member's so that such a blend always moves
-  // on, at most twice as fast as its fastest member.
+  // on, at most twice as fast as its fastest member. [Limit] 0..1.
   float max_negative_weight = 0.0f;
   BlendTiming timing = BlendTiming::kMemberDurations;
   // Foot locking (docs/foot_locking.md). A leg whose blended contact label
@@ -83,11 +85,11 @@ struct CharacterOptions {
   // they are (skating where members disagree). Assets without legs play
   // without it whatever this says.
   bool foot_locking = true;
-  float foot_release_halflife = 0.12f;
-  float foot_plant_halflife = 0.04f;
-  float foot_unlock_distance = 0.1f;
+  float foot_release_halflife = 0.12f;  // [Units] seconds. [Limit] > 0, finite.
+  float foot_plant_halflife = 0.04f;    // [Units] seconds. [Limit] > 0, finite.
+  float foot_unlock_distance = 0.1f;    // [Units] asset heights. [Limit] > 0, finite.
   // World placement of the start: floor position (y ignored) and heading
-  // (radians about +Y; 0 faces +Z).
+  // (radians about +Y; 0 faces +Z). [Units] metres, radians. [Limit] finite.
   Vec3 start_position{};
   float start_heading = 0.0f;
 };

@@ -41,6 +41,11 @@ class Crowd {
   std::span<Character> characters() { return characters_; }
   std::span<const Character> characters() const { return characters_; }
   int threads() const { return static_cast<int>(workers_.size()) + 1; }
+  // How many of those threads updated at least one character in the last
+  // update() (1 to threads(); 0 before the first). A worker that wakes after
+  // the others have claimed every chunk takes none, so a small crowd may use
+  // fewer threads than it has.
+  int threads_used() const { return threads_used_.load(std::memory_order_relaxed); }
 
  private:
   void work();
@@ -57,6 +62,7 @@ class Crowd {
   float dt_ = 0.0f;
   bool fk_ = true;
   std::atomic<std::size_t> next_{0};
+  std::atomic<int> threads_used_{0};
 };
 
 }  // namespace fg::rt
