@@ -31,6 +31,7 @@ add_executable(fatgraph_io_tests
   io/resample_test.cpp
   io/up_axis_test.cpp
   io/asf_amc_reader_test.cpp
+  io/motion_files_test.cpp
   io/mocap_corpus_test.cpp
   io/malformed_input_test.cpp
   io/character_mapping_test.cpp

@@ -52,6 +52,12 @@ CLI::Validator positive_number(double max, const std::string& what) {
       "POSITIVE");
 }
 
+std::string decimal_text(double v) {
+  std::ostringstream text;
+  text << v;
+  return text.str();
+}
+
 CLI::Validator number_in(double min, double max, const std::string& what) {
   return CLI::Validator(
       [min, max, what](std::string& text) -> std::string {
@@ -285,32 +291,6 @@ double json_number(float f) {
 }
 
 void print_json(const nlohmann::json& j) { std::cout << utf8_json(j).dump(2) << "\n"; }
-
-// The inputs with folders replaced by their motion files (sorted).
-std::vector<std::string> expand_motion_inputs(const std::vector<std::string>& inputs) {
-  std::vector<std::string> files;
-  for (const std::string& in : inputs) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(in, ec)) {
-      files.push_back(in);
-      continue;
-    }
-    std::vector<std::string> found;
-    // Error codes throughout: an unreadable entry is skipped, never thrown.
-    for (auto it = std::filesystem::directory_iterator(in, ec);
-         !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
-      std::string ext = it->path().extension().string();
-      std::transform(ext.begin(), ext.end(), ext.begin(),
-                     [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-      std::error_code file_ec;
-      if (it->is_regular_file(file_ec) && (ext == ".bvh" || ext == ".amc"))
-        found.push_back(it->path().string());
-    }
-    std::sort(found.begin(), found.end());
-    files.insert(files.end(), found.begin(), found.end());
-  }
-  return files;
-}
 
 std::string cpu_model_name() {
   std::ifstream in("/proc/cpuinfo");

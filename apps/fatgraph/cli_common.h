@@ -12,6 +12,7 @@
 
 #include "fatgraph/core/error.h"
 #include "fatgraph/io/import.h"
+#include "fatgraph/io/motion_files.h"
 #include "progress_bar.h"
 
 namespace fg {
@@ -115,6 +116,9 @@ std::string flag_for_field(const std::string& field);
 int fail(const Error& error);
 int fail(const std::string& message);
 
+// `v` as help texts show a library default: shortest decimal ("0.05").
+std::string decimal_text(double v);
+
 // The double nearest to the shortest decimal text of `f`, so that JSON shows
 // 0.1 rather than 0.09999999403953552 for a float.
 double json_number(float f);
@@ -132,9 +136,6 @@ struct Command {
   CLI::App* app = nullptr;
   std::function<int()> run;
 };
-// The inputs with every folder replaced by the motion files (.bvh, .amc in
-// any case) directly inside it, sorted; files are kept as given.
-std::vector<std::string> expand_motion_inputs(const std::vector<std::string>& inputs);
 
 // The CPU's model name (/proc/cpuinfo), or "unknown": printed beside every
 // timing, since absolute times do not carry over between machines.

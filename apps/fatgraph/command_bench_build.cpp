@@ -26,9 +26,9 @@
 
 #include "cli_common.h"
 #include "command_build.h"
+#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/io/resample.h"
-#include "fatgraph/core/worker_pool.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "progress_bar.h"
 
@@ -205,7 +205,7 @@ Command add_bench_build_command(CLI::App& bench) {
         BuildArgs request;
         request.files = corpus;
         request.import.fps = kBenchFps;
-        request.graph.pool = &pool;
+        request.pool = &pool;
         StageReporter reporter(args->quiet || args->json);
         const auto t0 = std::chrono::steady_clock::now();
         auto built = run_build(request, reporter);

@@ -35,7 +35,7 @@ struct CorpusRow {
   std::string name;    // the table's folder (relative to the mocap root), or as given
   std::string folder;  // where the files are
   std::string profile = "general";
-  double pose_threshold = 0.0, edge_threshold = 0.0;
+  std::optional<double> pose_threshold, edge_threshold;  // unset: the profile's
 };
 
 bool parse_positive(const std::string& text, double& value) {
@@ -320,9 +320,9 @@ Command add_bench_quality_command(CLI::App& bench) {
           request.files = expand_motion_inputs({row.folder});
           request.import.fps = 30.0;
           request.profile = row.profile;
-          request.graph.pose_threshold = row.pose_threshold;
-          request.graph.edge_threshold = row.edge_threshold;
-          request.graph.pool = &pool;
+          request.pose_threshold = row.pose_threshold;
+          request.edge_threshold = row.edge_threshold;
+          request.pool = &pool;
           auto run = [&]() -> Status {
             if (request.files.empty()) return Error{row.folder, 0, "no .bvh or .amc files"};
             StageReporter reporter(args->quiet || args->json);

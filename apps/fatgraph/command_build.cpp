@@ -123,7 +123,12 @@ Result<BuiltProject> run_build(const BuildArgs& args, StageReporter& reporter) {
   if (!import) return import.error();
   request.import = std::move(*import);
   request.window = args.window;
-  request.graph = args.graph;
+  request.pose_threshold = args.pose_threshold;
+  request.edge_threshold = args.edge_threshold;
+  request.hubs = args.hubs;
+  request.min_matches = args.min_matches;
+  request.min_gap_s = args.min_gap_s;
+  request.pool = args.pool;
   request.bases = args.bases;
   const std::optional<BuildProfile> profile = parse_build_profile(args.profile);
   if (!profile) return Error{"", 0, "--profile " + args.profile + ": expected general or kicks"};
@@ -131,7 +136,7 @@ Result<BuiltProject> run_build(const BuildArgs& args, StageReporter& reporter) {
   request.skeleton = args.skeleton;
   request.joint_map = args.joint_map;
   reporter.update(kStageLoad, 0.0, static_cast<double>(args.files.size()), "files");
-  request.graph.stage_progress = reporter.stages();
+  request.stage_progress = reporter.stages();
   auto built = build_project(request);
   reporter.finish();
   return built;
@@ -152,21 +157,27 @@ Command add_build_command(CLI::App& root) {
   add_import_options(*app, args->import);
   app->add_option("--window", args->window, "Pose window in frames (default: 1/3 s)")
       ->check(count_in(0, kMaxWindowFrames));
-  app->add_option("--pose-threshold", args->graph.pose_threshold,
-                  "Match threshold on D (default 0.05)")
+  app->add_option("--pose-threshold", args->pose_threshold,
+                  "Match threshold on D (default " + decimal_text(kDefaultPoseThreshold) +
+                      ", or the profile's)")
       ->check(positive_number(1e300, "a threshold"));
-  app->add_option("--edge-threshold", args->graph.edge_threshold,
-                  "Fat-edge linkage threshold (default 0.07)")
+  app->add_option("--edge-threshold", args->edge_threshold,
+                  "Fat-edge linkage threshold (default " + decimal_text(kDefaultEdgeThreshold) +
+                      ", or the profile's)")
       ->check(positive_number(1e300, "a threshold"));
-  app->add_option("--hubs", args->graph.hubs,
-                  "Automatic hubs to find (default: all with enough matches)")
+  app->add_option("--hubs", args->hubs,
+                  "Automatic hubs to find (default: all with enough matches, at most " +
+                      std::to_string(kMostHubsFound) + ")")
       ->check(count_in(0, kMaxAutomaticHubs));
-  app->add_option("--min-matches", args->graph.min_matches,
-                  "Smallest match set worth a hub (default 3)")
-      ->check(count_in(0, 1000000));
-  app->add_option("--min-gap", args->graph.min_gap_s,
-                  "Seconds between matches of one hub (default 0.3)")
-      ->check(positive_number(kMaxMinGapSeconds, "a duration in seconds"));
+  app->add_option("--min-matches", args->min_matches,
+                  "Smallest match set worth a hub, for every hub (default " +
+                      std::to_string(kDefaultMinMatches) +
+                      ", and a later hub needs a fifth of the first's)")
+      ->check(count_in(kMinMatchesLeast, kMaxMinMatches));
+  app->add_option("--min-gap", args->min_gap_s,
+                  "Seconds between matches of one hub (default " +
+                      decimal_text(kDefaultMinGapSeconds) + "; 0: one frame)")
+      ->check(number_in(0.0, kMaxMinGapSeconds, "a duration in seconds"));
   app->add_option("--profile", args->profile,
                   "Settings for a kind of corpus: general, or kicks (sparring: stances by the "
                   "legs, wider thresholds; docs/graph.md)")
@@ -189,9 +200,9 @@ Command add_build_command(CLI::App& root) {
             if (int refused = refuse_output_over_inputs("-o", args->output, inputs)) return refused;
             StageReporter reporter(args->quiet);
             WorkerPool pool(args->threads);
-            args->graph.pool = &pool;
+            args->pool = &pool;
             auto built = run_build(*args, reporter);
-            args->graph.pool = nullptr;  // the pool ends with this call
+            args->pool = nullptr;  // the pool ends with this call
             // Errors about an option carry no file: print them as they are.
             if (!built) return fail(built.error());
             const PoseFeatures* features = &built->features;

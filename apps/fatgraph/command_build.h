@@ -21,8 +21,14 @@ Command add_build_command(CLI::App& root);
 struct BuildArgs {
   std::vector<std::string> files;
   ImportArgs import;
-  int window = 0;                   // frames; 0 = a third of a second
-  GraphBuildOptions graph;          // thresholds and counts (0 = defaults or the profile's)
+  int window = 0;  // frames; 0 = a third of a second
+  // The graph builder's settings as BuildRequest takes them (thresholds
+  // unset: the profile's), and the distance scan's threads.
+  std::optional<double> pose_threshold, edge_threshold;
+  int hubs = 0;
+  std::optional<int> min_matches;
+  double min_gap_s = kDefaultMinGapSeconds;
+  WorkerPool* pool = nullptr;
   std::vector<std::string> bases;   // CLIP:FRAME texts (--base)
   std::string profile = "general";  // build_profile.h
   std::string skeleton;             // character skeleton file; empty = the first clip's

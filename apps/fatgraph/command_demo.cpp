@@ -150,7 +150,7 @@ Command add_demo_command(CLI::App& root) {
         BuildArgs request;
         request.files = files;
         request.import = args->import;
-        request.graph.pool = &pool;
+        request.pool = &pool;
         StageReporter reporter(args->quiet);
         auto built = run_build(request, reporter);
         if (!built) return fail(built.error());

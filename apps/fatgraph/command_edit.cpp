@@ -93,8 +93,8 @@ Command add_edit_command(CLI::App& root) {
     bool quiet = false, json = false, alone = false;
     int hub = -1, edge = -1, fat_edge = -1;
     std::string frame, from, to, name;
-    double pose_threshold = 0.0, edge_threshold = 0.0;
-    int min_matches = 0, hubs = 0;
+    double pose_threshold = kDefaultPoseThreshold, edge_threshold = kDefaultEdgeThreshold;
+    int min_matches = kDefaultMinMatches, hubs = 0;
     int threads = 0;
   };
   auto args = std::make_shared<Args>();
@@ -149,7 +149,7 @@ Command add_edit_command(CLI::App& root) {
           ->check(positive_number(1e300, "a threshold"));
   CLI::Option* min_opt =
       thresholds->add_option("--min-matches", args->min_matches, "Smallest match set worth a hub")
-          ->check(whole_number());
+          ->check(count_in(kMinMatchesLeast, kMaxMinMatches));
   CLI::Option* hubs_opt =
       thresholds->add_option("--hubs", args->hubs, "Automatic hubs (0 = as many as qualify)")
           ->check(count_in(0, kMaxAutomaticHubs));

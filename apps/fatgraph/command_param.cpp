@@ -82,15 +82,9 @@ Command add_param_command(CLI::App& root) {
       ->check(seed_number(static_cast<std::uint64_t>(INT64_MAX)));  // the project keeps it
   app->add_flag("--extrapolate", args->extrapolate,
                 "Reach past the members with negative weights where no convex blend reaches");
-  app->add_option(
-         "--bound", args->bound,
-         "Most negative weight when extrapolating (default " +
-             [] {
-               std::ostringstream text;
-               text << kDefaultExtrapolationBound;
-               return text.str();
-             }() +
-             ")")
+  app->add_option("--bound", args->bound,
+                  "Most negative weight when extrapolating (default " +
+                      decimal_text(kDefaultExtrapolationBound) + ")")
       ->check(positive_number(kMaxExtrapolationBound, "a weight bound"));
   app->add_option("--png", args->png, "Draw the parameter space (Figure 4 of the paper) as PNG");
   app->add_option("--svg", args->svg, "The same picture as SVG");

@@ -13,6 +13,7 @@ add_library(fatgraph_io
   import.cpp
   joint_map.cpp
   character_mapping.cpp
+  motion_files.cpp
 )
 add_library(fatgraph::io ALIAS fatgraph_io)
 target_include_directories(fatgraph_io PUBLIC

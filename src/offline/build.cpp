@@ -59,9 +59,11 @@ std::string thin_loop_warning(const FatGraph& graph, long long frames) {
 
 Result<BuiltProject> build_project(const BuildRequest& request) {
   const std::vector<std::string>& files = request.files;
-  if (files.empty()) return Error{"", 0, "a build needs at least one motion file"};
+  if (files.empty())
+    return Error{"", 0, "a build needs at least one motion file", ErrorCode::kInvalidArgument,
+                 "files"};
   const auto progress = [&](std::string_view stage, double fraction) {
-    if (request.graph.stage_progress) request.graph.stage_progress(stage, fraction);
+    if (request.stage_progress) request.stage_progress(stage, fraction);
   };
   BuiltProject built;
   progress(kStageLoad, 0.0);
@@ -88,7 +90,11 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
   built.mapping = std::move(*mapping);
 
   progress(kStageFeatures, 0.0);
-  built.options = request.graph;
+  built.options.hubs = request.hubs;
+  built.options.min_matches = request.min_matches;
+  built.options.min_gap_s = request.min_gap_s;
+  built.options.pool = request.pool;
+  built.options.stage_progress = request.stage_progress;
   const BuildProfileSettings profile = build_profile_settings(request.profile);
   std::vector<double> joint_weights;
   if (profile.legs_only) {
@@ -101,8 +107,8 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
                    ErrorCode::kInvalidInput, "profile"};
   }
   // The profile's thresholds unless the request gives its own.
-  if (built.options.pose_threshold == 0.0) built.options.pose_threshold = profile.pose_threshold;
-  if (built.options.edge_threshold == 0.0) built.options.edge_threshold = profile.edge_threshold;
+  built.options.pose_threshold = request.pose_threshold.value_or(profile.pose_threshold);
+  built.options.edge_threshold = request.edge_threshold.value_or(profile.edge_threshold);
   std::vector<const Motion*> pointers;
   for (const Motion& m : built.clips) pointers.push_back(&m);
   PoseFeatureOptions fo;
@@ -144,7 +150,7 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
   p.edge_threshold = graph->edge_threshold;
   p.hubs = built.options.hubs;
   p.min_matches = built.options.min_matches;
-  p.min_gap_s = built.options.min_gap_s > 0.0 ? built.options.min_gap_s : kDefaultMinGapSeconds;
+  p.min_gap_s = built.options.min_gap_s;
   p.graph = std::move(*graph);
   if (std::string w = thin_loop_warning(p.graph, built.features.frame_count()); !w.empty())
     built.warnings.push_back(std::move(w));

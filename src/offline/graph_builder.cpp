@@ -310,8 +310,11 @@ Result<std::vector<int>> find_match_set(const PoseFeatures& f, int base, double 
   if (base < 0 || base >= f.frame_count())
     return Error{"", 0,
                  "base frame " + std::to_string(base) + " is outside the corpus (0.." +
-                     std::to_string(f.frame_count() - 1) + ")"};
-  if (!positive_finite(threshold)) return Error{"", 0, "the pose threshold must be positive"};
+                     std::to_string(f.frame_count() - 1) + ")",
+                 ErrorCode::kInvalidArgument};
+  if (!positive_finite(threshold))
+    return Error{"", 0, "the pose threshold must be positive", ErrorCode::kInvalidArgument,
+                 "pose_threshold"};
   std::vector<float> row(static_cast<std::size_t>(f.frame_count()));
   DistanceRegion region{base, base + 1, 0, f.frame_count()};
   auto status = for_each_distance_block(f, region, [&](const DistanceBlock& b) {
@@ -326,7 +329,9 @@ Result<std::vector<int>> find_match_set(const PoseFeatures& f, int base, double 
 
 Status rebuild_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
                      const std::function<void(double)>& progress) {
-  if (!positive_finite(edge_threshold)) return Error{"", 0, "the edge threshold must be positive"};
+  if (!positive_finite(edge_threshold))
+    return Error{"", 0, "the edge threshold must be positive", ErrorCode::kInvalidArgument,
+                 "edge_threshold"};
   SegmentLinks links(f, edge_threshold);
   return group_edges(f, g, edge_threshold, progress, {}, links);
 }
@@ -466,32 +471,36 @@ Status group_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
 
 Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions& o,
                                  const FatGraph* previous) {
-  // NaN compares false everywhere: refuse it before "0 = default" reads it as unset.
-  if (std::isnan(o.pose_threshold)) return Error{"", 0, "pose threshold must be a number"};
-  if (std::isnan(o.edge_threshold)) return Error{"", 0, "edge threshold must be a number"};
+  auto refuse = [](std::string message, const char* field) -> Result<FatGraph> {
+    return Error{"", 0, std::move(message), ErrorCode::kInvalidArgument, field};
+  };
+  // Written so that NaN fails each test.
+  if (!(std::isfinite(o.pose_threshold) && o.pose_threshold > 0.0))
+    return refuse("the pose threshold must be a positive number", "pose_threshold");
+  if (!(std::isfinite(o.edge_threshold) && o.edge_threshold > 0.0))
+    return refuse("the edge threshold must be a positive number", "edge_threshold");
   if (!(o.min_gap_s >= 0.0 && o.min_gap_s <= kMaxMinGapSeconds))
-    return Error{"", 0,
-                 "minimum gap between matches must be between 0 and " +
-                     std::to_string(static_cast<int>(kMaxMinGapSeconds)) + " s"};
-  const double pose_threshold = o.pose_threshold > 0.0 ? o.pose_threshold : kDefaultPoseThreshold;
-  const double edge_threshold = o.edge_threshold > 0.0 ? o.edge_threshold : kDefaultEdgeThreshold;
-  if (!std::isfinite(pose_threshold) || o.pose_threshold < 0.0)
-    return Error{"", 0, "the pose threshold must be positive"};
-  if (!std::isfinite(edge_threshold) || o.edge_threshold < 0.0)
-    return Error{"", 0, "the edge threshold must be positive"};
+    return refuse("the minimum gap between matches must be between 0 and " +
+                      std::to_string(static_cast<int>(kMaxMinGapSeconds)) + " s",
+                  "min_gap_s");
   if (o.hubs < 0 || o.hubs > kMaxAutomaticHubs)
-    return Error{
-        "", 0,
-        "the number of automatic hubs must be between 0 and " + std::to_string(kMaxAutomaticHubs)};
-  if (o.min_matches < 0) return Error{"", 0, "the minimum match count must not be negative"};
-  const int min_matches = o.min_matches > 0 ? o.min_matches : 3;
-  const double gap_s = o.min_gap_s > 0.0 ? o.min_gap_s : kDefaultMinGapSeconds;
-  const int gap = std::max(1, static_cast<int>(std::lround(gap_s / f.frame_time())));
+    return refuse(
+        "the number of automatic hubs must be between 0 and " + std::to_string(kMaxAutomaticHubs),
+        "hubs");
+  if (o.min_matches && (*o.min_matches < kMinMatchesLeast || *o.min_matches > kMaxMinMatches))
+    return refuse("the minimum match count must be between " + std::to_string(kMinMatchesLeast) +
+                      " and " + std::to_string(kMaxMinMatches),
+                  "min_matches");
+  const double pose_threshold = o.pose_threshold;
+  const double edge_threshold = o.edge_threshold;
+  const int min_matches = o.min_matches.value_or(kDefaultMinMatches);
+  const int gap = std::max(1, static_cast<int>(std::lround(o.min_gap_s / f.frame_time())));
   for (int b : o.base_frames)
     if (b < 0 || b >= f.frame_count())
       return Error{"", 0,
                    "base frame " + std::to_string(b) + " is outside the corpus (0.." +
-                       std::to_string(f.frame_count() - 1) + ")"};
+                       std::to_string(f.frame_count() - 1) + ")",
+                   ErrorCode::kInvalidArgument, "base_frames"};
 
   RowScan scan;
   if (o.stage_progress) o.stage_progress(kStageMatchSearch, 0.0);
@@ -534,7 +543,7 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
   // the takes' ends are enough to qualify such a hub), while on kicks the
   // stance the kicks return to is still found.
   const bool automatic = o.hubs == 0;
-  const int automatic_limit = automatic ? 16 : o.hubs;
+  const int automatic_limit = automatic ? kMostHubsFound : o.hubs;
   TakenFrames rejected(f, gap);  // near hubs the search tried and dropped
   double main_share = 0.0;       // of the motion in the largest part, with the hubs so far
   int min_count = min_matches;
@@ -593,10 +602,10 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
     }
     // Without an explicit --min-matches, a later hub must be worth a fifth
     // of the first: a handful of clip starts is not a hub.
-    if (automatic && o.min_matches == 0 && g.hubs.size() == 1)
-      min_count = std::max(
-          min_count,
-          static_cast<int>(std::ceil(0.2 * static_cast<double>(g.hubs[0].matches.size()))));
+    if (automatic && !o.min_matches && g.hubs.size() == 1)
+      min_count =
+          std::max(min_count, static_cast<int>(std::ceil(
+                                  kLaterHubShare * static_cast<double>(g.hubs[0].matches.size()))));
   }
   if (o.stage_progress) o.stage_progress(kStageHubChoice, 1.0);
   if (previous) {

@@ -20,7 +20,9 @@ void insert_sorted(std::vector<int>& v, int x) {
 }
 void erase_value(std::vector<int>& v, int x) { std::erase(v, x); }
 
-Error edit_error(std::string message) { return Error{"", 0, std::move(message)}; }
+Error edit_error(std::string message) {
+  return Error{"", 0, std::move(message), ErrorCode::kInvalidArgument};
+}
 
 int total_frames(const Project& p) { return clip_first_frames(p).back(); }
 
@@ -252,8 +254,10 @@ Result<EditOutcome> set_thresholds(Project& project, const PoseFeatures& feature
     return edit_error("the pose threshold must be positive and finite");
   if (!positive(change.edge_threshold))
     return edit_error("the edge threshold must be positive and finite");
-  if (change.min_matches && *change.min_matches < 0)
-    return edit_error("the minimum match count must not be negative");
+  if (change.min_matches &&
+      (*change.min_matches < kMinMatchesLeast || *change.min_matches > kMaxMinMatches))
+    return edit_error("the minimum match count must be between " +
+                      std::to_string(kMinMatchesLeast) + " and " + std::to_string(kMaxMinMatches));
   if (change.hubs && (*change.hubs < 0 || *change.hubs > kMaxAutomaticHubs))
     return edit_error("the number of automatic hubs must be between 0 and " +
                       std::to_string(kMaxAutomaticHubs));

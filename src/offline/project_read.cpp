@@ -304,7 +304,13 @@ class ProjectReader {
     if (Status s = b->number("pose_threshold", p.pose_threshold); !s) return s;
     if (Status s = b->number("edge_threshold", p.edge_threshold); !s) return s;
     if (Status s = b->integer("hubs", p.hubs); !s) return s;
-    if (Status s = b->integer("min_matches", p.min_matches); !s) return s;
+    // Absent: the builder's rule. Files written before it was optional say
+    // 0 for the same thing.
+    if (b->has("min_matches")) {
+      int min_matches = 0;
+      if (Status s = b->integer("min_matches", min_matches); !s) return s;
+      if (min_matches != 0) p.min_matches = min_matches;
+    }
     return b->number("min_gap_s", p.min_gap_s);
   }
 

@@ -135,8 +135,9 @@ Status check_settings(const Project& p, const Status& parameterization_read) {
   if (p.hubs < 0 || p.hubs > kMaxAutomaticHubs)
     return invalid("build.hubs: expected 0 (automatic) or a count up to " +
                    std::to_string(kMaxAutomaticHubs));
-  if (p.min_matches < 0)
-    return invalid("build.min_matches: expected 0 (default) or a positive count");
+  if (p.min_matches && (*p.min_matches < kMinMatchesLeast || *p.min_matches > kMaxMinMatches))
+    return invalid("build.min_matches: expected a count from " + std::to_string(kMinMatchesLeast) +
+                   " to " + std::to_string(kMaxMinMatches) + " (or no entry: the default)");
   if (!(p.min_gap_s >= 0.0 && p.min_gap_s <= kMaxMinGapSeconds))
     return invalid("build.min_gap_s: expected a duration between 0 and " +
                    std::to_string(static_cast<int>(kMaxMinGapSeconds)) + " seconds");

@@ -86,11 +86,10 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
                  {"window", p.window},
                  {"joint_weights", p.joint_weights},
                  {"height", p.height}};
-  j["build"] = {{"pose_threshold", p.pose_threshold},
-                {"edge_threshold", p.edge_threshold},
-                {"hubs", p.hubs},
-                {"min_matches", p.min_matches},
-                {"min_gap_s", p.min_gap_s}};
+  j["build"] = {
+      {"pose_threshold", p.pose_threshold}, {"edge_threshold", p.edge_threshold}, {"hubs", p.hubs}};
+  if (p.min_matches) j["build"]["min_matches"] = *p.min_matches;
+  j["build"]["min_gap_s"] = p.min_gap_s;
   ordered_json hubs = ordered_json::array();
   for (const Hub& h : p.graph.hubs)
     hubs.push_back({{"base", frame_json(fr, h.base)},

@@ -45,7 +45,7 @@ TEST_F(Build, WalkFilesGiveOneHubAndOneFatEdgeAndAProjectThatLoadsBack) {
   request.import.fps = 30.0;
   std::vector<std::string> stages;
   double last_load = -1.0;
-  request.graph.stage_progress = [&](std::string_view stage, double fraction) {
+  request.stage_progress = [&](std::string_view stage, double fraction) {
     if (stages.empty() || stages.back() != stage) stages.emplace_back(stage);
     if (stage == kStageLoad) last_load = fraction;
   };
@@ -95,7 +95,7 @@ TEST_F(Build, ABaseYouChooseBecomesAHubAndBadRequestsAreRefused) {
   // A threshold so tight that no pose recurs: no loop worth playing, said so.
   BuildRequest tight = request;
   tight.bases = {};
-  tight.graph.pose_threshold = 1e-6;
+  tight.pose_threshold = 1e-6;
   auto thin = build_project(tight);
   ASSERT_TRUE(thin) << thin.error().to_string();
   ASSERT_EQ(thin->warnings.size(), 1u);

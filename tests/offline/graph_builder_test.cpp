@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 
 #include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/io/import.h"
@@ -78,18 +79,34 @@ TEST(GraphBuilder, NanThresholdsAndHugeGapsAreRefused) {
   ASSERT_TRUE(w);
   Corpus c = make_corpus({w->motion});
   // NaN is not "0 = the default"; a gap of 8e7 s would overflow lround.
-  GraphBuildOptions bad;
-  bad.pose_threshold = std::nan("");
-  EXPECT_FALSE(build_fat_graph(c.features, bad));
-  bad = {};
-  bad.edge_threshold = std::nan("");
-  EXPECT_FALSE(build_fat_graph(c.features, bad));
+  // Each refusal is an option error that names its field, so a tool can
+  // name its own flag for it.
+  auto refused = [&](const std::function<void(GraphBuildOptions&)>& set, const std::string& field) {
+    GraphBuildOptions bad;
+    set(bad);
+    auto g = build_fat_graph(c.features, bad);
+    ASSERT_FALSE(g) << field;
+    EXPECT_EQ(g.error().code, ErrorCode::kInvalidArgument) << g.error().message;
+    EXPECT_EQ(g.error().field, field) << g.error().message;
+  };
+  refused([](GraphBuildOptions& g) { g.pose_threshold = std::nan(""); }, "pose_threshold");
+  refused([](GraphBuildOptions& g) { g.edge_threshold = std::nan(""); }, "edge_threshold");
+  refused([](GraphBuildOptions& g) { g.edge_threshold = -0.5; }, "edge_threshold");
+  refused([](GraphBuildOptions& g) { g.hubs = -1; }, "hubs");
+  refused([](GraphBuildOptions& g) { g.min_matches = -2; }, "min_matches");
+  refused([](GraphBuildOptions& g) { g.min_matches = 1; }, "min_matches");
+  // 0 is no longer "the default": a threshold of 0 is refused.
+  refused([](GraphBuildOptions& g) { g.pose_threshold = 0.0; }, "pose_threshold");
+  refused([](GraphBuildOptions& g) { g.edge_threshold = 0.0; }, "edge_threshold");
+  const int frames = c.features.frame_count();
+  refused([&](GraphBuildOptions& g) { g.base_frames = {frames}; }, "base_frames");
   for (const double gap : {8e7, -1.0, std::nan("")}) {
-    bad = {};
+    GraphBuildOptions bad;
     bad.min_gap_s = gap;
     auto g = build_fat_graph(c.features, bad);
     ASSERT_FALSE(g) << gap;
     EXPECT_NE(g.error().message.find("minimum gap"), std::string::npos) << g.error().message;
+    refused([&](GraphBuildOptions& b) { b.min_gap_s = gap; }, "min_gap_s");
   }
 }
 

@@ -242,6 +242,15 @@ TEST(Project, MinimalHandWrittenFile) {
   EXPECT_EQ(p->graph.hubs[0].matches, (std::vector<int>{5, 30}));
   EXPECT_EQ(p->parameterization, ParameterSettings{});
   EXPECT_TRUE(p->joint_weights.empty());
+  // "min_matches": 0 is how files said "the builder's rule" before it was
+  // optional: read as unset, and written back without the entry.
+  EXPECT_FALSE(p->min_matches);
+  ASSERT_TRUE(save_project(path, *p));
+  EXPECT_EQ(read_text(path).find("min_matches"), std::string::npos);
+  auto again = load_project(path);
+  ASSERT_TRUE(again) << again.error().to_string();
+  EXPECT_FALSE(again->min_matches);
+  EXPECT_EQ(graph_build_options(*again).min_matches, std::nullopt);
 }
 
 // Writes the sample project, applies `edit` to its JSON, and loads it.

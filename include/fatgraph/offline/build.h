@@ -5,6 +5,7 @@
 // fatgraph::offline builds exactly what the command line builds.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -28,10 +29,19 @@ struct BuildRequest {
   std::vector<std::string> files;  // .bvh or .amc, at least one
   ImportOptions import;            // one setting for every file (io/import.h)
   int window = 0;                  // pose window in frames; 0 = a third of a second
-  // Thresholds and counts (a threshold of 0 = the profile's, else the
-  // default), the worker pool, and the progress callback, which also hears
-  // kStageLoad (fraction of the files read) and kStageFeatures.
-  GraphBuildOptions graph;
+  // The graph builder's settings; GraphBuildOptions (graph_builder.h) gives
+  // each one's units and limits. Thresholds left unset are the profile's
+  // (build_profile.h).
+  std::optional<double> pose_threshold;
+  std::optional<double> edge_threshold;
+  int hubs = 0;
+  std::optional<int> min_matches;
+  double min_gap_s = kDefaultMinGapSeconds;
+  // Threads of the distance scan; nullptr = WorkerPool::shared().
+  WorkerPool* pool = nullptr;
+  // Per stage: the graph builder's, after kStageLoad (fraction of the files
+  // read) and kStageFeatures. May be empty.
+  StageProgress stage_progress;
   // Base frames you choose, "CLIP:FRAME" (frame_ref.h; clips numbered as
   // `files`), each becoming a hub of its own.
   std::vector<std::string> bases;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "fatgraph/core/skeleton.h"
+#include "fatgraph/offline/graph_builder.h"
 
 namespace fg {
 
@@ -25,9 +26,9 @@ std::optional<BuildProfile> parse_build_profile(std::string_view name);
 const char* build_profile_name(BuildProfile profile);
 
 struct BuildProfileSettings {
-  double pose_threshold = 0.0;  // 0: the general default
-  double edge_threshold = 0.0;  // 0: the general default
-  bool legs_only = false;       // weight the body root and leg chains only
+  double pose_threshold = kDefaultPoseThreshold;  // GraphBuildOptions::pose_threshold
+  double edge_threshold = kDefaultEdgeThreshold;  // GraphBuildOptions::edge_threshold
+  bool legs_only = false;                         // weight the body root and leg chains only
 };
 
 BuildProfileSettings build_profile_settings(BuildProfile profile);

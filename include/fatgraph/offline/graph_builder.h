@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -33,8 +34,18 @@ inline constexpr double kDefaultMinGapSeconds = 0.3;
 inline constexpr double kMaxFatEdgeLengthRatio = 1.75;
 // Longest minimum gap accepted (seconds): keeps the gap in frames an int.
 inline constexpr double kMaxMinGapSeconds = 3600.0;
-// Most automatic hubs a build may ask for.
+// Most automatic hubs a build may ask for (GraphBuildOptions::hubs), and
+// the most it finds when left to itself (hubs = 0).
 inline constexpr int kMaxAutomaticHubs = 64;
+inline constexpr int kMostHubsFound = 16;
+// Match counts a hub needs (GraphBuildOptions::min_matches): the default,
+// and the bounds a caller may set. Two matches in one clip make one edge.
+inline constexpr int kDefaultMinMatches = 3;
+inline constexpr int kMinMatchesLeast = 2;
+inline constexpr int kMaxMinMatches = 1000000;
+// Without an explicit min_matches, the share of the first hub's matches an
+// automatic hub after it needs.
+inline constexpr double kLaterHubShare = 0.2;
 
 // The stages of build_fat_graph, in order, as stage_progress names them.
 inline constexpr std::string_view kStageMatchSearch = "matrix and match search";
@@ -46,17 +57,24 @@ inline constexpr std::string_view kStageGrouping = "DTW and grouping";
 using StageProgress = std::function<void(std::string_view stage, double fraction)>;
 
 struct GraphBuildOptions {
-  // D below which a local minimum joins a match set; 0 = kDefaultPoseThreshold.
-  double pose_threshold = 0.0;
-  // Segment distance under which two edges are linked; 0 = kDefaultEdgeThreshold.
-  double edge_threshold = 0.0;
-  // Hubs to find automatically (after the user's bases); 0 = as many as have
-  // at least min_matches matches, at most 16.
+  // D below which a local minimum joins a match set. [Units] RMS joint
+  // distance over the body height. [Limit] > 0, finite.
+  double pose_threshold = kDefaultPoseThreshold;
+  // Segment distance under which two edges are linked (the RMS of D along
+  // the DTW correspondence). [Units] as pose_threshold. [Limit] > 0, finite.
+  double edge_threshold = kDefaultEdgeThreshold;
+  // Hubs to find automatically after the user's bases: a count, or 0 for as
+  // many as have at least min_matches matches, at most kMostHubsFound.
+  // [Limit] 0..kMaxAutomaticHubs.
   int hubs = 0;
-  // Smallest match set worth a hub; 0 = 3.
-  int min_matches = 0;
-  // Matches of one hub are at least this far apart (seconds); 0 = default.
-  double min_gap_s = 0.0;
+  // Smallest match set worth a hub. [Limit] kMinMatchesLeast..kMaxMinMatches.
+  // Unset: kDefaultMinMatches, and an automatic hub after the first needs
+  // kLaterHubShare of the first's matches as well (a handful of clip starts
+  // is not a hub); set, it is the one bound for every hub.
+  std::optional<int> min_matches;
+  // Matches of one hub are at least this far apart; 0 leaves one frame
+  // between them. [Units] seconds. [Limit] 0..kMaxMinGapSeconds.
+  double min_gap_s = kDefaultMinGapSeconds;
   // Base frames the user chose (global frames); each becomes a hub, in order,
   // before the automatic ones.
   std::vector<int> base_frames;

@@ -19,10 +19,10 @@
 #include <vector>
 
 #include "fatgraph/core/atomic_file.h"
-#include "fatgraph/io/character_mapping.h"
 #include "fatgraph/core/error.h"
-#include "fatgraph/io/import.h"
 #include "fatgraph/core/motion.h"
+#include "fatgraph/io/character_mapping.h"
+#include "fatgraph/io/import.h"
 #include "fatgraph/offline/fat_graph.h"
 #include "fatgraph/offline/frame_ref.h"  // clip_first_frames, CLIP:FRAME text
 #include "fatgraph/offline/graph_builder.h"
@@ -81,8 +81,8 @@ struct Project {
   // Graph settings (GraphBuildOptions): the values actually used.
   double pose_threshold = kDefaultPoseThreshold;
   double edge_threshold = kDefaultEdgeThreshold;
-  int hubs = 0;         // automatic hubs asked for; 0 = as many as qualify
-  int min_matches = 0;  // 0 = the builder's default
+  int hubs = 0;                    // automatic hubs asked for; 0 = as many as qualify
+  std::optional<int> min_matches;  // unset: the builder's rule (GraphBuildOptions)
   double min_gap_s = kDefaultMinGapSeconds;
   // The authored graph (global frames). Its pose_threshold / edge_threshold
   // mirror the fields above after load_project().

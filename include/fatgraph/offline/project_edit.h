@@ -102,7 +102,7 @@ struct EditOutcome {
 struct ThresholdChange {
   std::optional<double> pose_threshold;  // positive, finite
   std::optional<double> edge_threshold;  // positive, finite
-  std::optional<int> min_matches;        // >= 0; 0 = the builder's default
+  std::optional<int> min_matches;        // kMinMatchesLeast..kMaxMinMatches
   std::optional<int> hubs;               // 0..kMaxAutomaticHubs; 0 = as many as qualify
 };
 

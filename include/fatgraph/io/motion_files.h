@@ -1,0 +1,20 @@
+// Which files a list of motion inputs means: the tools and the viewer take
+// folders as well as files wherever a corpus is expected.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace fg {
+
+// Whether `path` ends in an extension the readers take (.bvh or .amc, in
+// any case). Says nothing about the contents.
+bool has_motion_extension(const std::string& path);
+
+// The inputs with every folder replaced by the motion files directly inside
+// it (has_motion_extension, regular files), sorted; anything else is kept as
+// given, so that a missing or unreadable file fails later, when it is read,
+// with its own name. An unreadable folder entry is skipped. Never throws.
+std::vector<std::string> expand_motion_inputs(const std::vector<std::string>& inputs);
+
+}  // namespace fg
