@@ -163,7 +163,7 @@ add_test(NAME fatgraph_subproject COMMAND ${CMAKE_COMMAND} --fresh
 # allocations would be reported) its window under xvfb-run.
 if(FATGRAPH_BUILD_VIEWER)
   add_executable(fatgraph_viewer_tests viewer/viewer_test.cpp viewer/param_model_test.cpp viewer/author_model_test.cpp
-    viewer/viewer_hardening_test.cpp
+    viewer/viewer_hardening_test.cpp viewer/viewer_session_test.cpp
     test_paths.cpp)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(STB REQUIRED stb)  # stb_image reads the screenshots back

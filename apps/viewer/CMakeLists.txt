@@ -11,7 +11,8 @@ find_package(nlohmann_json 3 REQUIRED)
 # state), so that tests link it without a display.
 add_library(fatgraph_viewer_model STATIC view_math.cpp play_model.cpp viewer_script.cpp
   param_model.cpp
-  author_model.cpp)
+  author_model.cpp
+  viewer_session.cpp)
 target_include_directories(fatgraph_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fatgraph_viewer_model PUBLIC fatgraph::runtime fatgraph::offline PRIVATE
   fatgraph_warnings)

@@ -28,7 +28,21 @@ Result<AuthorModel> AuthorModel::open(const std::string& path) {
   if (!features) return features.error();
   m.features_ = std::move(*features);
   if (!m.project_.graph.hubs.empty()) m.hub_ = 0;
+  m.saved_once_ = true;
   m.message_ = "opened " + path;
+  return m;
+}
+
+AuthorModel AuthorModel::from_build(BuiltProject built, std::string save_path) {
+  AuthorModel m;
+  m.path_ = std::move(save_path);
+  m.project_ = std::move(built.project);
+  m.clips_ = std::move(built.clips);
+  m.features_ = std::move(built.features);
+  if (!m.project_.graph.hubs.empty()) m.hub_ = 0;
+  // Not on disk yet: the first save creates the file.
+  m.dirty_ = true;
+  m.message_ = "built from " + std::to_string(m.clips_.size()) + " motion file(s)";
   return m;
 }
 
@@ -105,6 +119,7 @@ Status AuthorModel::done(const Result<EditOutcome>& outcome, const std::string& 
     return outcome.error();
   }
   dirty_ = true;
+  ++revision_;
   message_ = what;
   for (const std::string& name : outcome->lost_names)
     message_ += "; name '" + name + "' dropped (no fat edge holds its edges)";
@@ -118,6 +133,7 @@ Status AuthorModel::done(const Status& status, const std::string& what) {
     return status;
   }
   dirty_ = true;
+  ++revision_;
   message_ = what;
   return Ok{};
 }
@@ -207,7 +223,14 @@ Status AuthorModel::rebuild(double pose_threshold, double edge_threshold) {
 }
 
 Status AuthorModel::save() {
-  if (Status st = save_project(path_, project_, &stamp_); !st) {
+  if (path_.empty()) {
+    message_ =
+        "built from motion files: no project file to save to (open the viewer with -o FILE.fgproj)";
+    return Error{"", 0, message_, ErrorCode::kInvalidArgument, "output"};
+  }
+  // Not saved yet (built from motion files): written as `fatgraph build -o`
+  // writes it; after that, refused if another program saved it meanwhile.
+  if (Status st = save_project(path_, project_, saved_once_ ? &stamp_ : nullptr); !st) {
     message_ = st.error().to_string();
     return st;
   }
@@ -217,6 +240,7 @@ Status AuthorModel::save() {
     return read.error();
   }
   dirty_ = false;
+  saved_once_ = true;
   message_ = "saved " + path_;
   return Ok{};
 }

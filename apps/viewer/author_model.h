@@ -5,6 +5,7 @@
 // offline/project_edit.h. The window draws it (author_view); tests drive it.
 #pragma once
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "fatgraph/core/error.h"
 #include "fatgraph/core/motion.h"
 #include "fatgraph/core/transform.h"
+#include "fatgraph/offline/build.h"
 #include "fatgraph/offline/pose_features.h"
 #include "fatgraph/offline/project.h"
 #include "fatgraph/offline/project_edit.h"
@@ -45,10 +47,19 @@ class AuthorModel {
  public:
   // Loads the project, imports its clips and builds the pose features.
   [[nodiscard]] static Result<AuthorModel> open(const std::string& path);
+  // A project just built from motion files (offline/build.h), saved to
+  // `save_path` by save(); empty: save() refuses, saying so.
+  [[nodiscard]] static AuthorModel from_build(BuiltProject built, std::string save_path);
 
   const Project& project() const { return project_; }
   const std::string& path() const { return path_; }
   const std::vector<Motion>& clips() const { return clips_; }
+  // The pose features of the clips: fixed once opened (edits change the
+  // graph only), so a compile on another thread may read them.
+  const PoseFeatures& features() const { return features_; }
+  // Counts the edits that changed the project (not saves): a view that
+  // compiled the graph at one revision knows when it is out of date.
+  std::uint64_t revision() const { return revision_; }
 
   // One timeline per clip, from the current graph.
   std::vector<ClipTimeline> timelines() const;
@@ -85,7 +96,7 @@ class AuthorModel {
   // Sets both thresholds and rebuilds the whole graph.
   [[nodiscard]] Status rebuild(double pose_threshold, double edge_threshold);
   // Writes the project atomically, refusing when another program saved it
-  // since it was opened.
+  // since it was opened or last saved here.
   [[nodiscard]] Status save();
 
   bool dirty() const { return dirty_; }
@@ -106,6 +117,8 @@ class AuthorModel {
   int clip_ = 0, frame_ = 0;
   int hub_ = -1, edge_ = -1;
   bool dirty_ = false;
+  bool saved_once_ = false;  // stamp_ describes the file (opened or saved)
+  std::uint64_t revision_ = 0;
   std::string message_;
 };
 

@@ -28,6 +28,7 @@
 #include "camera.h"
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/core/output_guard.h"
+#include "fatgraph/io/motion_files.h"
 #include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/png_writer.h"
 #include "fatgraph/offline/project.h"
@@ -38,6 +39,7 @@
 #include "play_model.h"
 #include "renderer.h"
 #include "viewer_script.h"
+#include "viewer_session.h"
 
 namespace {
 
@@ -58,15 +60,6 @@ int usage_error(const std::string& m) {
 // Scripts are small; a cap keeps --script /dev/zero or a huge file from
 // taking all memory (read_regular_file also refuses FIFOs and folders).
 constexpr std::uint64_t kMaxScriptBytes = 64u << 20;
-
-Result<rt::Asset> open_asset(const std::string& path) {
-  if (path.size() > 7 && path.substr(path.size() - 7) == ".fgproj") {
-    auto project = load_project(path);
-    if (!project) return project.error();
-    return compile_loaded_project(*project, path);
-  }
-  return rt::load_asset(path);
-}
 
 Status screenshot(const std::string& path, int width, int height) {
   RgbImage image(width, height);
@@ -142,9 +135,20 @@ void parameter_pad(PlayModel& play) {
 
 int main(int argc, char** argv) {
   CLI::App app{"fatgraph-viewer: play a fat graph live"};
-  std::string file, script_file, shot, report_file, mode_name = "play";
+  std::vector<std::string> files;
+  std::string script_file, shot, report_file, mode_name = "play", project_output,
+                                              profile_name = "general";
   int frames = 0, width = 1280, height = 720, crowd = 0;
-  app.add_option("file", file, "Compiled asset (.fg) or project (.fgproj)")->required();
+  app.add_option("inputs", files,
+                 "A compiled asset (.fg), a project (.fgproj), or motion files and folders of "
+                 "them (.bvh, .amc) to build as `fatgraph build` does")
+      ->required();
+  app.add_option("-o,--output", project_output,
+                 "For motion files: the project file author mode saves to (default: edits are "
+                 "not saved)");
+  app.add_option("--profile", profile_name,
+                 "For motion files: the build's settings, general or kicks (as `fatgraph build`)")
+      ->check(CLI::IsMember({"general", "kicks"}));
   app.add_option("--script", script_file, "Timed input events (see viewer_script.h)");
   app.add_option("--frames", frames,
                  "Draw this many frames, then exit (fixed 1/60 s steps). With --script and no "
@@ -167,10 +171,12 @@ int main(int argc, char** argv) {
 
   // What the run reads, which nothing it writes may replace (the output
   // guard of every fatgraph command, core/output_guard.h).
-  std::vector<std::string> inputs{file, script_file};
+  std::vector<std::string> inputs = expand_motion_inputs(files);
+  inputs.push_back(script_file);
   auto refuse_outputs = [&](const std::vector<ViewerEvent>& events) -> std::optional<int> {
     for (const auto& [option, out] :
-         {std::pair{"--report", &report_file}, std::pair{"--screenshot", &shot}})
+         {std::pair{"--report", &report_file}, std::pair{"--screenshot", &shot},
+          std::pair{"--output", &project_output}})
       if (Status s = check_output_is_no_input(*out, inputs); !s)
         return usage_error(s.error().to_string() + " (option " + option + ")");
     for (const ViewerEvent& e : events)
@@ -191,21 +197,30 @@ int main(int argc, char** argv) {
     script = std::move(*parsed);
   }
   if (auto refused = refuse_outputs(script)) return *refused;
-  auto asset = open_asset(file);
-  if (!asset) return fail(asset.error().to_string());
+  const bool built = !files.empty() && !files[0].ends_with(".fg") && !files[0].ends_with(".fgproj");
+  if (!built && !project_output.empty())
+    return usage_error("--output is for motion files (a build); " + files[0] + " is not one");
+  if (!built && profile_name != "general")
+    return usage_error("--profile is for motion files (a build); " + files[0] + " is not one");
+  if (built)
+    std::cerr << "fatgraph-viewer: building the graph of " << files.size() << " input(s)\n";
+  SessionInputs session_inputs;
+  session_inputs.files = files;
+  session_inputs.profile = parse_build_profile(profile_name).value_or(BuildProfile::kGeneral);
+  session_inputs.project_output = project_output;
+  auto opened_session = ViewerSession::open(session_inputs);
+  if (!opened_session) return fail(opened_session.error().to_string());
+  ViewerSession& session = **opened_session;
   // Every action the script names, before the window opens (synth refuses
   // them the same way).
   for (const ViewerEvent& e : script)
-    if (e.kind == ViewerEvent::Kind::kAction && asset->find_fat_edge(e.text) < 0)
+    if (e.kind == ViewerEvent::Kind::kAction && session.asset().find_fat_edge(e.text) < 0)
       return fail(script_file + ":" + std::to_string(e.line) + ": no fat edge named '" +
                   e.text.substr(0, 60) + "' (give a name or an index 0.." +
-                  std::to_string(asset->fat_edges.size() - 1) + ")");
-  // Author mode: the project itself, with its clips and pose features.
-  std::optional<AuthorModel> author;
-  if (file.size() > 7 && file.substr(file.size() - 7) == ".fgproj") {
-    auto opened = AuthorModel::open(file);
-    if (!opened) return fail(opened.error().to_string());
-    author.emplace(std::move(*opened));
+                  std::to_string(session.asset().fat_edges.size() - 1) + ")");
+  // Author mode: a project or a build, with its clips and pose features.
+  AuthorModel* author = session.author();
+  if (author) {
     // The project's clips are inputs too.
     const Project& project = author->project();
     inputs.push_back(project.skeleton);
@@ -215,7 +230,8 @@ int main(int argc, char** argv) {
     }
     if (auto refused = refuse_outputs(script)) return *refused;
   } else if (mode == ViewerMode::kAuthor) {
-    return fail(file + ": author mode needs a project (.fgproj), not a compiled asset");
+    return fail(files[0] +
+                ": author mode needs a project (.fgproj) or motion files, not a compiled asset");
   }
   AuthorView author_view;
 
@@ -246,13 +262,11 @@ int main(int argc, char** argv) {
     if (!renderer.init(error)) {
       status = fail(error);
     } else {
-      PlayModel play(*asset);
-      if (crowd > 0) play.set_crowd(crowd);
+      if (crowd > 0) session.play().set_crowd(crowd);
       int select_tab = 2;  // frames the tab bar follows `mode` (ImGui selects a frame late)
-      ParamModel param(*asset);
       ParamView param_view;
       OrbitCamera camera;
-      camera.distance = 3.5f * asset->height;
+      camera.distance = 3.5f * session.asset().height;
       const bool fixed_step = !script.empty() || frames > 0;
       std::size_t next_event = 0;
       double clock = 0.0;
@@ -281,6 +295,15 @@ int main(int argc, char** argv) {
         float dt = fixed_step ? 1.0f / 60.0f
                               : std::min(0.1f, std::chrono::duration<float>(t0 - last).count());
         last = t0;
+        // The edited graph: compiled in the background once author mode is
+        // left, swapped in when ready. A scripted run waits for it at the
+        // frame it starts, so what it shows does not depend on the
+        // machine's speed.
+        if (mode != ViewerMode::kAuthor) session.recompile_if_edited();
+        if (fixed_step ? session.wait() : session.poll()) param_view = ParamView();
+        PlayModel& play = session.play();
+        ParamModel& param = session.param();
+        const rt::Asset* asset = &session.asset();
         glfwPollEvents();
         int fw = 0, fh = 0;
         glfwGetFramebufferSize(window, &fw, &fh);
@@ -487,6 +510,7 @@ int main(int argc, char** argv) {
                         e.name.c_str(), e.member_count);
             ImGui::Text("Hub %d -> hub %d, %d blended", e.from_hub, e.to_hub,
                         play.character().active_members());
+            ImGui::TextDisabled("%s", session.status().c_str());
             const int q = play.character().queued_action();
             ImGui::Text(
                 "Queued: %s",
@@ -557,6 +581,8 @@ int main(int argc, char** argv) {
                 .count());
       }
       if (!report_file.empty()) {
+        PlayModel& play = session.play();
+        ParamModel& param = session.param();
         nlohmann::json j;
         j["frames"] = frame_ms.size();
         std::vector<double> sorted = frame_ms;
@@ -584,6 +610,12 @@ int main(int argc, char** argv) {
                     : mode == ViewerMode::kPlay ? "play"
                                                 : "parameterize";
         if (author) j["author"] = author_report(*author, author_view);
+        j["asset"] = {{"hubs", session.asset().hubs.size()},
+                      {"fat_edges", session.asset().fat_edges.size()},
+                      {"swaps", session.swaps()},
+                      {"compiled_revision", session.compiled_revision()},
+                      {"compiling", session.compiling()},
+                      {"status", session.status()}};
         j["control"] = {play.control_u(), play.control_v()};
         if (mode == ViewerMode::kParameterize) j["param"] = param_report(param);
         const Status st = write_file_atomically(report_file, [&](std::ostream& out) -> Status {

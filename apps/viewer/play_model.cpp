@@ -22,8 +22,13 @@ float apply_dead_zone(float value) {
   return std::copysign(std::min(1.0f, (a - kStickDeadZone) / (1.0f - kStickDeadZone)), value);
 }
 
-PlayModel::PlayModel(const rt::Asset& asset) : asset_(&asset) {
-  auto c = rt::Character::create(asset);
+PlayModel::PlayModel(const rt::Asset& asset, Vec3 start_position, float start_heading)
+    : asset_(&asset) {
+  rt::CharacterOptions options;
+  options.start_position = start_position;
+  options.start_heading = start_heading;
+  auto c = rt::Character::create(asset, options);
+  if (!c) c = rt::Character::create(asset);  // a start that is not finite: the origin
   character_ = std::make_unique<rt::Character>(std::move(*c));  // the asset is valid
   played_.push_back(character_->fat_edge());
   seen_ = character_->edges_started();

@@ -32,7 +32,10 @@ struct ActionSlot {
 
 class PlayModel {
  public:
-  explicit PlayModel(const rt::Asset& asset);
+  // The character starts at hub 0's default edge, at `start_position` (on
+  // the floor) facing `start_heading` (radians about +Y). `asset` must
+  // outlive the model.
+  explicit PlayModel(const rt::Asset& asset, Vec3 start_position = {}, float start_heading = 0.0f);
 
   const rt::Asset& asset() const { return *asset_; }
   rt::Character& character() { return *character_; }

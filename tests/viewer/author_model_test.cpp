@@ -295,11 +295,17 @@ TEST_F(AuthorProject, ScriptedMouseOnTheTimelineAddsAndMovesAMatch) {
   const std::string y = std::to_string(y0 + 11.0);
   ASSERT_EQ(run("at 0.1 pointer " + x(added) + " " + y + "\nat 0.15 button right down\n" +
                     "at 0.2 button right up\nat 0.3 button left down\n" + "at 0.35 pointer " +
-                    x(moved) + " " + y + "\nat 0.4 button left up\n",
+                    x(moved) + " " + y + "\nat 0.4 button left up\nat 0.5 mode play\n",
                 "mouse.json"),
             0);
   std::ifstream rf(dir_ / "mouse.json");
-  const auto author = nlohmann::json::parse(rf)["author"];
+  const auto report = nlohmann::json::parse(rf);
+  // Back in play mode the edited graph was compiled and swapped in.
+  EXPECT_EQ(report["mode"], "play");
+  EXPECT_EQ(report["asset"]["swaps"], 1) << report["asset"].dump();
+  EXPECT_GT(report["asset"]["compiled_revision"].get<int>(), 0);
+  EXPECT_FALSE(report["asset"]["compiling"].get<bool>());
+  const auto author = report["author"];
   EXPECT_TRUE(author["edited"].get<bool>());
   EXPECT_EQ(author["clip"], 1);
   EXPECT_EQ(author["frame"], moved);
