@@ -318,9 +318,12 @@ Result<Vec3> reached_position(const rt::Asset& asset, int fat_edge, std::span<co
   return joint_position(*c, joint);
 }
 
-Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
-                                           const ParameterizeOptions& options) {
-  auto fail = [](std::string m) -> Result<Parameterization> {
+namespace {
+
+// The checks of parameterize_edge's documented errors, before any work.
+Status check_parameterize_request(const rt::Asset& asset, int fat_edge,
+                                  const ParameterizeOptions& options) {
+  auto fail = [](std::string m) -> Status {
     return Error{"", 0, std::move(m), ErrorCode::kInvalidArgument};
   };
   if (fat_edge < 0 || fat_edge >= static_cast<int>(asset.fat_edges.size()))
@@ -347,28 +350,15 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
   if (options.extrapolate &&
       !(options.extrapolation_bound > 0.0 && options.extrapolation_bound <= kMaxExtrapolationBound))
     return fail("the extrapolation bound must be in (0, 1]");
+  return Ok{};
+}
 
-  Result<Choice> choice = choose_joint_and_time(asset, fat_edge, options.joint, options.time);
-  if (!choice) return choice.error();
-  Parameterization out;
-  out.locomotion = choice->locomotion;
-  out.automatic_joint = options.joint < 0;
-  out.automatic_time = options.time < 0.0;
+// The plane through the samples' positions (PCA: the normal is the
+// least-variance axis), its control axes, and every sample projected on it
+// with the box they span.
+void fit_plane(Parameterization& out) {
   rt::ParameterSpace& space = out.space;
-  space.fat_edge = fat_edge;
-  space.joint = choice->joint;
-  space.time = choice->time;
-  space.grid = options.grid;
-
-  // Sample and play.
-  for (std::vector<float>& w : sample_weights(e.member_count, options.samples, options.seed)) {
-    Result<Vec3> p = reached_position(asset, fat_edge, w, space.joint, space.time);
-    if (!p) return p.error();
-    out.samples.push_back({std::move(w), *p, {}});
-  }
   const std::size_t n = out.samples.size();
-
-  // Plane: PCA of the positions; the normal is the least-variance axis.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const ParameterSample& s : out.samples)
     mean += Eigen::Vector3d(s.position.x, s.position.y, s.position.z);
@@ -408,7 +398,6 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
   space.axis_v = vec(v_axis);
   space.normal = vec(n_axis);
 
-  // Project, and the box.
   space.u_min = space.v_min = INFINITY;
   space.u_max = space.v_max = -INFINITY;
   for (ParameterSample& s : out.samples) {
@@ -418,66 +407,90 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
     space.v_min = std::min(space.v_min, s.plane.b);
     space.v_max = std::max(space.v_max, s.plane.b);
   }
+}
 
-  // Delaunay triangulation of the projected samples, refined where the
-  // grid's weights miss (below), then the grid itself.
-  Delaunay dt;
-  {
-    std::vector<std::pair<Kernel::Point_2, int>> points;
-    for (std::size_t i = 0; i < out.samples.size(); ++i)
-      points.emplace_back(Kernel::Point_2(out.samples[i].plane.a, out.samples[i].plane.b),
-                          static_cast<int>(i));
-    dt.insert(points.begin(), points.end());
-  }
-  const int g = options.grid;
-  auto grid_point_position = [&](int i, int j) {
+// The Delaunay triangulation of the projected samples, its triangles and
+// its hull (counter-clockwise) in `out`.
+Status triangulate(Delaunay& dt, Parameterization& out) {
+  std::vector<std::pair<Kernel::Point_2, int>> points;
+  for (std::size_t i = 0; i < out.samples.size(); ++i)
+    points.emplace_back(Kernel::Point_2(out.samples[i].plane.a, out.samples[i].plane.b),
+                        static_cast<int>(i));
+  dt.insert(points.begin(), points.end());
+  for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f)
+    out.triangles.push_back({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});
+  const std::vector<int> hull = hull_samples(dt, out);
+  if (static_cast<int>(hull.size()) > rt::kMaxHullPoints)
+    return Error{
+        "", 0, "the samples' hull has more than " + std::to_string(rt::kMaxHullPoints) + " points",
+        ErrorCode::kInvalidArgument};
+  for (int h : hull) out.hull.push_back(out.samples[static_cast<std::size_t>(h)].plane);
+  out.space.first_hull = 0;
+  out.space.hull_count = static_cast<std::int32_t>(hull.size());
+  return Ok{};
+}
+
+// The `count` samples nearest to q on the plane (fewer when there are
+// fewer), nearest first.
+std::vector<std::size_t> nearest_samples(const Parameterization& out, rt::PlanePoint q,
+                                         std::size_t count) {
+  std::vector<std::pair<double, std::size_t>> near;
+  for (std::size_t k = 0; k < out.samples.size(); ++k)
+    near.emplace_back(std::hypot(static_cast<double>(out.samples[k].plane.a - q.a),
+                                 static_cast<double>(out.samples[k].plane.b - q.b)),
+                      k);
+  const std::size_t n = std::min(count, near.size());
+  std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(n), near.end());
+  std::vector<std::size_t> found;
+  for (std::size_t k = 0; k < n; ++k) found.push_back(near[k].second);
+  return found;
+}
+
+// The members with positive `involvement`, the largest first, at most 10:
+// the ones a Gauss-Newton correction moves.
+std::vector<int> involved_members(const std::vector<double>& involvement) {
+  std::vector<int> support;
+  for (std::size_t m = 0; m < involvement.size(); ++m)
+    if (involvement[m] > 0.0) support.push_back(static_cast<int>(m));
+  std::sort(support.begin(), support.end(), [&](int x, int y) {
+    return involvement[static_cast<std::size_t>(x)] > involvement[static_cast<std::size_t>(y)];
+  });
+  if (support.size() > 10) support.resize(10);
+  return support;
+}
+
+// What the grid stages share: the edge, the plane, and where weights put
+// the joint against where a grid point is.
+struct GridSolver {
+  const rt::Asset& asset;
+  int fat_edge;
+  const ParameterizeOptions& options;
+  const rt::ParameterSpace& space;
+  std::size_t members;
+  int g;                   // points per side
+  double tolerance;        // a miss the correction tries to remove (metres)
+  double reach_tolerance;  // a miss a reachable point may have (metres)
+
+  rt::PlanePoint grid_point(int i, int j) const {
     return rt::control_to_plane(space,
                                 -1.0f + 2.0f * static_cast<float>(i) / static_cast<float>(g - 1),
                                 -1.0f + 2.0f * static_cast<float>(j) / static_cast<float>(g - 1));
-  };
-  for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f)
-    out.triangles.push_back({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});
-  // The hull, counter-clockwise, as sample indices.
-  std::vector<int> hull = hull_samples(dt, out);
-  if (static_cast<int>(hull.size()) > rt::kMaxHullPoints)
-    return fail("the samples' hull has more than " + std::to_string(rt::kMaxHullPoints) +
-                " points");
-  for (int h : hull) out.hull.push_back(out.samples[static_cast<std::size_t>(h)].plane);
-  space.first_hull = 0;
-  space.hull_count = static_cast<std::int32_t>(hull.size());
+  }
 
-  // Correction (beyond the paper). Barycentric mixing assumes the joint's
-  // position is linear in the weights across each triangle. Root motion
-  // integrates blended headings, so that fails between members that turn
-  // differently (a mix of a hard-left and a hard-right step goes straight
-  // and further than either), and across the long triangles that span
-  // sparse parts of the samples. So every grid point inside the hull plays
-  // its weights with the run time and, where the joint lands farther than
-  // refine_tolerance x height from the grid point, corrects them by a few
-  // Gauss-Newton steps on the simplex of the members involved, starting
-  // from the best of its barycentric mix, the nearest samples and the grid
-  // neighbours already solved (which also keeps neighbouring weights alike,
-  // so the run time's bilinear mix between them stays accurate).
-  const std::size_t members = static_cast<std::size_t>(e.member_count);
-  std::vector<std::vector<float>> solved(static_cast<std::size_t>(g * g));
-  std::vector<char> inside(static_cast<std::size_t>(g * g), 0);
-  std::vector<char> reachable(static_cast<std::size_t>(g * g), 0);
-  const double tolerance = options.refine_tolerance * asset.height;
   // Distance in 3D from where weights w put the joint (`at`, start frame)
   // to the grid point's position on the plane: off the plane counts too, so
   // the grid reaches the points a target names, not only their shadows.
-  const double reach_tolerance =
-      std::max(options.refine_tolerance, options.reach_tolerance) * asset.height;
-  auto miss = [&](const std::vector<float>& w, rt::PlanePoint q, Vec3& at) -> Result<double> {
+  Result<double> miss(const std::vector<float>& w, rt::PlanePoint q, Vec3& at) const {
     Result<Vec3> r = reached_position(asset, fat_edge, w, space.joint, space.time);
     if (!r) return r.error();
     at = *r;
     return static_cast<double>(length(at - rt::plane_to_position(space, q)));
-  };
+  }
+
   // Damped Gauss-Newton on the weights of `support` (sum kept at 1, none
   // below -floor), from w landing at `at` `best` away from q's point.
-  auto gauss_newton = [&](std::vector<float>& w, double& best, Vec3& at, rt::PlanePoint q,
-                          const std::vector<int>& support, double floor) -> Status {
+  Status gauss_newton(std::vector<float>& w, double& best, Vec3& at, rt::PlanePoint q,
+                      const std::vector<int>& support, double floor) const {
     for (int it = 0; it < options.refine_rounds && best > tolerance; ++it) {
       // Directions towards each member's own motion: w + h (e_k - w).
       const double h = 0.05;
@@ -531,129 +544,131 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
       if (!improved) break;
     }
     return Ok{};
-  };
+  }
+};
+
+// Per grid point (row-major): its weights, and whether it lies inside the
+// samples' hull, is reachable by a convex blend, or by an extrapolated one.
+struct GridSolution {
+  std::vector<std::vector<float>> weights;
+  std::vector<char> inside, reachable, extrapolated;
+};
+
+// Correction (beyond the paper). Barycentric mixing assumes the joint's
+// position is linear in the weights across each triangle. Root motion
+// integrates blended headings, so that fails between members that turn
+// differently (a mix of a hard-left and a hard-right step goes straight and
+// further than either), and across the long triangles that span sparse
+// parts of the samples. So every grid point inside the hull plays its
+// weights with the run time and, where the joint lands farther than
+// refine_tolerance x height from the grid point, corrects them by a few
+// Gauss-Newton steps on the simplex of the members involved, starting from
+// the best of its barycentric mix, the nearest samples and the grid
+// neighbours already solved (which also keeps neighbouring weights alike,
+// so the run time's bilinear mix between them stays accurate).
+Status solve_convex_grid(const GridSolver& s, const Delaunay& dt, Parameterization& out,
+                         GridSolution& grid) {
+  const int g = s.g;
   int corrected = 0, unresolved = 0;
   for (int j = 0; j < g; ++j) {
     for (int i = 0; i < g; ++i) {
       const std::size_t index = static_cast<std::size_t>(j * g + i);
-      const rt::PlanePoint q = grid_point_position(i, j);
+      const rt::PlanePoint q = s.grid_point(i, j);
       std::vector<float> w;
-      inside[index] = grid_weights(dt, out, q, options, w) ? 1 : 0;
-      if (!inside[index]) {
-        solved[index] = std::move(w);
+      grid.inside[index] = grid_weights(dt, out, q, s.options, w) ? 1 : 0;
+      if (!grid.inside[index]) {
+        grid.weights[index] = std::move(w);
         continue;
       }
-      // Candidates: the barycentric mix, the two nearest samples, the
-      // solved neighbours.
+      // Candidates: the barycentric mix, the nearest samples, the solved
+      // neighbours.
       std::vector<std::vector<float>> candidates{w};
-      {
-        std::vector<std::pair<double, std::size_t>> near;
-        for (std::size_t k = 0; k < out.samples.size(); ++k)
-          near.emplace_back(std::hypot(static_cast<double>(out.samples[k].plane.a - q.a),
-                                       static_cast<double>(out.samples[k].plane.b - q.b)),
-                            k);
-        std::partial_sort(near.begin(), near.begin() + std::min<std::size_t>(4, near.size()),
-                          near.end());
-        for (std::size_t k = 0; k < std::min<std::size_t>(4, near.size()); ++k)
-          candidates.push_back(out.samples[near[k].second].weights);
-      }
-      if (options.refine_rounds == 0) candidates.resize(1);
-      if (options.refine_rounds > 0 && i > 0 && reachable[index - 1])
-        candidates.push_back(solved[index - 1]);
-      if (options.refine_rounds > 0 && j > 0 && reachable[index - static_cast<std::size_t>(g)])
-        candidates.push_back(solved[index - static_cast<std::size_t>(g)]);
+      for (std::size_t k : nearest_samples(out, q, 4)) candidates.push_back(out.samples[k].weights);
+      if (s.options.refine_rounds == 0) candidates.resize(1);
+      if (s.options.refine_rounds > 0 && i > 0 && grid.reachable[index - 1])
+        candidates.push_back(grid.weights[index - 1]);
+      if (s.options.refine_rounds > 0 && j > 0 &&
+          grid.reachable[index - static_cast<std::size_t>(g)])
+        candidates.push_back(grid.weights[index - static_cast<std::size_t>(g)]);
       double best = INFINITY;
       Vec3 at{};
       for (const std::vector<float>& c : candidates) {
         Vec3 c_at;
-        Result<double> d = miss(c, q, c_at);
+        Result<double> d = s.miss(c, q, c_at);
         if (!d) return d.error();
         if (*d < best) {
           best = *d;
           w = c;
           at = c_at;
         }
-        if (best <= tolerance) break;
+        if (best <= s.tolerance) break;
       }
-      if (best > tolerance) ++corrected;
+      if (best > s.tolerance) ++corrected;
       // The members involved: the candidates' non-zero ones, the largest first.
-      std::vector<double> involvement(members, 0.0);
+      std::vector<double> involvement(s.members, 0.0);
       for (const std::vector<float>& c : candidates)
-        for (std::size_t m = 0; m < members; ++m) involvement[m] += c[m];
-      std::vector<int> support;
-      for (std::size_t m = 0; m < members; ++m)
-        if (involvement[m] > 0.0) support.push_back(static_cast<int>(m));
-      std::sort(support.begin(), support.end(), [&](int x, int y) {
-        return involvement[static_cast<std::size_t>(x)] > involvement[static_cast<std::size_t>(y)];
-      });
-      if (support.size() > 10) support.resize(10);
-      if (Status st = gauss_newton(w, best, at, q, support, 0.0); !st) return st.error();
-      if (best > tolerance) ++unresolved;
-      reachable[index] = best <= reach_tolerance ? 1 : 0;
-      solved[index] = std::move(w);
+        for (std::size_t m = 0; m < s.members; ++m) involvement[m] += c[m];
+      if (Status st = s.gauss_newton(w, best, at, q, involved_members(involvement), 0.0); !st)
+        return st.error();
+      if (best > s.tolerance) ++unresolved;
+      grid.reachable[index] = best <= s.reach_tolerance ? 1 : 0;
+      grid.weights[index] = std::move(w);
     }
   }
   out.corrected_points = corrected;
   out.unresolved_points = unresolved;
+  return Ok{};
+}
 
-  // Extrapolation (beyond the paper, whose blends stay inside the members'
-  // reach): grid points no convex blend reaches try again with weights down
-  // to -extrapolation_bound (still summing to 1), over the members of their
-  // best blend and of the nearest samples. Those that then land within the
-  // tolerance become extrapolated points (GridPoint kind 2).
-  std::vector<char> extrapolated(static_cast<std::size_t>(g * g), 0);
-  if (options.extrapolate)
-    for (int j = 0; j < g; ++j)
-      for (int i = 0; i < g; ++i) {
-        const std::size_t index = static_cast<std::size_t>(j * g + i);
-        if (reachable[index]) continue;
-        const rt::PlanePoint q = grid_point_position(i, j);
-        std::vector<float> w = solved[index];
-        std::vector<double> involvement(members, 0.0);
-        for (std::size_t m = 0; m < members; ++m) involvement[m] += 2.0 * std::fabs(w[m]);
-        std::vector<std::pair<double, std::size_t>> near;
-        for (std::size_t k = 0; k < out.samples.size(); ++k)
-          near.emplace_back(std::hypot(static_cast<double>(out.samples[k].plane.a - q.a),
-                                       static_cast<double>(out.samples[k].plane.b - q.b)),
-                            k);
-        std::partial_sort(near.begin(), near.begin() + std::min<std::size_t>(6, near.size()),
-                          near.end());
-        for (std::size_t k = 0; k < std::min<std::size_t>(6, near.size()); ++k)
-          for (std::size_t m = 0; m < members; ++m)
-            involvement[m] += out.samples[near[k].second].weights[m];
-        std::vector<int> support;
-        for (std::size_t m = 0; m < members; ++m)
-          if (involvement[m] > 0.0) support.push_back(static_cast<int>(m));
-        std::sort(support.begin(), support.end(), [&](int x, int y) {
-          return involvement[static_cast<std::size_t>(x)] >
-                 involvement[static_cast<std::size_t>(y)];
-        });
-        if (support.size() > 10) support.resize(10);
-        Vec3 at;
-        Result<double> d = miss(w, q, at);
-        if (!d) return d.error();
-        double best = *d;
-        if (Status st = gauss_newton(w, best, at, q, support, options.extrapolation_bound); !st)
-          return st.error();
-        if (best <= reach_tolerance) {
-          extrapolated[index] = 1;
-          solved[index] = std::move(w);
-        }
+// Extrapolation (beyond the paper, whose blends stay inside the members'
+// reach): grid points no convex blend reaches try again with weights down
+// to -extrapolation_bound (still summing to 1), over the members of their
+// best blend and of the nearest samples. Those that then land within the
+// tolerance become extrapolated points (GridPoint kind 2).
+Status extrapolate_grid(const GridSolver& s, const Parameterization& out, GridSolution& grid) {
+  const int g = s.g;
+  for (int j = 0; j < g; ++j)
+    for (int i = 0; i < g; ++i) {
+      const std::size_t index = static_cast<std::size_t>(j * g + i);
+      if (grid.reachable[index]) continue;
+      const rt::PlanePoint q = s.grid_point(i, j);
+      std::vector<float> w = grid.weights[index];
+      std::vector<double> involvement(s.members, 0.0);
+      for (std::size_t m = 0; m < s.members; ++m) involvement[m] += 2.0 * std::fabs(w[m]);
+      for (std::size_t k : nearest_samples(out, q, 6))
+        for (std::size_t m = 0; m < s.members; ++m) involvement[m] += out.samples[k].weights[m];
+      Vec3 at;
+      Result<double> d = s.miss(w, q, at);
+      if (!d) return d.error();
+      double best = *d;
+      if (Status st = s.gauss_newton(w, best, at, q, involved_members(involvement),
+                                     s.options.extrapolation_bound);
+          !st)
+        return st.error();
+      if (best <= s.reach_tolerance) {
+        grid.extrapolated[index] = 1;
+        grid.weights[index] = std::move(w);
       }
+    }
+  return Ok{};
+}
 
-  space.first_point = 0;
+// The run time's grid: each point's pruned weights, its kind, and where the
+// joint lands with the weights kept (what the run time plays).
+Status write_grid(const GridSolver& s, const GridSolution& grid, Parameterization& out) {
+  const int g = s.g;
+  out.space.first_point = 0;
   for (int j = 0; j < g; ++j) {
     for (int i = 0; i < g; ++i) {
       const std::size_t index = static_cast<std::size_t>(j * g + i);
-      std::vector<float> w = prune_weights(solved[index], options);
+      std::vector<float> w = prune_weights(grid.weights[index], s.options);
       rt::GridPoint point;
-      point.kind = reachable[index] ? 0 : extrapolated[index] ? 2 : 1;
-      // Where the joint lands with the weights kept (what the run time plays).
-      Result<Vec3> r = reached_position(asset, fat_edge, w, space.joint, space.time);
+      point.kind = grid.reachable[index] ? 0 : grid.extrapolated[index] ? 2 : 1;
+      Result<Vec3> r = reached_position(s.asset, s.fat_edge, w, s.space.joint, s.space.time);
       if (!r) return r.error();
-      point.reached = rt::position_to_plane(space, *r);
+      point.reached = rt::position_to_plane(s.space, *r);
       if (point.kind != 1 &&
-          length(*r - rt::plane_to_position(space, grid_point_position(i, j))) > reach_tolerance)
+          length(*r - rt::plane_to_position(s.space, s.grid_point(i, j))) > s.reach_tolerance)
         point.kind = 1;
       // Kind 2 only where a weight is negative (pruning may have removed it).
       if (point.kind == 2 && std::none_of(w.begin(), w.end(), [](float x) { return x < 0.0f; }))
@@ -666,39 +681,94 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
       out.grid_points.push_back(point);
     }
   }
-  // Cells: the run time mixes four corners bilinearly, and corners that
-  // each land right can still mix into a blend that lands elsewhere (they
-  // may reach their points by different members). A cell whose centre
-  // misses by more than 1.5 times the tolerance has its corners marked not
-  // reachable, so targets there are aimed at reachable points instead.
-  if (options.refine_rounds > 0) {
-    std::vector<float> mix(members);
-    std::vector<char> bad(static_cast<std::size_t>(g * g), 0);
-    for (int j = 0; j + 1 < g; ++j)
-      for (int i = 0; i + 1 < g; ++i) {
-        const int corner[4] = {j * g + i, j * g + i + 1, (j + 1) * g + i, (j + 1) * g + i + 1};
-        bool all = true;
-        for (int c : corner) all = all && out.grid_points[static_cast<std::size_t>(c)].kind != 1;
-        if (!all) continue;
-        std::fill(mix.begin(), mix.end(), 0.0f);
-        for (int c : corner) {
-          const rt::GridPoint& gp = out.grid_points[static_cast<std::size_t>(c)];
-          for (int k = 0; k < gp.count; ++k) {
-            const rt::GridEntry& en = out.grid_entries[static_cast<std::size_t>(gp.first + k)];
-            mix[static_cast<std::size_t>(en.member)] += 0.25f * en.weight;
-          }
+  return Ok{};
+}
+
+// Cells: the run time mixes four corners bilinearly, and corners that each
+// land right can still mix into a blend that lands elsewhere (they may
+// reach their points by different members). A cell whose centre misses by
+// more than 1.5 times the tolerance has its corners marked not reachable,
+// so targets there are aimed at reachable points instead.
+Status mark_cells_that_miss(const GridSolver& s, Parameterization& out) {
+  const int g = s.g;
+  std::vector<float> mix(s.members);
+  std::vector<char> bad(static_cast<std::size_t>(g * g), 0);
+  for (int j = 0; j + 1 < g; ++j)
+    for (int i = 0; i + 1 < g; ++i) {
+      const int corner[4] = {j * g + i, j * g + i + 1, (j + 1) * g + i, (j + 1) * g + i + 1};
+      bool all = true;
+      for (int c : corner) all = all && out.grid_points[static_cast<std::size_t>(c)].kind != 1;
+      if (!all) continue;
+      std::fill(mix.begin(), mix.end(), 0.0f);
+      for (int c : corner) {
+        const rt::GridPoint& gp = out.grid_points[static_cast<std::size_t>(c)];
+        for (int k = 0; k < gp.count; ++k) {
+          const rt::GridEntry& en = out.grid_entries[static_cast<std::size_t>(gp.first + k)];
+          mix[static_cast<std::size_t>(en.member)] += 0.25f * en.weight;
         }
-        const rt::PlanePoint a = grid_point_position(i, j), b = grid_point_position(i + 1, j + 1);
-        const rt::PlanePoint centre{0.5f * (a.a + b.a), 0.5f * (a.b + b.b)};
-        Vec3 at;
-        Result<double> d = miss(mix, centre, at);
-        if (!d) return d.error();
-        if (*d > 1.5 * reach_tolerance)
-          for (int c : corner) bad[static_cast<std::size_t>(c)] = 1;
       }
-    for (std::size_t k = 0; k < bad.size(); ++k)
-      if (bad[k]) out.grid_points[k].kind = 1;
+      const rt::PlanePoint a = s.grid_point(i, j), b = s.grid_point(i + 1, j + 1);
+      const rt::PlanePoint centre{0.5f * (a.a + b.a), 0.5f * (a.b + b.b)};
+      Vec3 at;
+      Result<double> d = s.miss(mix, centre, at);
+      if (!d) return d.error();
+      if (*d > 1.5 * s.reach_tolerance)
+        for (int c : corner) bad[static_cast<std::size_t>(c)] = 1;
+    }
+  for (std::size_t k = 0; k < bad.size(); ++k)
+    if (bad[k]) out.grid_points[k].kind = 1;
+  return Ok{};
+}
+
+}  // namespace
+
+// The stages, in the order of Shin & Oh section 4 (sample, plane,
+// triangulate, grid) and then what this implementation adds (correction,
+// extrapolation, cells).
+Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
+                                           const ParameterizeOptions& options) {
+  if (Status st = check_parameterize_request(asset, fat_edge, options); !st) return st.error();
+  const rt::FatEdge& e = asset.fat_edges[static_cast<std::size_t>(fat_edge)];
+  Result<Choice> choice = choose_joint_and_time(asset, fat_edge, options.joint, options.time);
+  if (!choice) return choice.error();
+  Parameterization out;
+  out.locomotion = choice->locomotion;
+  out.automatic_joint = options.joint < 0;
+  out.automatic_time = options.time < 0.0;
+  rt::ParameterSpace& space = out.space;
+  space.fat_edge = fat_edge;
+  space.joint = choice->joint;
+  space.time = choice->time;
+  space.grid = options.grid;
+
+  // Sample and play.
+  for (std::vector<float>& w : sample_weights(e.member_count, options.samples, options.seed)) {
+    Result<Vec3> p = reached_position(asset, fat_edge, w, space.joint, space.time);
+    if (!p) return p.error();
+    out.samples.push_back({std::move(w), *p, {}});
   }
+  fit_plane(out);
+  Delaunay dt;
+  if (Status st = triangulate(dt, out); !st) return st.error();
+
+  const GridSolver solver{
+      asset,
+      fat_edge,
+      options,
+      space,
+      static_cast<std::size_t>(e.member_count),
+      options.grid,
+      options.refine_tolerance * asset.height,
+      std::max(options.refine_tolerance, options.reach_tolerance) * asset.height};
+  const std::size_t points = static_cast<std::size_t>(options.grid * options.grid);
+  GridSolution grid{std::vector<std::vector<float>>(points), std::vector<char>(points, 0),
+                    std::vector<char>(points, 0), std::vector<char>(points, 0)};
+  if (Status st = solve_convex_grid(solver, dt, out, grid); !st) return st.error();
+  if (options.extrapolate)
+    if (Status st = extrapolate_grid(solver, out, grid); !st) return st.error();
+  if (Status st = write_grid(solver, grid, out); !st) return st.error();
+  if (options.refine_rounds > 0)
+    if (Status st = mark_cells_that_miss(solver, out); !st) return st.error();
   return out;
 }
 
