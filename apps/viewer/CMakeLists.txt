@@ -17,7 +17,7 @@ target_include_directories(fatgraph_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(fatgraph_viewer_model PUBLIC fatgraph::runtime fatgraph::offline PRIVATE
   fatgraph_warnings)
 
-add_executable(fatgraph-viewer main.cpp renderer.cpp param_view.cpp author_view.cpp)
+add_executable(fatgraph-viewer main.cpp viewer_window.cpp renderer.cpp param_view.cpp author_view.cpp)
 target_link_libraries(fatgraph-viewer PRIVATE fatgraph_viewer_model fatgraph::offline glfw
   OpenGL::GL PkgConfig::IMGUI CLI11::CLI11 nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS}
   fatgraph_warnings)
