@@ -24,7 +24,16 @@ Quat yaw_rotation(float angle) {
 // An angle brought into (-pi, pi].
 float wrap_angle(float a) {
   constexpr float kPi = 3.14159265358979f;
-  if (a > kPi || a <= -kPi) a -= 2.0f * kPi * std::floor((a + kPi) / (2.0f * kPi));
+  if (a > kPi || a <= -kPi) {
+    // Near the range (every heading an update makes) the float formula;
+    // far out (a caller's set_root(p, 1e30f)) the product 2 pi floor(...)
+    // keeps none of the angle's digits, and std::remainder is exact.
+    if (std::fabs(a) <= 64.0f * kPi)
+      a -= 2.0f * kPi * std::floor((a + kPi) / (2.0f * kPi));
+    else
+      a = static_cast<float>(std::remainder(static_cast<double>(a), 6.283185307179586));
+  }
+  if (a > kPi) a -= 2.0f * kPi;    // the double remainder's float rounding
   if (a <= -kPi) a += 2.0f * kPi;  // floor's rounding at the boundary
   return a;
 }
@@ -844,7 +853,10 @@ Status Character::set_root(Vec3 floor_position, float heading) {
                  ErrorCode::kInvalidArgument};
   // The rigid floor motion taking the old placement to the new one:
   // world' = R(turn) (world - old) + new.
-  const float turn = wrap_angle(heading - heading_);
+  // The new heading reduced first: heading - heading_ in float would lose
+  // heading_ (and the turn) next to a huge heading.
+  const float target = wrap_angle(heading);
+  const float turn = wrap_angle(target - heading_);
   const Quat yaw = yaw_rotation(turn);
   const Vec3 from{root_position_.x, 0.0f, root_position_.z};
   const Vec3 to{floor_position.x, 0.0f, floor_position.z};
@@ -859,7 +871,7 @@ Status Character::set_root(Vec3 floor_position, float heading) {
   edge_start_heading_ = wrap_angle(edge_start_heading_ + turn);
   target_report_.expected = place(target_report_.expected);
   root_position_ = {to.x, root_position_.y, to.z};
-  heading_ = wrap_angle(heading_ + turn);
+  heading_ = target;
   rotations_[0] = yaw * rotations_[0];
   return Ok{};
 }

@@ -793,6 +793,27 @@ TEST(Character, QueuedActionsStartAtTheNextHubAndErrorsAreRefused) {
   EXPECT_TRUE(is_finite(ch->root().translation));
 }
 
+// Any finite heading is a heading: far outside (-pi, pi] it is reduced
+// exactly, not to whatever a float product leaves of it.
+TEST(Character, SetRootTakesAnyFiniteHeading) {
+  auto ch = Character::create(walk().asset);
+  ASSERT_TRUE(ch);
+  for (const float heading : {1e30f, -3e12f, 1000.25f, 7.0f, -3.14159274f}) {
+    SCOPED_TRACE(heading);
+    ASSERT_TRUE(ch->set_root({2.0f, 0.0f, 1.0f}, heading));
+    const double expected = std::remainder(static_cast<double>(heading), 2.0 * M_PI);
+    EXPECT_GT(ch->heading(), -3.1416f);
+    EXPECT_LE(ch->heading(), 3.1416f);
+    // The same direction (to float precision of the reduced angle).
+    EXPECT_NEAR(std::cos(ch->heading()), std::cos(expected), 1e-5);
+    EXPECT_NEAR(std::sin(ch->heading()), std::sin(expected), 1e-5);
+    for (int f = 0; f < 30; ++f) ch->update(1.0f / 30.0f);
+    EXPECT_TRUE(is_finite(ch->root().translation));
+  }
+  EXPECT_FALSE(ch->set_root({0.0f, 0.0f, 0.0f}, std::numeric_limits<float>::infinity()));
+  EXPECT_FALSE(ch->set_root({std::nanf(""), 0.0f, 0.0f}, 0.0f));
+}
+
 TEST(Crowd, UpdatesEveryCharacterAsAloneWouldOnAnyThreadCount) {
   const Asset& a = walk().asset;
   auto make = [&](int n) {
