@@ -152,7 +152,8 @@ Command add_build_command(CLI::App& root) {
   args->import.fps = 30.0;
   CLI::App* app = root.add_subcommand(
       "build", "Find hubs, edges and fat edges of a corpus and save the project");
-  app->add_option("inputs", args->files, "Motion files (.bvh, .amc)")->required();
+  app->add_option("inputs", args->files, "Motion files (.bvh, .amc) or folders of them")
+      ->required();
   app->add_option("-o,--output", args->output, "Project file to write (.fgproj)");
   add_import_options(*app, args->import);
   app->add_option("--window", args->window, "Pose window in frames (default: 1/3 s)")
@@ -195,6 +196,9 @@ Command add_build_command(CLI::App& root) {
   app->get_option("--fps")->default_val(30.0);
   return {app, [args]() -> int {
             const auto t0 = std::chrono::steady_clock::now();
+            auto files = motion_inputs(args->files);
+            if (!files) return fail(files.error());
+            args->files = std::move(*files);
             std::vector<std::string> inputs = args->files;
             inputs.insert(inputs.end(), {args->skeleton, args->joint_map, args->import.asf});
             if (int refused = refuse_output_over_inputs("-o", args->output, inputs)) return refused;

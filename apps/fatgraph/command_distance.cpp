@@ -38,7 +38,8 @@ Command add_distance_command(CLI::App& root) {
       "distance",
       "Pose distance matrix (RMS point distance / height, Kovar et al. 2002) of one or more clips");
   app->add_option("files", args->files,
-                  "Motion files (.bvh or .amc); one corpus, pairs across clips included")
+                  "Motion files (.bvh or .amc) or folders of them; one corpus, pairs across clips "
+                  "included")
       ->required();
   app->add_option("--window", args->window,
                   "Frames per window (default: round(fps / 3), 10 at 30 fps)")
@@ -56,6 +57,9 @@ Command add_distance_command(CLI::App& root) {
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress line");
   return {app, [args]() -> int {
+            auto expanded = motion_inputs(args->files);
+            if (!expanded) return fail(expanded.error());
+            args->files = std::move(*expanded);
             std::vector<std::string> inputs = args->files;
             inputs.push_back(args->import.asf);
             if (int refused = refuse_output_over_inputs("--csv", args->csv, inputs)) return refused;

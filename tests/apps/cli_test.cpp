@@ -269,6 +269,18 @@ TEST_F(Cli, GenerateBuildAndReportTheDemoCorpus) {
   ASSERT_EQ(shown.status, 0) << shown.err;
   EXPECT_NE(shown.out.find("\"walk\""), std::string::npos) << shown.out;
   EXPECT_EQ(run_cli("edit " + shq(project) + " add-match --hub 9 --frame 0:10").status, 1);
+  // A folder is its motion files: the same graph from the corpus folder
+  // (ground_truth.json is no motion file), and a folder without any is
+  // refused by name.
+  const CliRun folder = run_cli("build " + shq(corpus) + " --json --quiet");
+  ASSERT_EQ(folder.status, 0) << folder.err;
+  const auto from_folder = nlohmann::json::parse(folder.out);
+  EXPECT_EQ(from_folder["hubs"], summary["hubs"]);
+  EXPECT_EQ(from_folder["fat_edges"], summary["fat_edges"]);
+  fs::create_directories(dir_ / "empty");
+  const CliRun empty = run_cli("build " + shq((dir_ / "empty").string()) + " --quiet");
+  EXPECT_EQ(empty.status, 1);
+  EXPECT_NE(empty.err.find("no motion files"), std::string::npos) << empty.err;
   // A base frame outside its clip is refused with one line.
   const CliRun bad = run_cli("build " + clips + " --base walk_5_0:99999 --quiet");
   EXPECT_EQ(bad.status, 1);
