@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "cli_common.h"
 #include "command_runtime.h"
@@ -15,7 +16,7 @@ namespace fg::cli {
 Command add_compile_command(CLI::App& root) {
   struct Args {
     std::string project, output;
-    double fps = 0.0;
+    std::optional<double> fps;
     double heading_smoothing = kDefaultHeadingSmoothing;
     bool json = false, quiet = false;
   };
@@ -24,10 +25,10 @@ Command add_compile_command(CLI::App& root) {
   app->add_option("project", args->project, "Project file (.fgproj)")->required();
   app->add_option("-o,--output", args->output, "Asset file to write (.fg)")->required();
   app->add_option("--fps", args->fps, "Working rate of the asset (default: the project's)")
-      ->check(number_in(1.0, 1000.0, "a frame rate"));
+      ->check(number_in(kMinAssetFps, kMaxAssetFps, "a frame rate"));
   app->add_option("--heading-smoothing", args->heading_smoothing,
-                  "Seconds over which each clip's facing is smoothed into the heading (default "
-                  "0.25; 0 = each frame's own facing)")
+                  "Seconds over which each clip's facing is smoothed into the heading (default " +
+                      decimal_text(kDefaultHeadingSmoothing) + "; 0 = each frame's own facing)")
       ->check(number_in(0.0, kMaxHeadingSmoothing, "a duration in seconds"));
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress line");

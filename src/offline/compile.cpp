@@ -301,9 +301,13 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
   if (clips.empty() || clips.size() != project.clips.size())
     return fail("the project's clips are not imported");
   if (g.fat_edges.empty()) return fail("the project has no fat edge to compile (build it first)");
-  const double fps = options.fps > 0.0 ? options.fps : project.fps;
-  if (!(std::isfinite(fps) && fps >= 1.0 && fps <= 1000.0))
-    return fail("the asset rate must be between 1 and 1000 fps");
+  const double fps = options.fps.value_or(project.fps);
+  if (!(std::isfinite(fps) && fps >= kMinAssetFps && fps <= kMaxAssetFps))
+    return Error{"", 0,
+                 "the asset rate must be between " +
+                     std::to_string(static_cast<int>(kMinAssetFps)) + " and " +
+                     std::to_string(static_cast<int>(kMaxAssetFps)) + " fps",
+                 ErrorCode::kInvalidArgument, "fps"};
   const double ratio = fps / project.fps;
 
   // Keep the largest strongly connected part of the hub graph.

@@ -350,6 +350,11 @@ Status check_parameterize_request(const rt::Asset& asset, int fat_edge,
   if (options.extrapolate &&
       !(options.extrapolation_bound > 0.0 && options.extrapolation_bound <= kMaxExtrapolationBound))
     return fail("the extrapolation bound must be in (0, 1]");
+  if (options.refine_rounds < 0 || options.refine_rounds > kMaxRefineRounds)
+    return fail("refine rounds must be between 0 and " + std::to_string(kMaxRefineRounds));
+  if (!(options.refine_tolerance > 0.0 && options.refine_tolerance <= 1.0) ||
+      !(options.reach_tolerance > 0.0 && options.reach_tolerance <= 1.0))
+    return fail("the refine and reach tolerances must be in (0, 1] (fractions of the height)");
   return Ok{};
 }
 

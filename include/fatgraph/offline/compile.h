@@ -20,6 +20,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,10 +36,15 @@ namespace fg {
 inline constexpr double kDefaultHeadingSmoothing = 0.25;  // seconds
 inline constexpr double kMaxHeadingSmoothing = 10.0;      // seconds
 
+// The asset rates compile_project accepts (CompileOptions::fps).
+inline constexpr double kMinAssetFps = 1.0;
+inline constexpr double kMaxAssetFps = 1000.0;
+
 struct CompileOptions {
-  // Working rate of the asset; 0 = the project's. Other rates resample each
-  // segment and scale its time maps.
-  double fps = 0.0;
+  // Working rate of the asset; unset = the project's. Other rates resample
+  // each segment and scale its time maps. [Units] frames per second.
+  // [Limit] kMinAssetFps..kMaxAssetFps.
+  std::optional<double> fps;
   // Build the parameter spaces the project's settings ask for
   // (parameter_settings.h; by default every fat edge of two members or more).
   bool parameterize = true;

@@ -32,32 +32,43 @@ namespace fg {
 inline constexpr double kLocomotionTravel = 0.5;
 inline constexpr double kLocomotionTurn = 0.5;  // about 29 degrees
 
+// Most Gauss-Newton rounds a grid point's correction may take
+// (ParameterizeOptions::refine_rounds).
+inline constexpr int kMaxRefineRounds = 64;
+
 struct ParameterizeOptions {
-  int joint = -1;      // joint of interest; -1 = automatic
-  double time = -1.0;  // reference frame; < 0 = automatic
-  // Weight vectors (kMinParameterSamples .. kMaxParameterSamples, and at
-  // least the member count: every one-hot is one).
+  // Joint of interest, or -1 for the automatic choice. [Limit] -1..joints - 1.
+  int joint = -1;
+  // Reference frame of the edge, or < 0 for the automatic choice.
+  // [Units] reference frames. [Limit] up to the edge's last frame, finite.
+  double time = -1.0;
+  // Weight vectors (and at least the member count: every one-hot is one).
+  // [Limit] kMinParameterSamples..kMaxParameterSamples.
   int samples = kDefaultParameterSamples;
-  int grid = kDefaultParameterGrid;  // points per side (rt::kMinGrid .. rt::kMaxGrid)
+  // Points per side. [Limit] rt::kMinGrid..rt::kMaxGrid.
+  int grid = kDefaultParameterGrid;
   std::uint64_t seed = 1;
   // Grid weights below this are dropped (and the rest renormalised), and at
   // most kept_weights are kept per grid point: fewer members to blend at run
   // time for a loss `evaluate_parameterization` measures.
+  // [Limit] min_weight in [0, 0.5); kept_weights 1..rt::kMaxGridEntries.
   double min_weight = 0.01;
   int kept_weights = 16;
   // Correction (parameterize.cpp says why): grid points inside the hull
   // whose weights put the joint farther than refine_tolerance x height from
   // them get up to refine_rounds Gauss-Newton steps; 0 = the paper's plain
-  // barycentric grid.
+  // barycentric grid. [Limit] refine_rounds 0..kMaxRefineRounds;
+  // refine_tolerance [Units] heights, in (0, 1].
   int refine_rounds = 8;
   double refine_tolerance = 0.002;
   // A grid point is reachable when its weights put the joint within this
   // fraction of the height of its point on the plane, in 3D (the joint's
   // spread off the plane included: a walk's root height varies by a few
-  // millimetres whatever the weights).
+  // millimetres whatever the weights). [Units] heights. [Limit] (0, 1].
   double reach_tolerance = 0.005;
   // Extrapolation beyond the convex blends (off by default): grid points no
   // convex blend reaches may take weights down to -extrapolation_bound.
+  // [Limit] (0, kMaxExtrapolationBound].
   bool extrapolate = false;
   double extrapolation_bound = kDefaultExtrapolationBound;
 };
