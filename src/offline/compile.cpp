@@ -273,6 +273,185 @@ void label_asset_contacts(const std::vector<Motion>& clips, double ratio, rt::As
     }
 }
 
+// The hubs of the largest strongly connected part of the hub graph (the
+// part holding the most fat-edge members): a character there can always
+// leave the hub it reaches. `component` gets each hub's part; the kept
+// part's index comes back, or an error when no fat edge lies on a cycle.
+Result<int> largest_loop(const FatGraph& g, std::vector<int>& component) {
+  const int hubs = static_cast<int>(g.hubs.size());
+  std::vector<std::pair<int, int>> arcs;
+  for (const FatEdge& e : g.fat_edges) arcs.emplace_back(e.from, e.to);
+  component = strongly_connected_components(hubs, arcs);
+  const int components = hubs == 0 ? 0 : *std::max_element(component.begin(), component.end()) + 1;
+  std::vector<long> held(static_cast<std::size_t>(components), 0);
+  for (const FatEdge& e : g.fat_edges)
+    if (component[static_cast<std::size_t>(e.from)] == component[static_cast<std::size_t>(e.to)])
+      held[static_cast<std::size_t>(component[static_cast<std::size_t>(e.from)])] +=
+          static_cast<long>(e.members.size());
+  const int keep =
+      components == 0 ? -1
+                      : static_cast<int>(std::max_element(held.begin(), held.end()) - held.begin());
+  if (keep < 0 || held[static_cast<std::size_t>(keep)] == 0)
+    return Error{"", 0,
+                 "no fat edge lies on a cycle of hubs: a character would reach a hub it cannot "
+                 "leave (add matches or lower the thresholds so that edges return to a hub)"};
+  return keep;
+}
+
+// Appends one segment's frames to the asset: root samples in the segment's
+// start frame (its +Z the heading there), and every joint's rotation in the
+// asset's frame-major structure-of-arrays layout (the root's with its
+// heading removed), each in the hemisphere of the frame before.
+// `headings[f]`: the smoothed heading at segment frame f.
+void append_segment_frames(const Motion& seg, const std::vector<float>& headings,
+                           rt::Asset& asset) {
+  const int joints = asset.joint_count();
+  const auto stride = static_cast<std::size_t>(asset.joint_stride());
+  const Vec3 p0 = seg.root_translation(0);
+  const float h0 = headings[0];
+  // The start frame's +Z is the heading (atan2(x, z) convention).
+  const float c0 = std::cos(h0), s0 = std::sin(h0);
+  for (int f = 0; f < seg.frame_count; ++f) {
+    const Quat q = seg.frame_rotations(f)[0];
+    const Vec3 p = seg.root_translation(f);
+    const float h = headings[static_cast<std::size_t>(f)];
+    const float unwrapped = h - h0;
+    rt::RootSample r;
+    const float dx = p.x - p0.x, dz = p.z - p0.z;
+    r.x = c0 * dx - s0 * dz;
+    r.z = s0 * dx + c0 * dz;
+    r.heading = unwrapped;
+    r.height = p.y;
+    r.cos_heading = std::cos(unwrapped);
+    r.sin_heading = std::sin(unwrapped);
+    asset.roots.push_back(r);
+    const auto rot = seg.frame_rotations(f);
+    const std::size_t base = asset.rotations.size();
+    asset.rotations.resize(base + 4 * stride, 0.0f);
+    for (std::size_t j = 0; j < stride; ++j) {
+      Quat v = j == 0                                 ? normalize(yaw_rotation(-h) * q)
+               : j < static_cast<std::size_t>(joints) ? normalize(rot[j])
+                                                      : quat_identity();
+      // Same hemisphere as the previous frame, so that the run time can
+      // interpolate between frames without a sign test.
+      if (f > 0) {
+        const float* prev = asset.rotations.data() + base - 4 * stride;
+        const Quat before{prev[j], prev[stride + j], prev[2 * stride + j], prev[3 * stride + j]};
+        if (dot(v, before) < 0.0f) v = -v;
+      }
+      float* dst = asset.rotations.data() + base;
+      dst[j] = v.w;
+      dst[stride + j] = v.x;
+      dst[2 * stride + j] = v.y;
+      dst[3 * stride + j] = v.z;
+    }
+  }
+}
+
+// What every fat edge's compile shares: the project, its clips (on the
+// character skeleton), the features, the rates and the smoothed headings.
+struct EdgeCompiler {
+  const Project& project;
+  const std::vector<Motion>& clips;
+  const PoseFeatures& features;
+  const CompileOptions& options;
+  double fps = 0.0, ratio = 1.0;               // asset rate, asset over project rate
+  std::vector<std::vector<float>> headings{};  // per clip, per clip frame
+  std::vector<int> clip_first{};               // global frame of each clip's first
+  DtwOptions dtw_options{};
+  std::size_t done = 0, total = 0;  // members, for the progress
+
+  // The clip's smoothed heading at a segment frame (between clip frames
+  // where the segment was resampled).
+  float heading_at(int clip, int local_first, int f) const {
+    const std::vector<float>& h = headings[static_cast<std::size_t>(clip)];
+    const double t = std::clamp(local_first + f / ratio, 0.0, static_cast<double>(h.size() - 1));
+    const auto i = std::min(static_cast<std::size_t>(t), h.size() - 1);
+    const std::size_t next = std::min(i + 1, h.size() - 1);
+    const auto u = static_cast<float>(t - static_cast<double>(i));
+    return h[i] + u * (h[next] - h[i]);
+  }
+
+  // Fat edge `e` into the asset: its member segments (resampled if asked),
+  // their registration-curve time maps onto the reference (the longest
+  // member, first of equals), and the edge itself, listed at its hub.
+  Status append_fat_edge(const FatEdge& e, int from_hub, int to_hub, rt::Asset& asset) {
+    const FatGraph& g = project.graph;
+    rt::FatEdge out;
+    out.from_hub = from_hub;
+    out.to_hub = to_hub;
+    out.first_member = static_cast<std::int32_t>(asset.members.size());
+    out.member_count = static_cast<std::int32_t>(e.members.size());
+    out.name = e.name.empty() ? "edge" + std::to_string(asset.fat_edges.size()) : e.name;
+    int ref = 0;
+    for (std::size_t i = 1; i < e.members.size(); ++i) {
+      const Edge& a = g.edges[static_cast<std::size_t>(e.members[i])];
+      const Edge& b = g.edges[static_cast<std::size_t>(e.members[static_cast<std::size_t>(ref)])];
+      if (a.end - a.first > b.end - b.first) ref = static_cast<int>(i);
+    }
+    out.reference = ref;
+    const Edge& ref_edge =
+        g.edges[static_cast<std::size_t>(e.members[static_cast<std::size_t>(ref)])];
+    std::vector<int> member_segments;
+    for (int edge_index : e.members) {
+      const Edge& edge = g.edges[static_cast<std::size_t>(edge_index)];
+      const Motion& clip = clips[static_cast<std::size_t>(edge.clip)];
+      const int local_first = edge.first - clip_first[static_cast<std::size_t>(edge.clip)];
+      const int local_end = edge.end - clip_first[static_cast<std::size_t>(edge.clip)];
+      Motion seg = slice_frames(clip, local_first, local_end);
+      if (ratio != 1.0) seg = resample(seg, fps);
+      if (seg.frame_count < 2)
+        return Error{"", 0,
+                     "a segment of fat edge '" + out.name + "' is shorter than two frames at " +
+                         std::to_string(fps) + " fps"};
+      rt::Segment s;
+      s.first_frame = static_cast<std::int32_t>(asset.roots.size());
+      s.frame_count = seg.frame_count;
+      s.clip = edge.clip;
+      s.source_first = static_cast<std::int32_t>(std::lround(local_first * ratio));
+      std::vector<float> seg_headings(static_cast<std::size_t>(seg.frame_count));
+      for (int f = 0; f < seg.frame_count; ++f)
+        seg_headings[static_cast<std::size_t>(f)] = heading_at(edge.clip, local_first, f);
+      append_segment_frames(seg, seg_headings, asset);
+      member_segments.push_back(static_cast<int>(asset.segments.size()));
+      asset.segments.push_back(s);
+    }
+    const int ref_frames =
+        asset.segments[static_cast<std::size_t>(member_segments[static_cast<std::size_t>(ref)])]
+            .frame_count;
+    for (std::size_t i = 0; i < e.members.size(); ++i) {
+      const Edge& edge = g.edges[static_cast<std::size_t>(e.members[i])];
+      const int seg_frames =
+          asset.segments[static_cast<std::size_t>(member_segments[i])].frame_count;
+      TimeMap map;
+      if (static_cast<int>(i) == ref) {
+        // The identity from the first frame to the last (end - 1).
+        map.a = {0.0, static_cast<double>(ref_edge.end - 1 - ref_edge.first)};
+        map.b = map.a;
+      } else {
+        auto d = dtw(features, ref_edge.first, ref_edge.end, edge.first, edge.end, dtw_options);
+        if (!d) return d.error();
+        map = std::move(d->map);
+      }
+      rt::Member m;
+      m.segment = member_segments[i];
+      m.time_map_first = static_cast<std::int32_t>(asset.time_maps.size());
+      // Smooth, monotone and slope-limited (registration_curve.h): the
+      // DTW staircase itself would make blends run faster than their members.
+      const std::vector<float> dense =
+          fit_registration_curve(map, ref_frames, seg_frames, ratio, fps);
+      asset.time_maps.insert(asset.time_maps.end(), dense.begin(), dense.end());
+      asset.members.push_back(m);
+      if (options.progress)
+        options.progress(static_cast<double>(++done) / static_cast<double>(total));
+    }
+    asset.hubs[static_cast<std::size_t>(out.from_hub)].out_edges.push_back(
+        static_cast<std::int32_t>(asset.fat_edges.size()));
+    asset.fat_edges.push_back(std::move(out));
+    return Ok{};
+  }
+};
+
 }  // namespace
 
 Result<rt::Asset> compile_project(const Project& project, const std::vector<Motion>& source_clips,
@@ -308,33 +487,24 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
                      std::to_string(static_cast<int>(kMinAssetFps)) + " and " +
                      std::to_string(static_cast<int>(kMaxAssetFps)) + " fps",
                  ErrorCode::kInvalidArgument, "fps"};
-  const double ratio = fps / project.fps;
+  if (!(options.heading_smoothing >= 0.0 && options.heading_smoothing <= kMaxHeadingSmoothing))
+    return Error{"", 0,
+                 "the heading smoothing must be between 0 and " +
+                     std::to_string(static_cast<int>(kMaxHeadingSmoothing)) + " seconds",
+                 ErrorCode::kInvalidArgument, "heading_smoothing"};
 
-  // Keep the largest strongly connected part of the hub graph.
-  const int hubs = static_cast<int>(g.hubs.size());
-  std::vector<std::pair<int, int>> arcs;
-  for (const FatEdge& e : g.fat_edges) arcs.emplace_back(e.from, e.to);
-  const std::vector<int> comp = strongly_connected_components(hubs, arcs);
-  const int components = hubs == 0 ? 0 : *std::max_element(comp.begin(), comp.end()) + 1;
-  std::vector<long> held(static_cast<std::size_t>(components), 0);
-  for (const FatEdge& e : g.fat_edges)
-    if (comp[static_cast<std::size_t>(e.from)] == comp[static_cast<std::size_t>(e.to)])
-      held[static_cast<std::size_t>(comp[static_cast<std::size_t>(e.from)])] +=
-          static_cast<long>(e.members.size());
-  const int keep =
-      components == 0 ? -1
-                      : static_cast<int>(std::max_element(held.begin(), held.end()) - held.begin());
-  if (keep < 0 || held[static_cast<std::size_t>(keep)] == 0)
-    return fail(
-        "no fat edge lies on a cycle of hubs: a character would reach a hub it cannot leave "
-        "(add matches or lower the thresholds so that edges return to a hub)");
+  std::vector<int> component;
+  Result<int> keep = largest_loop(g, component);
+  if (!keep) return keep.error();
+  auto kept = [&](int hub) { return component[static_cast<std::size_t>(hub)] == *keep; };
 
   CompileReport rep;
+  const int hubs = static_cast<int>(g.hubs.size());
   rep.hub_index.assign(static_cast<std::size_t>(hubs), -1);
   rep.fat_edge_index.assign(g.fat_edges.size(), -1);
   rt::Asset asset;
   for (int h = 0; h < hubs; ++h) {
-    if (comp[static_cast<std::size_t>(h)] != keep) {
+    if (!kept(h)) {
       ++rep.hubs_dropped;
       continue;
     }
@@ -344,164 +514,41 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
                format_frame_ref(project, g.hubs[static_cast<std::size_t>(h)].base) + ")";
     asset.hubs.push_back(std::move(hub));
   }
-
   asset.skeleton = clips[0].skeleton;
   asset.fps = fps;
   for (const ProjectClip& c : project.clips)
     asset.clip_names.push_back(std::filesystem::path(c.path).stem().string());
+
+  EdgeCompiler compiler{project, clips, features, options};
+  compiler.fps = fps;
+  compiler.ratio = fps / project.fps;
   const Vec3 axis = heading_axis(clips);
   rep.heading_axis = axis;
-  if (!(options.heading_smoothing >= 0.0 && options.heading_smoothing <= kMaxHeadingSmoothing))
-    return fail("the heading smoothing must be between 0 and " +
-                std::to_string(static_cast<int>(kMaxHeadingSmoothing)) + " seconds");
-  std::vector<std::vector<float>> headings;
   for (const Motion& clip : clips)
-    headings.push_back(clip_headings(clip, axis, options.heading_smoothing * project.fps));
-  const std::vector<int> clip_first = clip_first_frames(project);
-  const int joints = asset.joint_count();
-  const auto stride = static_cast<std::size_t>(asset.joint_stride());
+    compiler.headings.push_back(clip_headings(clip, axis, options.heading_smoothing * project.fps));
+  compiler.clip_first = clip_first_frames(project);
+  compiler.dtw_options.want_path = true;
+  compiler.dtw_options.run.threads = 1;
 
-  // Segments: one per member edge of a kept fat edge, resampled if asked.
-  std::vector<int> kept;
+  // Segments: one per member edge of a fat edge inside the kept part.
+  std::vector<int> inside;
   for (std::size_t k = 0; k < g.fat_edges.size(); ++k) {
     const FatEdge& e = g.fat_edges[k];
-    const bool inside = comp[static_cast<std::size_t>(e.from)] == keep &&
-                        comp[static_cast<std::size_t>(e.to)] == keep;
-    if (!inside) {
+    if (!kept(e.from) || !kept(e.to)) {
       ++rep.fat_edges_dropped;
       rep.segments_dropped += static_cast<int>(e.members.size());
       continue;
     }
-    kept.push_back(static_cast<int>(k));
+    inside.push_back(static_cast<int>(k));
+    compiler.total += e.members.size();
   }
-  DtwOptions dtw_options;
-  dtw_options.want_path = true;
-  dtw_options.run.threads = 1;
-  std::size_t done = 0, total = 0;
-  for (int k : kept) total += g.fat_edges[static_cast<std::size_t>(k)].members.size();
-
-  for (int k : kept) {
+  for (int k : inside) {
     const FatEdge& e = g.fat_edges[static_cast<std::size_t>(k)];
-    rt::FatEdge out;
-    out.from_hub = rep.hub_index[static_cast<std::size_t>(e.from)];
-    out.to_hub = rep.hub_index[static_cast<std::size_t>(e.to)];
-    out.first_member = static_cast<std::int32_t>(asset.members.size());
-    out.member_count = static_cast<std::int32_t>(e.members.size());
-    out.name = e.name.empty() ? "edge" + std::to_string(asset.fat_edges.size()) : e.name;
-    // The reference: the longest member (first of equals).
-    int ref = 0;
-    for (std::size_t i = 1; i < e.members.size(); ++i) {
-      const Edge& a = g.edges[static_cast<std::size_t>(e.members[i])];
-      const Edge& b = g.edges[static_cast<std::size_t>(e.members[static_cast<std::size_t>(ref)])];
-      if (a.end - a.first > b.end - b.first) ref = static_cast<int>(i);
-    }
-    out.reference = ref;
-    const Edge& ref_edge =
-        g.edges[static_cast<std::size_t>(e.members[static_cast<std::size_t>(ref)])];
-    int ref_frames = 0;
-    std::vector<int> member_segments;
-    for (int edge_index : e.members) {
-      const Edge& edge = g.edges[static_cast<std::size_t>(edge_index)];
-      const Motion& clip = clips[static_cast<std::size_t>(edge.clip)];
-      const int local_first = edge.first - clip_first[static_cast<std::size_t>(edge.clip)];
-      const int local_end = edge.end - clip_first[static_cast<std::size_t>(edge.clip)];
-      Motion seg = slice_frames(clip, local_first, local_end);
-      if (ratio != 1.0) seg = resample(seg, fps);
-      if (seg.frame_count < 2)
-        return fail("a segment of fat edge '" + out.name + "' is shorter than two frames at " +
-                    std::to_string(fps) + " fps");
-      rt::Segment s;
-      s.first_frame = static_cast<std::int32_t>(asset.roots.size());
-      s.frame_count = seg.frame_count;
-      s.clip = edge.clip;
-      s.source_first = static_cast<std::int32_t>(std::lround(local_first * ratio));
-      // The clip's smoothed heading at each segment frame (between clip
-      // frames where the segment was resampled).
-      const std::vector<float>& clip_heading = headings[static_cast<std::size_t>(edge.clip)];
-      auto heading_at = [&](int f) {
-        const double t =
-            std::clamp(local_first + f / ratio, 0.0, static_cast<double>(clip_heading.size() - 1));
-        const auto i = std::min(static_cast<std::size_t>(t), clip_heading.size() - 1);
-        const std::size_t next = std::min(i + 1, clip_heading.size() - 1);
-        const auto u = static_cast<float>(t - static_cast<double>(i));
-        return clip_heading[i] + u * (clip_heading[next] - clip_heading[i]);
-      };
-      const Vec3 p0 = seg.root_translation(0);
-      const float h0 = heading_at(0);
-      // The start frame's +Z is the heading (atan2(x, z) convention).
-      const float c0 = std::cos(h0), s0 = std::sin(h0);
-      for (int f = 0; f < seg.frame_count; ++f) {
-        const Quat q = seg.frame_rotations(f)[0];
-        const Vec3 p = seg.root_translation(f);
-        const float h = heading_at(f);
-        const float unwrapped = h - h0;
-        rt::RootSample r;
-        const float dx = p.x - p0.x, dz = p.z - p0.z;
-        r.x = c0 * dx - s0 * dz;
-        r.z = s0 * dx + c0 * dz;
-        r.heading = unwrapped;
-        r.height = p.y;
-        r.cos_heading = std::cos(unwrapped);
-        r.sin_heading = std::sin(unwrapped);
-        asset.roots.push_back(r);
-        const auto rot = seg.frame_rotations(f);
-        const std::size_t base = asset.rotations.size();
-        asset.rotations.resize(base + 4 * stride, 0.0f);
-        for (std::size_t j = 0; j < stride; ++j) {
-          Quat v = j == 0                                 ? normalize(yaw_rotation(-h) * q)
-                   : j < static_cast<std::size_t>(joints) ? normalize(rot[j])
-                                                          : quat_identity();
-          // Same hemisphere as the previous frame, so that the run time can
-          // interpolate between frames without a sign test.
-          if (f > 0) {
-            const float* prev = asset.rotations.data() + base - 4 * stride;
-            const Quat before{prev[j], prev[stride + j], prev[2 * stride + j],
-                              prev[3 * stride + j]};
-            if (dot(v, before) < 0.0f) v = -v;
-          }
-          float* dst = asset.rotations.data() + base;
-          dst[j] = v.w;
-          dst[stride + j] = v.x;
-          dst[2 * stride + j] = v.y;
-          dst[3 * stride + j] = v.z;
-        }
-      }
-      member_segments.push_back(static_cast<int>(asset.segments.size()));
-      asset.segments.push_back(s);
-    }
-    ref_frames =
-        asset.segments[static_cast<std::size_t>(member_segments[static_cast<std::size_t>(ref)])]
-            .frame_count;
-    for (std::size_t i = 0; i < e.members.size(); ++i) {
-      const Edge& edge = g.edges[static_cast<std::size_t>(e.members[i])];
-      const int seg_frames =
-          asset.segments[static_cast<std::size_t>(member_segments[i])].frame_count;
-      TimeMap map;
-      if (static_cast<int>(i) == ref) {
-        // The identity from the first frame to the last (end - 1).
-        map.a = {0.0, static_cast<double>(ref_edge.end - 1 - ref_edge.first)};
-        map.b = map.a;
-      } else {
-        auto d = dtw(features, ref_edge.first, ref_edge.end, edge.first, edge.end, dtw_options);
-        if (!d) return d.error();
-        map = std::move(d->map);
-      }
-      rt::Member m;
-      m.segment = member_segments[i];
-      m.time_map_first = static_cast<std::int32_t>(asset.time_maps.size());
-      // Smooth, monotone and slope-limited (registration_curve.h): the
-      // DTW staircase itself would make blends run faster than their members.
-      const std::vector<float> dense =
-          fit_registration_curve(map, ref_frames, seg_frames, ratio, fps);
-      asset.time_maps.insert(asset.time_maps.end(), dense.begin(), dense.end());
-      asset.members.push_back(m);
-      if (options.progress)
-        options.progress(static_cast<double>(++done) / static_cast<double>(total));
-    }
     rep.fat_edge_index[static_cast<std::size_t>(k)] = static_cast<int>(asset.fat_edges.size());
-    asset.hubs[static_cast<std::size_t>(out.from_hub)].out_edges.push_back(
-        static_cast<std::int32_t>(asset.fat_edges.size()));
-    asset.fat_edges.push_back(std::move(out));
+    if (Status s = compiler.append_fat_edge(e, rep.hub_index[static_cast<std::size_t>(e.from)],
+                                            rep.hub_index[static_cast<std::size_t>(e.to)], asset);
+        !s)
+      return s.error();
   }
   // Largest first: the default continuation at each hub.
   for (rt::Hub& h : asset.hubs)
@@ -513,10 +560,11 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
   rep.frames = asset.frame_count();
   asset.height =
       static_cast<float>(project.height > 0.0 ? project.height : measure_height(clips[0]));
-  label_asset_contacts(clips, ratio, asset);
+  label_asset_contacts(clips, compiler.ratio, asset);
   if (Status s = rt::validate_asset(asset, file); !s) return s.error();
   if (options.parameterize)
-    if (Status s = build_parameter_spaces(project, ratio, rep, asset); !s) return s.error();
+    if (Status s = build_parameter_spaces(project, compiler.ratio, rep, asset); !s)
+      return s.error();
   if (report) *report = std::move(rep);
   return asset;
 }
