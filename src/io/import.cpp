@@ -5,10 +5,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include "fatgraph/io/asf_amc_reader.h"
 #include "fatgraph/core/body_scale.h"
-#include "fatgraph/io/bvh_reader.h"
 #include "fatgraph/core/frame_count.h"
+#include "fatgraph/io/asf_amc_reader.h"
+#include "fatgraph/io/bvh_reader.h"
 #include "fatgraph/io/resample.h"
 
 namespace fg {
@@ -21,18 +21,20 @@ std::string lower_extension(const std::string& path) {
   return ext;
 }
 
-bool valid_rate(double fps) { return std::isfinite(fps) && fps > 0.0 && fps <= 10000.0; }
+bool valid_rate(double fps) { return std::isfinite(fps) && fps > 0.0 && fps <= kMaxImportFps; }
 
 }  // namespace
 
 Result<ImportedMotion> import_motion(const std::string& path, const ImportOptions& options) {
   if (options.fps && !valid_rate(*options.fps))
-    return Error{path, 0, "the rate to resample to must be in (0, 10000] fps"};
+    return Error{path, 0, "the rate to resample to must be in (0, 10000] fps",
+                 ErrorCode::kInvalidArgument, "fps"};
   if (options.source_fps && !valid_rate(*options.source_fps))
-    return Error{path, 0, "the source frame rate must be in (0, 10000]"};
+    return Error{path, 0, "the source frame rate must be in (0, 10000]",
+                 ErrorCode::kInvalidArgument, "source_fps"};
   if (options.scale && !(*options.scale >= kMinImportScale && *options.scale <= kMaxImportScale))
-    return Error{path, 0,
-                 "the scale must be between 1e-6 and 1e6 metres per file unit (or 'auto')"};
+    return Error{path, 0, "the scale must be between 1e-6 and 1e6 metres per file unit (or 'auto')",
+                 ErrorCode::kInvalidArgument, "scale"};
 
   ImportedMotion out;
   double unit_hint = 0.0;  // metres per unit the file itself states, if any

@@ -16,16 +16,22 @@ namespace fg {
 // (frames, and frames times joints: about 1 GB of poses).
 inline constexpr double kMinImportScale = 1e-6;
 inline constexpr double kMaxImportScale = 1e6;
+// Most frames per second a rate option may ask for (ImportOptions::fps,
+// source_fps).
+inline constexpr double kMaxImportFps = 10000.0;
 inline constexpr int kMaxResampledFrames = 1'000'000;  // over 9 hours at 30 fps
 inline constexpr double kMaxResampledSamples = 32.0 * 1024 * 1024;
 
 struct ImportOptions {
   // Metres per file unit; nullopt detects it (see body_scale.h).
+  // [Units] metres per unit. [Limit] kMinImportScale..kMaxImportScale.
   std::optional<double> scale;
   // Resample to this rate; nullopt keeps the file's rate.
+  // [Units] frames per second. [Limit] (0, kMaxImportFps].
   std::optional<double> fps;
   // The file's own rate when the file does not say it (BVH "Frame Time: 0",
   // AMC). For BVH, `fps` is used as the source rate when this is not given.
+  // [Units] frames per second. [Limit] (0, kMaxImportFps].
   std::optional<double> source_fps;
   // Skeleton for an AMC file; empty finds it with find_asf_for_amc().
   std::string asf_path;

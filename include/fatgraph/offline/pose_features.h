@@ -31,13 +31,15 @@ namespace fg {
 inline constexpr int kMaxWindowFrames = 512;
 
 struct PoseFeatureOptions {
-  // Frames per window in [1, kMaxWindowFrames]; 0 picks round(fps / 3) (10 at
-  // 30 fps), at least 1.
+  // Frames per window, or 0 for round(fps / 3) (10 at 30 fps), at least 1.
+  // [Units] frames at the clips' rate. [Limit] 0..kMaxWindowFrames.
   int window = 0;
-  // One non-negative weight per joint; empty uses default_joint_weights(clips).
+  // One weight per joint, or empty for default_joint_weights(clips).
+  // [Limit] finite, >= 0, not all 0.
   std::vector<double> joint_weights;
-  // Character height in metres that distances are divided by; 0 measures it
+  // Character height that distances are divided by, or 0 to measure it
   // (median over the clips of measure_height(), see body_scale.h).
+  // [Units] metres. [Limit] 0, or finite and > 0.
   double height = 0.0;
 };
 
