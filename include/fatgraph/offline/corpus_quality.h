@@ -48,10 +48,10 @@
 namespace fg {
 
 struct CorpusQualityOptions {
-  double seconds = 60.0;         // synthesized per seed, > 0
-  int seeds = 3;                 // runs of random weights at hubs, >= 1
+  double seconds = 60.0;         // synthesized per seed. [Units] s. [Limit] (0, 86400].
+  int seeds = 3;                 // runs of random weights at hubs. [Limit] 1..1000.
   std::uint64_t first_seed = 1;  // seeds first_seed, first_seed + 1, ...
-  double circle_radius = 4.0;    // metres, > 0
+  double circle_radius = 4.0;    // of the targets. [Units] metres. [Limit] (0, 1e4).
   rt::CharacterOptions character;
 };
 

@@ -43,7 +43,8 @@ struct ScriptEvent {
                                                             const std::string& file);
 
 struct SynthesisOptions {
-  double seconds = 10.0;   // length of the result
+  // Length of the result. [Units] seconds. [Limit] (0, 86400].
+  double seconds = 10.0;
   std::uint64_t seed = 1;  // random weights
   // Without any event in the script: a new random mix for every fat edge at
   // every hub (the next edge starts with fresh weights).
