@@ -292,18 +292,6 @@ double json_number(float f) {
 
 void print_json(const nlohmann::json& j) { std::cout << utf8_json(j).dump(2) << "\n"; }
 
-Result<std::vector<std::string>> motion_inputs(const std::vector<std::string>& inputs) {
-  std::vector<std::string> files;
-  for (const std::string& in : inputs) {
-    const std::vector<std::string> found = expand_motion_inputs({in});
-    std::error_code ec;
-    if (found.empty() && std::filesystem::is_directory(in, ec))
-      return Error{in, 0, "no motion files (.bvh, .amc) in this folder", ErrorCode::kNotFound};
-    files.insert(files.end(), found.begin(), found.end());
-  }
-  return files;
-}
-
 std::string cpu_model_name() {
   std::ifstream in("/proc/cpuinfo");
   std::string line;

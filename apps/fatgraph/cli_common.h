@@ -137,10 +137,6 @@ struct Command {
   std::function<int()> run;
 };
 
-// The inputs with every folder replaced by its motion files
-// (expand_motion_inputs); a folder that holds none is an error naming it.
-Result<std::vector<std::string>> motion_inputs(const std::vector<std::string>& inputs);
-
 // The CPU's model name (/proc/cpuinfo), or "unknown": printed beside every
 // timing, since absolute times do not carry over between machines.
 std::string cpu_model_name();

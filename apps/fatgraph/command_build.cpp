@@ -196,7 +196,7 @@ Command add_build_command(CLI::App& root) {
   app->get_option("--fps")->default_val(30.0);
   return {app, [args]() -> int {
             const auto t0 = std::chrono::steady_clock::now();
-            auto files = motion_inputs(args->files);
+            auto files = motion_files_of(args->files);
             if (!files) return fail(files.error());
             args->files = std::move(*files);
             std::vector<std::string> inputs = args->files;

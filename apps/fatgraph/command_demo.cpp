@@ -141,8 +141,9 @@ Command add_demo_command(CLI::App& root) {
             files.push_back(file.string());
           }
         } else {
-          files = expand_motion_inputs(args->inputs);
-          if (files.empty()) return fail("demo: no .bvh or .amc files in the inputs");
+          auto found = motion_files_of(args->inputs);
+          if (!found) return fail(found.error());
+          files = std::move(*found);
         }
 
         // Build: the same calls as `fatgraph build`, saved as a project.

@@ -57,7 +57,7 @@ Command add_distance_command(CLI::App& root) {
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress line");
   return {app, [args]() -> int {
-            auto expanded = motion_inputs(args->files);
+            auto expanded = motion_files_of(args->files);
             if (!expanded) return fail(expanded.error());
             args->files = std::move(*expanded);
             std::vector<std::string> inputs = args->files;

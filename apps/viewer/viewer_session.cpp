@@ -51,9 +51,9 @@ Result<std::unique_ptr<ViewerSession>> ViewerSession::open(const SessionInputs& 
     s->author_.emplace(std::move(*opened));
   } else {
     BuildRequest request;
-    request.files = expand_motion_inputs(inputs.files);
-    if (request.files.empty())
-      return Error{first, 0, "no motion files (.bvh, .amc) in it", ErrorCode::kNotFound};
+    auto files = motion_files_of(inputs.files);
+    if (!files) return files.error();
+    request.files = std::move(*files);
     request.import.fps = 30.0;  // `fatgraph build`'s working rate
     request.profile = inputs.profile;
     auto built = build_project(request);

@@ -36,4 +36,18 @@ std::vector<std::string> expand_motion_inputs(const std::vector<std::string>& in
   return files;
 }
 
+Result<std::vector<std::string>> motion_files_of(const std::vector<std::string>& inputs) {
+  if (inputs.empty())
+    return Error{"", 0, "no motion files given", ErrorCode::kInvalidArgument, "files"};
+  std::vector<std::string> files;
+  for (const std::string& in : inputs) {
+    const std::vector<std::string> found = expand_motion_inputs({in});
+    std::error_code ec;
+    if (found.empty() && std::filesystem::is_directory(in, ec))
+      return Error{in, 0, "no motion files (.bvh, .amc) in this folder", ErrorCode::kNotFound};
+    files.insert(files.end(), found.begin(), found.end());
+  }
+  return files;
+}
+
 }  // namespace fg

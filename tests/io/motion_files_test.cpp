@@ -28,6 +28,18 @@ TEST(MotionFiles, FoldersBecomeTheirMotionFilesSortedAndFilesStayAsGiven) {
   EXPECT_TRUE(has_motion_extension("x/y.AMC"));
   EXPECT_FALSE(has_motion_extension("x/y.asf"));
   EXPECT_FALSE(has_motion_extension("bvh"));
+  // A corpus a user names: the same files, but a folder without any is an
+  // error naming it, and so is an empty list.
+  auto named = motion_files_of({dir.string(), missing});
+  ASSERT_TRUE(named) << named.error().to_string();
+  EXPECT_EQ(*named, expected);
+  fs::create_directories(dir / "none");
+  std::ofstream(dir / "none" / "notes.txt") << "x";
+  auto none = motion_files_of({dir.string(), (dir / "none").string()});
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code, ErrorCode::kNotFound);
+  EXPECT_EQ(none.error().file, (dir / "none").string());
+  EXPECT_EQ(motion_files_of({}).error().code, ErrorCode::kInvalidArgument);
   fs::remove_all(dir);
 }
 

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "fatgraph/core/error.h"
+
 namespace fg {
 
 // Whether `path` ends in an extension the readers take (.bvh or .amc, in
@@ -16,5 +18,10 @@ bool has_motion_extension(const std::string& path);
 // given, so that a missing or unreadable file fails later, when it is read,
 // with its own name. An unreadable folder entry is skipped. Never throws.
 std::vector<std::string> expand_motion_inputs(const std::vector<std::string>& inputs);
+
+// The same, for a corpus a user named: a folder that holds no motion file
+// is an error naming it (kNotFound), and so is a list that names nothing
+// (kInvalidArgument, field "files").
+Result<std::vector<std::string>> motion_files_of(const std::vector<std::string>& inputs);
 
 }  // namespace fg
