@@ -42,7 +42,7 @@ const fg::rt::Asset& walk_asset() {
 
 void BM_CopyWeightsBaseline(benchmark::State& state) {
   const fg::rt::Asset& a = walk_asset();
-  std::vector<float> from(static_cast<std::size_t>(a.fat_edges[0].member_count), 0.25f);
+  std::vector<float> from(static_cast<std::size_t>(a.fat_edges()[0].member_count), 0.25f);
   std::vector<float> to(from.size());
   for (auto _ : state) {
     benchmark::DoNotOptimize(from.data());
@@ -56,7 +56,7 @@ BENCHMARK(BM_CopyWeightsBaseline);
 void BM_ControlWeights(benchmark::State& state) {
   const fg::rt::Asset& a = walk_asset();
   const fg::rt::ParameterSpace* space = fg::rt::find_parameter_space(a, 0);
-  std::vector<float> w(static_cast<std::size_t>(a.fat_edges[0].member_count));
+  std::vector<float> w(static_cast<std::size_t>(a.fat_edges()[0].member_count));
   float u = -1.0f;
   for (auto _ : state) {
     fg::rt::control_weights(a, *space, u, 0.37f * u, w);

@@ -341,7 +341,7 @@ Command add_bench_quality_command(CLI::App& bench) {
             co.progress = terminal_progress("compile", args->quiet || args->json);
             auto asset = compile_project(*project, *takes, *features, co);
             if (!asset) return asset.error();
-            r.hubs = static_cast<int>(asset->hubs.size());
+            r.hubs = static_cast<int>(asset->hubs().size());
             r.build_s = seconds_since(t0);
             say(r.name + ": measuring");
             const auto t1 = std::chrono::steady_clock::now();

@@ -64,30 +64,31 @@ Command add_compile_command(CLI::App& root) {
         j["segments_dropped"] = report.segments_dropped;
         j["heading_axis"] = {report.heading_axis.x, report.heading_axis.y, report.heading_axis.z};
         j["parameter_spaces"] = nlohmann::json::array();
-        for (const rt::ParameterSpace& s : asset->parameter_spaces)
+        for (const rt::ParameterSpace& s : asset->parameter_spaces())
           j["parameter_spaces"].push_back(parameter_space_json(*asset, s));
         if (args->json) {
           print_json(j);
           return 0;
         }
-        std::cout << args->output << ": " << asset->hubs.size() << " hubs, "
-                  << asset->fat_edges.size() << " fat edges, " << asset->segments.size()
-                  << " segments, " << asset->frame_count() << " frames at " << asset->fps
+        std::cout << args->output << ": " << asset->hubs().size() << " hubs, "
+                  << asset->fat_edges().size() << " fat edges, " << asset->segments().size()
+                  << " segments, " << asset->frame_count() << " frames at " << asset->fps()
                   << " fps, " << j["bytes"] << " bytes (" << seconds << " s)\n";
         if (report.fat_edges_dropped > 0)
           std::cout << "  dropped " << report.hubs_dropped << " hubs and "
                     << report.fat_edges_dropped << " fat edges (" << report.segments_dropped
                     << " segments) outside the largest strongly connected part of the graph\n";
-        for (std::size_t k = 0; k < asset->fat_edges.size(); ++k) {
-          const rt::FatEdge& e = asset->fat_edges[k];
+        for (std::size_t k = 0; k < asset->fat_edges().size(); ++k) {
+          const rt::FatEdge& e = asset->fat_edges()[k];
           std::cout << "  fat edge " << k << " '" << e.name << "': hub " << e.from_hub << " -> hub "
                     << e.to_hub << ", " << e.member_count << " segments";
           if (const rt::ParameterSpace* s = rt::find_parameter_space(*asset, static_cast<int>(k))) {
             int reachable = 0;
             for (int g = 0; g < s->grid * s->grid; ++g)
               reachable +=
-                  asset->grid_points[static_cast<std::size_t>(s->first_point + g)].kind == 0;
-            std::cout << "; 2D space: " << asset->skeleton.names[static_cast<std::size_t>(s->joint)]
+                  asset->grid_points()[static_cast<std::size_t>(s->first_point + g)].kind == 0;
+            std::cout << "; 2D space: "
+                      << asset->skeleton().names[static_cast<std::size_t>(s->joint)]
                       << " at reference frame " << s->time << ", " << reachable << " of "
                       << s->grid * s->grid << " grid points reachable";
           }
@@ -107,22 +108,23 @@ Command add_compile_command(CLI::App& root) {
 
 nlohmann::json asset_summary(const rt::Asset& a) {
   nlohmann::json j;
-  j["fps"] = a.fps;
+  j["fps"] = a.fps();
   j["joints"] = a.joint_count();
   j["frames"] = a.frame_count();
-  j["segments"] = a.segments.size();
+  j["segments"] = a.segments().size();
   j["hubs"] = nlohmann::json::array();
-  for (const rt::Hub& h : a.hubs)
+  for (const rt::Hub& h : a.hubs())
     j["hubs"].push_back({{"name", h.name}, {"out_edges", h.out_edges}});
   j["fat_edges"] = nlohmann::json::array();
-  for (std::size_t k = 0; k < a.fat_edges.size(); ++k) {
-    const rt::FatEdge& e = a.fat_edges[k];
+  for (std::size_t k = 0; k < a.fat_edges().size(); ++k) {
+    const rt::FatEdge& e = a.fat_edges()[k];
     int shortest = 1 << 30, longest = 0;
     for (const rt::Member& m : a.edge_members(static_cast<int>(k))) {
-      shortest = std::min(
-          shortest, static_cast<int>(a.segments[static_cast<std::size_t>(m.segment)].frame_count));
+      shortest =
+          std::min(shortest,
+                   static_cast<int>(a.segments()[static_cast<std::size_t>(m.segment)].frame_count));
       longest = std::max(
-          longest, static_cast<int>(a.segments[static_cast<std::size_t>(m.segment)].frame_count));
+          longest, static_cast<int>(a.segments()[static_cast<std::size_t>(m.segment)].frame_count));
     }
     j["fat_edges"].push_back({{"name", e.name},
                               {"from", e.from_hub},
@@ -134,11 +136,12 @@ nlohmann::json asset_summary(const rt::Asset& a) {
   }
   // The legs foot locking plants, and the share of frames each is planted.
   j["legs"] = nlohmann::json::array();
-  const auto name = [&](int joint) { return a.skeleton.names[static_cast<std::size_t>(joint)]; };
-  for (std::size_t l = 0; l < a.legs.size(); ++l) {
-    const rt::Leg& g = a.legs[l];
+  const auto name = [&](int joint) { return a.skeleton().names[static_cast<std::size_t>(joint)]; };
+  for (std::size_t l = 0; l < a.legs().size(); ++l) {
+    const rt::Leg& g = a.legs()[l];
     long planted = 0;
-    for (std::size_t f = l; f < a.contacts.size(); f += a.legs.size()) planted += a.contacts[f];
+    for (std::size_t f = l; f < a.contacts().size(); f += a.legs().size())
+      planted += a.contacts()[f];
     j["legs"].push_back(
         {{"hip", name(g.hip)},
          {"knee", name(g.knee)},

@@ -173,7 +173,7 @@ Command add_demo_command(CLI::App& root) {
         if (!asset) return fail(asset.error());
         const std::string asset_path = (out / "demo.fg").string();
         if (Status s = rt::save_asset(asset_path, *asset); !s) return fail(s.error());
-        say(std::to_string(asset->parameter_spaces.size()) + " parameter spaces: " + asset_path);
+        say(std::to_string(asset->parameter_spaces().size()) + " parameter spaces: " + asset_path);
 
         if (has_display()) {
           if (const std::string viewer = find_viewer(); !viewer.empty()) {
@@ -206,8 +206,8 @@ Command add_demo_command(CLI::App& root) {
         if (auto s = write_report_pictures(*project, *features, dir, 1600, args->quiet, &pool); !s)
           return fail(s.error());
         say("timeline and distance pictures: " + dir + "timeline.png, " + dir + "distance.png");
-        for (int e = 0; e < static_cast<int>(asset->fat_edges.size()); ++e) {
-          if (asset->fat_edges[static_cast<std::size_t>(e)].member_count < 2) continue;
+        for (int e = 0; e < static_cast<int>(asset->fat_edges().size()); ++e) {
+          if (asset->fat_edges()[static_cast<std::size_t>(e)].member_count < 2) continue;
           auto p = parameterize_edge(*asset, e);
           if (!p) return fail(p.error());
           ParameterPictureOptions po;

@@ -35,16 +35,16 @@ int resolve_edge(const rt::Asset& asset, const std::string& edge) {
 nlohmann::json parameter_space_json(const rt::Asset& a, const rt::ParameterSpace& s) {
   int reachable = 0;
   for (int g = 0; g < s.grid * s.grid; ++g)
-    reachable += a.grid_points[static_cast<std::size_t>(s.first_point + g)].kind == 0;
+    reachable += a.grid_points()[static_cast<std::size_t>(s.first_point + g)].kind == 0;
   return {
       {"reachable_grid_points", reachable},
       {"fat_edge", s.fat_edge},
-      {"joint", a.skeleton.names[static_cast<std::size_t>(s.joint)]},
+      {"joint", a.skeleton().names[static_cast<std::size_t>(s.joint)]},
       {"time", s.time},
-      {"seconds", s.time / a.fps},
+      {"seconds", s.time / a.fps()},
       {"grid", s.grid},
       {"residual", s.residual},
-      {"residual_over_height", s.residual / a.height},
+      {"residual_over_height", s.residual / a.height()},
       {"origin", vec_json(s.origin)},
       {"axis_u", vec_json(s.axis_u)},
       {"axis_v", vec_json(s.axis_v)},
@@ -111,13 +111,13 @@ Command add_param_command(CLI::App& root) {
         const int edge = resolve_edge(*asset, args->edge);
         if (edge < 0)
           return fail(args->project + ": no fat edge '" + args->edge + "' (give an index 0.." +
-                      std::to_string(asset->fat_edges.size() - 1) + " or a name)");
+                      std::to_string(asset->fat_edges().size() - 1) + " or a name)");
         int project_edge = -1;
         for (std::size_t k = 0; k < report.fat_edge_index.size(); ++k)
           if (report.fat_edge_index[k] == edge) project_edge = static_cast<int>(k);
         ParameterizeOptions o;
         if (!args->joint.empty()) {
-          const std::optional<int> j = asset->skeleton.find(args->joint);
+          const std::optional<int> j = asset->skeleton().find(args->joint);
           if (!j) return fail(args->project + ": the skeleton has no joint '" + args->joint + "'");
           o.joint = *j;
         }
@@ -133,15 +133,18 @@ Command add_param_command(CLI::App& root) {
           e.file = args->project;
           return fail(e);
         }
-        install_parameterization(*asset, *p);
+        Result<rt::Asset> installed = with_parameterization(std::move(*asset), *p, args->project);
+        if (!installed) return fail(installed.error());
+        asset = std::move(installed);
 
         // The pictures first: a picture that cannot be written must leave the
         // project as it was (issue 20), and they are written atomically.
         ParameterPictureOptions picture;
-        picture.title = "fat edge " + std::to_string(edge) +
-                        (asset->fat_edges[static_cast<std::size_t>(edge)].name.empty()
-                             ? std::string()
-                             : " '" + asset->fat_edges[static_cast<std::size_t>(edge)].name + "'");
+        picture.title =
+            "fat edge " + std::to_string(edge) +
+            (asset->fat_edges()[static_cast<std::size_t>(edge)].name.empty()
+                 ? std::string()
+                 : " '" + asset->fat_edges()[static_cast<std::size_t>(edge)].name + "'");
         if (!args->png.empty())
           if (Status st = write_parameter_png(args->png, *asset, *p, picture); !st)
             return fail(st.error());
@@ -166,7 +169,7 @@ Command add_param_command(CLI::App& root) {
         if (Status st = save_project(args->project, *project, &stamp); !st) return fail(st.error());
 
         nlohmann::json j = parameter_space_json(*asset, p->space);
-        j["fat_edge_name"] = asset->fat_edges[static_cast<std::size_t>(edge)].name;
+        j["fat_edge_name"] = asset->fat_edges()[static_cast<std::size_t>(edge)].name;
         j["project_fat_edge"] = project_edge;
         j["locomotion"] = p->locomotion;
         j["automatic_joint"] = p->automatic_joint;
@@ -183,7 +186,7 @@ Command add_param_command(CLI::App& root) {
                   << (p->locomotion ? "locomotion" : "spread most") << "), " << p->samples.size()
                   << " samples, " << p->triangles.size() << " triangles, " << sp.grid << "x"
                   << sp.grid << " grid\n  plane residual " << sp.residual << " m ("
-                  << 100.0 * sp.residual / asset->height << "% of height), extent "
+                  << 100.0 * sp.residual / asset->height() << "% of height), extent "
                   << sp.u_max - sp.u_min << " x " << sp.v_max - sp.v_min << " m\n";
         return 0;
       }};
@@ -212,7 +215,7 @@ Command add_evaluate_param_command(CLI::App& root) {
         const int edge = resolve_edge(*asset, args->edge);
         if (edge < 0)
           return fail(args->asset + ": no fat edge '" + args->edge + "' (give an index 0.." +
-                      std::to_string(asset->fat_edges.size() - 1) + " or a name)");
+                      std::to_string(asset->fat_edges().size() - 1) + " or a name)");
         const rt::ParameterSpace* space = rt::find_parameter_space(*asset, edge);
         if (!space)
           return fail(args->asset + ": fat edge " + std::to_string(edge) +
@@ -227,7 +230,7 @@ Command add_evaluate_param_command(CLI::App& root) {
           return 0;
         }
         nlohmann::json j = parameter_space_json(*asset, *space);
-        j["height"] = asset->height;
+        j["height"] = asset->height();
         j["inside"] = stats_json(r->inside);
         j["blended"] = stats_json(r->blended);
         j["extrapolated"] = stats_json(r->extrapolated);
@@ -241,7 +244,7 @@ Command add_evaluate_param_command(CLI::App& root) {
         auto pct = [](double x) { return std::to_string(100.0 * x).substr(0, 5) + "%"; };
         std::cout << args->asset << ": fat edge " << edge << ", joint "
                   << j["joint"].get<std::string>() << " at reference frame " << space->time
-                  << "; errors as a fraction of height " << asset->height << " m\n"
+                  << "; errors as a fraction of height " << asset->height() << " m\n"
                   << "  inside the reachable region (" << r->inside.count << " targets): mean "
                   << pct(r->inside.mean) << ", p95 " << pct(r->inside.p95) << ", max "
                   << pct(r->inside.max) << "\n"

@@ -78,85 +78,85 @@ Command add_synth_command(CLI::App& root) {
   app->add_flag("--no-foot-locking", args->no_foot_locking,
                 "Leave the blend's feet as they are (planted feet are locked by default)");
   app->add_flag("--json", args->json, "Print the played segments as JSON");
-  return {app, [args]() -> int {
-            if (int refused =
-                    refuse_output_over_inputs("-o", args->output, {args->asset, args->script}))
-              return refused;
-            auto asset = rt::load_asset(args->asset);
-            if (!asset) return fail(asset.error());
-            std::vector<ScriptEvent> events;
-            if (!args->script.empty()) {
-              auto text = read_regular_file(args->script, 64u << 20);
-              if (!text) return fail(text.error());
-              auto parsed = parse_script(*text, args->script);
-              if (!parsed) return fail(parsed.error());
-              events = std::move(*parsed);
+  return {
+      app, [args]() -> int {
+        if (int refused =
+                refuse_output_over_inputs("-o", args->output, {args->asset, args->script}))
+          return refused;
+        auto asset = rt::load_asset(args->asset);
+        if (!asset) return fail(asset.error());
+        std::vector<ScriptEvent> events;
+        if (!args->script.empty()) {
+          auto text = read_regular_file(args->script, 64u << 20);
+          if (!text) return fail(text.error());
+          auto parsed = parse_script(*text, args->script);
+          if (!parsed) return fail(parsed.error());
+          events = std::move(*parsed);
+        }
+        SynthesisOptions o;
+        o.seconds = args->seconds;
+        o.seed = args->seed;
+        o.character.inertialization_halflife = args->halflife;
+        o.character.foot_locking = !args->no_foot_locking;
+        auto s = synthesize(*asset, events, o, args->script);
+        if (!s) return fail(s.error());
+        if (const int bad = first_unwritable_frame(s->motion); bad >= 0)
+          return fail(args->asset +
+                      ": the motion played from it is not finite or leaves the "
+                      "range a BVH file holds at frame " +
+                      std::to_string(bad) + " (of " + std::to_string(s->motion.frame_count) +
+                      "); nothing written to " + args->output);
+        if (Status saved = save_bvh(args->output, s->motion); !saved) return fail(saved.error());
+        if (args->json) {
+          nlohmann::json j;
+          j["output"] = args->output;
+          j["frames"] = s->motion.frame_count;
+          j["fps"] = asset->fps();
+          j["nan_frames"] = s->nan_frames;
+          // Smoothness at the hubs against the clip's own distribution.
+          const AngularProfile profile = angular_profile(s->motion);
+          std::vector<int> hub_frames;
+          for (std::size_t k = 1; k < s->edges.size(); ++k)
+            hub_frames.push_back(static_cast<int>(std::lround(s->edges[k].start * asset->fps())));
+          const NearFrames near = largest_near(profile, hub_frames, 2);
+          j["transitions"] = {
+              {"count", hub_frames.size()},
+              {"max_angular_speed", near.max_speed},
+              {"max_angular_acceleration", near.max_acceleration},
+              {"clip_p99_angular_speed", quantile(profile.speed, 0.99)},
+              {"clip_p99_angular_acceleration", quantile(profile.acceleration, 0.99)},
+              {"clip_max_angular_acceleration", quantile(profile.acceleration, 1.0)}};
+          j["segments"] = nlohmann::json::array();
+          for (std::size_t k = 0; k < s->edges.size(); ++k) {
+            const PlayedEdge& e = s->edges[k];
+            // The last segment is cut off by the end of the motion.
+            const bool complete = k + 1 < s->edges.size();
+            const double end = complete ? s->edges[k + 1].start
+                                        : (s->motion.frame_count - 1) * s->motion.frame_time;
+            nlohmann::json seg = {
+                {"start", e.start},
+                {"duration", end - e.start},
+                {"complete", complete},
+                {"shortest_member_s", e.shortest_member_s},
+                {"longest_member_s", e.longest_member_s},
+                {"fat_edge", e.fat_edge},
+                {"name", asset->fat_edges()[static_cast<std::size_t>(e.fat_edge)].name},
+                {"nonzero_weights", e.nonzero_weights}};
+            if (e.joint >= 0) {
+              seg["parameter_joint"] = asset->skeleton().names[static_cast<std::size_t>(e.joint)];
+              seg["parameter_time"] = e.time;
             }
-            SynthesisOptions o;
-            o.seconds = args->seconds;
-            o.seed = args->seed;
-            o.character.inertialization_halflife = args->halflife;
-            o.character.foot_locking = !args->no_foot_locking;
-            auto s = synthesize(*asset, events, o, args->script);
-            if (!s) return fail(s.error());
-            if (const int bad = first_unwritable_frame(s->motion); bad >= 0)
-              return fail(args->asset +
-                          ": the motion played from it is not finite or leaves the "
-                          "range a BVH file holds at frame " +
-                          std::to_string(bad) + " (of " + std::to_string(s->motion.frame_count) +
-                          "); nothing written to " + args->output);
-            if (Status saved = save_bvh(args->output, s->motion); !saved)
-              return fail(saved.error());
-            if (args->json) {
-              nlohmann::json j;
-              j["output"] = args->output;
-              j["frames"] = s->motion.frame_count;
-              j["fps"] = asset->fps;
-              j["nan_frames"] = s->nan_frames;
-              // Smoothness at the hubs against the clip's own distribution.
-              const AngularProfile profile = angular_profile(s->motion);
-              std::vector<int> hub_frames;
-              for (std::size_t k = 1; k < s->edges.size(); ++k)
-                hub_frames.push_back(static_cast<int>(std::lround(s->edges[k].start * asset->fps)));
-              const NearFrames near = largest_near(profile, hub_frames, 2);
-              j["transitions"] = {
-                  {"count", hub_frames.size()},
-                  {"max_angular_speed", near.max_speed},
-                  {"max_angular_acceleration", near.max_acceleration},
-                  {"clip_p99_angular_speed", quantile(profile.speed, 0.99)},
-                  {"clip_p99_angular_acceleration", quantile(profile.acceleration, 0.99)},
-                  {"clip_max_angular_acceleration", quantile(profile.acceleration, 1.0)}};
-              j["segments"] = nlohmann::json::array();
-              for (std::size_t k = 0; k < s->edges.size(); ++k) {
-                const PlayedEdge& e = s->edges[k];
-                // The last segment is cut off by the end of the motion.
-                const bool complete = k + 1 < s->edges.size();
-                const double end = complete ? s->edges[k + 1].start
-                                            : (s->motion.frame_count - 1) * s->motion.frame_time;
-                nlohmann::json seg = {
-                    {"start", e.start},
-                    {"duration", end - e.start},
-                    {"complete", complete},
-                    {"shortest_member_s", e.shortest_member_s},
-                    {"longest_member_s", e.longest_member_s},
-                    {"fat_edge", e.fat_edge},
-                    {"name", asset->fat_edges[static_cast<std::size_t>(e.fat_edge)].name},
-                    {"nonzero_weights", e.nonzero_weights}};
-                if (e.joint >= 0) {
-                  seg["parameter_joint"] = asset->skeleton.names[static_cast<std::size_t>(e.joint)];
-                  seg["parameter_time"] = e.time;
-                }
-                if (e.has_target) seg["target"] = {e.target.x, e.target.y, e.target.z};
-                if (e.has_expected) seg["expected"] = {e.expected.x, e.expected.y, e.expected.z};
-                j["segments"].push_back(std::move(seg));
-              }
-              print_json(j);
-            } else {
-              std::cout << args->output << ": " << s->motion.frame_count << " frames, "
-                        << s->edges.size() << " segments played\n";
-            }
-            return 0;
-          }};
+            if (e.has_target) seg["target"] = {e.target.x, e.target.y, e.target.z};
+            if (e.has_expected) seg["expected"] = {e.expected.x, e.expected.y, e.expected.z};
+            j["segments"].push_back(std::move(seg));
+          }
+          print_json(j);
+        } else {
+          std::cout << args->output << ": " << s->motion.frame_count << " frames, "
+                    << s->edges.size() << " segments played\n";
+        }
+        return 0;
+      }};
 }
 
 Command add_evaluate_command(CLI::App& root) {

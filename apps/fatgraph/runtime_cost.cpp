@@ -18,8 +18,8 @@ void set_weights(std::span<rt::Character> chars, const rt::Asset& asset, int k,
                  std::uint64_t seed) {
   std::uint64_t rng = seed;
   for (rt::Character& c : chars)
-    for (int e = 0; e < static_cast<int>(asset.fat_edges.size()); ++e) {
-      const int n = asset.fat_edges[static_cast<std::size_t>(e)].member_count;
+    for (int e = 0; e < static_cast<int>(asset.fat_edges().size()); ++e) {
+      const int n = asset.fat_edges()[static_cast<std::size_t>(e)].member_count;
       std::vector<float> w(static_cast<std::size_t>(n), 0.0f);
       const int nonzero = k <= 0 ? n : std::min(k, n);
       // A random start, then `nonzero` consecutive members (wrapping).
@@ -60,10 +60,10 @@ Result<CrowdRun> run_crowd(const rt::Asset& asset, int characters, int threads, 
                      "); ask for fewer with --threads"};
   }
   rt::Crowd& crowd = *started;
-  const float dt = static_cast<float>(1.0 / asset.fps);
+  const float dt = static_cast<float>(1.0 / asset.fps());
   // Desynchronise: each character a different distance into its edge.
   for (int i = 0; i < 7; ++i) crowd.update(dt * static_cast<float>(i + 1));
-  const int frames = std::max(1, static_cast<int>(frame_count_for(seconds, asset.fps)) - 1);
+  const int frames = std::max(1, static_cast<int>(frame_count_for(seconds, asset.fps())) - 1);
   double weights = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f) crowd.update(dt, true);
@@ -77,7 +77,7 @@ double run_copy_fk_baseline(const rt::Asset& asset, int characters, double secon
   const int joints = asset.joint_count();
   std::vector<Quat> rot(static_cast<std::size_t>(joints));
   std::vector<Transform> out(static_cast<std::size_t>(joints));
-  const int frames = std::max(1, static_cast<int>(frame_count_for(seconds, asset.fps)) - 1);
+  const int frames = std::max(1, static_cast<int>(frame_count_for(seconds, asset.fps())) - 1);
   double sink = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   for (int f = 0; f < frames; ++f)
@@ -87,10 +87,10 @@ double run_copy_fk_baseline(const rt::Asset& asset, int characters, double secon
       out[0] = {rot[0], Vec3{}};
       for (int j = 1; j < joints; ++j) {
         const Transform& p =
-            out[static_cast<std::size_t>(asset.skeleton.parents[static_cast<std::size_t>(j)])];
+            out[static_cast<std::size_t>(asset.skeleton().parents[static_cast<std::size_t>(j)])];
         out[static_cast<std::size_t>(j)] = {
             p.rotation * rot[static_cast<std::size_t>(j)],
-            transform_point(p, asset.skeleton.offsets[static_cast<std::size_t>(j)])};
+            transform_point(p, asset.skeleton().offsets[static_cast<std::size_t>(j)])};
       }
       sink += out[static_cast<std::size_t>(joints - 1)].translation.x;
     }

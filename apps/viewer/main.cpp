@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
     if (e.kind == ViewerEvent::Kind::kAction && session.asset().find_fat_edge(e.text) < 0)
       return fail(script_file + ":" + std::to_string(e.line) + ": no fat edge named '" +
                   e.text.substr(0, 60) + "' (give a name or an index 0.." +
-                  std::to_string(session.asset().fat_edges.size() - 1) + ")");
+                  std::to_string(session.asset().fat_edges().size() - 1) + ")");
   // Author mode: a project or a build, with its clips and pose features.
   AuthorModel* author = session.author();
   if (author) {

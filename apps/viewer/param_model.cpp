@@ -17,11 +17,11 @@ double now_seconds() {
 }  // namespace
 
 ParamModel::ParamModel(const rt::Asset& asset) : base_(&asset) {
-  for (int e = 0; e < static_cast<int>(asset.fat_edges.size()); ++e)
-    if (asset.fat_edges[static_cast<std::size_t>(e)].member_count >= 2) edges_.push_back(e);
+  for (int e = 0; e < static_cast<int>(asset.fat_edges().size()); ++e)
+    if (asset.fat_edges()[static_cast<std::size_t>(e)].member_count >= 2) edges_.push_back(e);
   std::stable_sort(edges_.begin(), edges_.end(), [&](int a, int b) {
-    return asset.fat_edges[static_cast<std::size_t>(a)].member_count >
-           asset.fat_edges[static_cast<std::size_t>(b)].member_count;
+    return asset.fat_edges()[static_cast<std::size_t>(a)].member_count >
+           asset.fat_edges()[static_cast<std::size_t>(b)].member_count;
   });
   if (!edges_.empty()) edge_ = edges_[0];
 }
@@ -87,12 +87,18 @@ void ParamModel::wait() {
 }
 
 void ParamModel::install(Parameterization p) {
-  played_ = std::make_unique<rt::Asset>(*base_);
-  install_parameterization(*played_, p);
+  // A parameterization of base_ made here always fits it; should it not,
+  // the error is shown and the old space stays.
+  Result<rt::Asset> installed = with_parameterization(*base_, p, "the parameterization");
+  if (!installed) {
+    error_ = installed.error().to_string();
+    return;
+  }
+  played_ = std::make_unique<rt::Asset>(std::move(*installed));
   result_ = std::move(p);
   ++installs_;
   weights_.assign(
-      static_cast<std::size_t>(played_->fat_edges[static_cast<std::size_t>(edge_)].member_count),
+      static_cast<std::size_t>(played_->fat_edges()[static_cast<std::size_t>(edge_)].member_count),
       0.0f);
   pick({0.0f, 0.0f});  // the samples' mean
 }

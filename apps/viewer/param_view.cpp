@@ -20,7 +20,7 @@ ImU32 colour(const FigureColour& c) {
 }
 
 std::string edge_label(const rt::Asset& a, int e) {
-  const rt::FatEdge& fe = a.fat_edges[static_cast<std::size_t>(e)];
+  const rt::FatEdge& fe = a.fat_edges()[static_cast<std::size_t>(e)];
   return std::to_string(e) + ": " + (fe.name.empty() ? "edge" : fe.name) + " (" +
          std::to_string(fe.member_count) + " members)";
 }
@@ -50,11 +50,11 @@ void ParamView::draw(ParamModel& model) {
   }
   const int joint = model.chosen_joint();
   const std::string joint_name =
-      joint < 0 ? "automatic" : a.skeleton.names[static_cast<std::size_t>(joint)];
+      joint < 0 ? "automatic" : a.skeleton().names[static_cast<std::size_t>(joint)];
   if (ImGui::BeginCombo("joint", joint_name.c_str())) {
     if (ImGui::Selectable("automatic", joint < 0)) changed = model.set_joint(-1) || changed;
     for (int j = 0; j < a.joint_count(); ++j)
-      if (ImGui::Selectable(a.skeleton.names[static_cast<std::size_t>(j)].c_str(), j == joint))
+      if (ImGui::Selectable(a.skeleton().names[static_cast<std::size_t>(j)].c_str(), j == joint))
         changed = model.set_joint(j) || changed;
     ImGui::EndCombo();
   }
@@ -89,9 +89,9 @@ void ParamView::draw(ParamModel& model) {
   int reachable = 0;
   for (const rt::GridPoint& g : p->grid_points) reachable += g.kind != 1;
   ImGui::Text("joint %s%s at reference frame %.1f%s (%.2f s)%s",
-              a.skeleton.names[static_cast<std::size_t>(s.joint)].c_str(),
+              a.skeleton().names[static_cast<std::size_t>(s.joint)].c_str(),
               p->automatic_joint ? " (auto)" : "", static_cast<double>(s.time),
-              p->automatic_time ? " (auto)" : "", s.time / a.fps,
+              p->automatic_time ? " (auto)" : "", s.time / a.fps(),
               p->locomotion ? ", locomotion" : "");
   ImGui::Text("%zu samples, %zu triangles, %dx%d grid (%d reachable), residual %.1f mm",
               p->samples.size(), p->triangles.size(), s.grid, s.grid, reachable,
@@ -99,7 +99,7 @@ void ParamView::draw(ParamModel& model) {
   figure(model);
   ImGui::SameLine();
   weights(model);
-  const float h = a.height;
+  const float h = a.height();
   if (model.has_pick())
     ImGui::Text("picked (%.2f, %.2f) m, %s: the joint lands %.1f%% of the height away",
                 static_cast<double>(model.picked().a), static_cast<double>(model.picked().b),
@@ -191,26 +191,26 @@ void ParamView::weights(ParamModel& model) {
 void ParamView::add_scene(ParamModel& model, Renderer& renderer) const {
   const rt::Asset& a = model.played_asset();
   if (rt::Character* c = model.character())
-    renderer.add_skeleton(a, c->forward_kinematics(), {0.25f, 0.45f, 0.85f}, a.height);
+    renderer.add_skeleton(a, c->forward_kinematics(), {0.25f, 0.45f, 0.85f}, a.height());
   const Parameterization* p = model.space();
   if (!p) return;
   for (const ParameterSample& s : p->samples)
-    renderer.add_sphere(s.position, 0.008f * a.height, {0.45f, 0.45f, 0.5f});
+    renderer.add_sphere(s.position, 0.008f * a.height(), {0.45f, 0.45f, 0.5f});
   // The plane's control axes from its origin (the samples' mean), as beads:
   // u green, v dark green, a tenth of the height long.
   const rt::ParameterSpace& s = p->space;
   for (int k = 1; k <= 8; ++k) {
-    const float t = 0.1f * a.height * static_cast<float>(k) / 8.0f;
-    renderer.add_sphere(s.origin + s.axis_u * t, 0.005f * a.height, {0.0f, 0.65f, 0.25f});
-    renderer.add_sphere(s.origin + s.axis_v * t, 0.005f * a.height, {0.0f, 0.35f, 0.15f});
+    const float t = 0.1f * a.height() * static_cast<float>(k) / 8.0f;
+    renderer.add_sphere(s.origin + s.axis_u * t, 0.005f * a.height(), {0.0f, 0.65f, 0.25f});
+    renderer.add_sphere(s.origin + s.axis_v * t, 0.005f * a.height(), {0.0f, 0.35f, 0.15f});
   }
-  if (model.has_pick()) renderer.add_sphere(model.target(), 0.03f * a.height, {0.9f, 0.2f, 0.1f});
-  renderer.add_sphere(model.landing(), 0.02f * a.height, {0.1f, 0.7f, 0.2f});
+  if (model.has_pick()) renderer.add_sphere(model.target(), 0.03f * a.height(), {0.9f, 0.2f, 0.1f});
+  renderer.add_sphere(model.landing(), 0.02f * a.height(), {0.1f, 0.7f, 0.2f});
 }
 
 Vec3 ParamView::focus(const ParamModel& model) const {
   const rt::Asset& a = model.asset();
-  Vec3 centre{0.0f, 0.55f * a.height, 0.0f};
+  Vec3 centre{0.0f, 0.55f * a.height(), 0.0f};
   if (const rt::Character* c = model.character()) {
     const Vec3 r = c->root().translation;
     centre = {r.x, centre.y, r.z};
@@ -232,7 +232,7 @@ void apply_param_event(ParamModel& model, const ViewerEvent& e) {
       break;
     case ViewerEvent::Kind::kParamJoint: {
       const auto j =
-          e.text == "auto" ? std::optional<int>(-1) : model.asset().skeleton.find(e.text);
+          e.text == "auto" ? std::optional<int>(-1) : model.asset().skeleton().find(e.text);
       if (!j || !model.set_joint(*j))
         std::cerr << where << "no joint '" << e.text << "'\n";
       else
@@ -269,11 +269,11 @@ nlohmann::json param_report(const ParamModel& model) {
     return j;
   }
   const rt::Asset& a = model.asset();
-  j["joint"] = a.skeleton.names[static_cast<std::size_t>(p->space.joint)];
+  j["joint"] = a.skeleton().names[static_cast<std::size_t>(p->space.joint)];
   j["time"] = p->space.time;
   j["samples"] = p->samples.size();
   j["triangles"] = p->triangles.size();
-  j["reach_tolerance"] = model.options().reach_tolerance * a.height;  // metres
+  j["reach_tolerance"] = model.options().reach_tolerance * a.height();  // metres
   j["weights"] = model.weights();
   const Vec3 l = model.landing();
   j["landing"] = {l.x, l.y, l.z};

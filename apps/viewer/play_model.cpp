@@ -62,10 +62,10 @@ void PlayModel::set_pad(float u, float v) {
 }
 
 std::vector<ActionSlot> PlayModel::action_slots() const {
-  const rt::FatEdge& now = asset_->fat_edges[static_cast<std::size_t>(character_->fat_edge())];
+  const rt::FatEdge& now = asset_->fat_edges()[static_cast<std::size_t>(character_->fat_edge())];
   std::vector<ActionSlot> slots;
-  for (std::int32_t e : asset_->hubs[static_cast<std::size_t>(now.to_hub)].out_edges) {
-    const rt::FatEdge& fe = asset_->fat_edges[static_cast<std::size_t>(e)];
+  for (std::int32_t e : asset_->hubs()[static_cast<std::size_t>(now.to_hub)].out_edges) {
+    const rt::FatEdge& fe = asset_->fat_edges()[static_cast<std::size_t>(e)];
     ActionSlot s;
     s.fat_edge = e;
     s.label = std::to_string(slots.size() + 1) + ": " +
@@ -85,10 +85,10 @@ bool PlayModel::press_action(int slot) {
 
 bool PlayModel::click(const Ray& ray) {
   // The edge that will start next, and the frame it will start in.
-  const rt::FatEdge& now = asset_->fat_edges[static_cast<std::size_t>(character_->fat_edge())];
+  const rt::FatEdge& now = asset_->fat_edges()[static_cast<std::size_t>(character_->fat_edge())];
   int next = character_->queued_action();
-  if (next < 0 || asset_->fat_edges[static_cast<std::size_t>(next)].from_hub != now.to_hub)
-    next = asset_->hubs[static_cast<std::size_t>(now.to_hub)].out_edges[0];
+  if (next < 0 || asset_->fat_edges()[static_cast<std::size_t>(next)].from_hub != now.to_hub)
+    next = asset_->hubs()[static_cast<std::size_t>(now.to_hub)].out_edges[0];
   const rt::ParameterSpace* space = rt::find_parameter_space(*asset_, next);
   if (!space) return false;
   Vec3 start;

@@ -222,7 +222,7 @@ void Renderer::begin(int width, int height, const Mat4& view, const Mat4& projec
 
 void Renderer::add_skeleton(const rt::Asset& asset, std::span<const Transform> world, Vec3 colour,
                             float scale) {
-  add_skeleton(asset.skeleton, world, colour, scale);
+  add_skeleton(asset.skeleton(), world, colour, scale);
 }
 
 void Renderer::add_skeleton(const Skeleton& s, std::span<const Transform> world, Vec3 colour,

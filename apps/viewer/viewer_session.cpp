@@ -17,7 +17,7 @@ bool ends_with(const std::string& s, const std::string& tail) {
 }
 
 std::string graph_line(const rt::Asset& a) {
-  return std::to_string(a.hubs.size()) + " hub(s), " + std::to_string(a.fat_edges.size()) +
+  return std::to_string(a.hubs().size()) + " hub(s), " + std::to_string(a.fat_edges().size()) +
          " fat edge(s)";
 }
 

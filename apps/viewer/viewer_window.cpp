@@ -78,7 +78,7 @@ void parameter_pad(PlayModel& play) {
     for (int j = 0; j < s->grid; ++j)
       for (int i = 0; i < s->grid; ++i) {
         const bool ok =
-            a.grid_points[static_cast<std::size_t>(s->first_point + j * s->grid + i)].kind != 1;
+            a.grid_points()[static_cast<std::size_t>(s->first_point + j * s->grid + i)].kind != 1;
         const float x = p0.x + side * static_cast<float>(i) / static_cast<float>(s->grid - 1);
         const float y =
             p0.y + side * (1.0f - static_cast<float>(j) / static_cast<float>(s->grid - 1));
@@ -255,20 +255,21 @@ void draw_scene(Renderer& renderer, const LoopState& s, ViewerSession& session, 
     s.param_view.add_scene(session.param(), renderer);
   } else if (authoring) {
     renderer.add_skeleton(session.author()->skeleton(), authored_pose, {0.25f, 0.45f, 0.85f},
-                          asset.height);
+                          asset.height());
   } else {
     renderer.add_skeleton(asset, play.character().forward_kinematics(), {0.25f, 0.45f, 0.85f},
-                          asset.height);
+                          asset.height());
     if (const rt::Crowd* c = play.crowd()) {
       std::vector<Transform> world(static_cast<std::size_t>(asset.joint_count()));
       for (const rt::Character& ch : c->characters()) {
         ch.forward_kinematics(world);
-        renderer.add_skeleton(asset, world, {0.55f, 0.6f, 0.65f}, asset.height);
+        renderer.add_skeleton(asset, world, {0.55f, 0.6f, 0.65f}, asset.height());
       }
     }
     if (play.has_target()) {
-      renderer.add_sphere(play.target(), 0.04f * asset.height, {0.9f, 0.2f, 0.1f});
-      renderer.add_sphere(play.target_report().expected, 0.025f * asset.height, {0.1f, 0.7f, 0.2f});
+      renderer.add_sphere(play.target(), 0.04f * asset.height(), {0.9f, 0.2f, 0.1f});
+      renderer.add_sphere(play.target_report().expected, 0.025f * asset.height(),
+                          {0.1f, 0.7f, 0.2f});
     }
   }
 }
@@ -278,7 +279,7 @@ void draw_scene(Renderer& renderer, const LoopState& s, ViewerSession& session, 
 void play_tab(LoopState& s, ViewerSession& session) {
   const rt::Asset& asset = session.asset();
   PlayModel& play = session.play();
-  const rt::FatEdge& e = asset.fat_edges[static_cast<std::size_t>(play.character().fat_edge())];
+  const rt::FatEdge& e = asset.fat_edges()[static_cast<std::size_t>(play.character().fat_edge())];
   ImGui::Text("Fat edge %d '%s' (%d members)", play.character().fat_edge(), e.name.c_str(),
               e.member_count);
   ImGui::Text("Hub %d -> hub %d, %d blended", e.from_hub, e.to_hub,
@@ -286,7 +287,7 @@ void play_tab(LoopState& s, ViewerSession& session) {
   ImGui::TextDisabled("%s", session.status().c_str());
   const int q = play.character().queued_action();
   ImGui::Text("Queued: %s",
-              q < 0 ? "(default)" : asset.fat_edges[static_cast<std::size_t>(q)].name.c_str());
+              q < 0 ? "(default)" : asset.fat_edges()[static_cast<std::size_t>(q)].name.c_str());
   ImGui::Separator();
   ImGui::TextUnformatted("Actions at the next hub (keys / A B X Y):");
   const std::vector<ActionSlot> slots = play.action_slots();
@@ -300,13 +301,13 @@ void play_tab(LoopState& s, ViewerSession& session) {
     ImGui::Text("Target %.2f m outside the reachable region", play.target_report().outside);
   ImGui::Separator();
   // Foot locking (docs/foot_locking.md): planted feet held by IK.
-  if (!asset.legs.empty()) {
+  if (!asset.legs().empty()) {
     bool locking = play.character().foot_locking();
     if (ImGui::Checkbox("foot locking", &locking)) play.character().set_foot_locking(locking);
-    for (std::size_t l = 0; l < asset.legs.size() && l < 2; ++l) {
+    for (std::size_t l = 0; l < asset.legs().size() && l < 2; ++l) {
       if (l > 0) ImGui::SameLine();
       ImGui::Text("%s %s",
-                  asset.skeleton.names[static_cast<std::size_t>(asset.legs[l].contact)].c_str(),
+                  asset.skeleton().names[static_cast<std::size_t>(asset.legs()[l].contact)].c_str(),
                   play.character().foot_planted(static_cast<int>(l)) ? "planted" : "free");
     }
   }
@@ -386,8 +387,8 @@ nlohmann::json run_report(const LoopState& s, ViewerSession& session) {
                                             : "parameterize";
   if (const AuthorModel* author = session.author())
     j["author"] = author_report(*author, s.author_view);
-  j["asset"] = {{"hubs", session.asset().hubs.size()},
-                {"fat_edges", session.asset().fat_edges.size()},
+  j["asset"] = {{"hubs", session.asset().hubs().size()},
+                {"fat_edges", session.asset().fat_edges().size()},
                 {"swaps", session.swaps()},
                 {"compiled_revision", session.compiled_revision()},
                 {"compiling", session.compiling()},
@@ -406,7 +407,7 @@ int frame_loop(GLFWwindow* window, Renderer& renderer, ViewerSession& session,
   s.mode = o.mode;
   s.crowd_slider = o.crowd;
   if (o.crowd > 0) session.play().set_crowd(o.crowd);
-  s.camera.distance = 3.5f * session.asset().height;
+  s.camera.distance = 3.5f * session.asset().height();
   const bool fixed_step = !o.script.empty() || o.frames > 0;
   auto last = std::chrono::steady_clock::now();
   // Headless with a script and no --frames: run until the script ends (the
@@ -457,7 +458,7 @@ int frame_loop(GLFWwindow* window, Renderer& renderer, ViewerSession& session,
         authoring ? authored_pose[0].translation : session.play().character().root().translation;
     s.camera.follow(s.mode == ViewerMode::kParameterize
                         ? s.param_view.focus(session.param())
-                        : Vec3{root.x, 0.55f * session.asset().height, root.z},
+                        : Vec3{root.x, 0.55f * session.asset().height(), root.z},
                     dt);
 
     const Mat4 scene_projection = s.camera.projection(static_cast<float>(fv.width) /

@@ -199,17 +199,19 @@ std::vector<float> clip_headings(const Motion& clip, Vec3 axis, double sigma_fra
 }
 
 // The parameter spaces the project's settings ask for (asset fat edges of
-// two members or more), installed into the asset.
-Status build_parameter_spaces(const Project& project, double ratio, CompileReport& rep,
-                              rt::Asset& asset) {
+// two members or more), measured on `asset` and returned in an asset that
+// holds them.
+Result<rt::Asset> build_parameter_spaces(const Project& project, double ratio, CompileReport& rep,
+                                         rt::Asset asset) {
   const ParameterSettings& settings = project.parameterization;
   if (Status s =
           validate_parameter_settings(settings, static_cast<int>(project.graph.fat_edges.size()));
       !s)
-    return s;
+    return s.error();
+  std::vector<Parameterization> spaces;
   for (std::size_t k = 0; k < project.graph.fat_edges.size(); ++k) {
     const int a = rep.fat_edge_index[k];
-    if (a < 0 || asset.fat_edges[static_cast<std::size_t>(a)].member_count < 2) continue;
+    if (a < 0 || asset.fat_edges()[static_cast<std::size_t>(a)].member_count < 2) continue;
     const EdgeParameterSettings* given = find_edge_settings(settings, static_cast<int>(k));
     if (given ? !given->enabled : !settings.automatic) continue;
     const EdgeParameterSettings s = given ? *given : EdgeParameterSettings{};
@@ -221,7 +223,7 @@ Status build_parameter_spaces(const Project& project, double ratio, CompileRepor
     o.extrapolate = s.extrapolate;
     o.extrapolation_bound = s.extrapolation_bound;
     if (!s.joint.empty()) {
-      const std::optional<int> j = asset.skeleton.find(s.joint);
+      const std::optional<int> j = asset.skeleton().find(s.joint);
       if (!j)
         return Error{"", 0, where + ": the skeleton has no joint \"" + s.joint + "\"",
                      ErrorCode::kNotFound, "joint"};
@@ -232,17 +234,20 @@ Status build_parameter_spaces(const Project& project, double ratio, CompileRepor
     if (!p)
       return with_code(Error{"", 0, where + ": " + p.error().message}, p.error().code,
                        p.error().field);
-    install_parameterization(asset, *p);
     rep.spaces.push_back(
-        {a, p->space.joint, p->space.time, p->locomotion, p->space.residual / asset.height});
+        {a, p->space.joint, p->space.time, p->locomotion, p->space.residual / asset.height()});
+    spaces.push_back(std::move(*p));
   }
-  return rt::validate_asset(asset, "compile");
+  if (spaces.empty()) return asset;
+  rt::AssetData data = std::move(asset).release();
+  for (const Parameterization& p : spaces) install_parameterization(data, p);
+  return rt::Asset::build(std::move(data), "compile");
 }
 
 // The asset's legs and, per frame, their contact labels
 // (offline/foot_contacts.h), labelled on each whole take at the project's
 // rate and read at each segment frame's source time.
-void label_asset_contacts(const std::vector<Motion>& clips, double ratio, rt::Asset& asset) {
+void label_asset_contacts(const std::vector<Motion>& clips, double ratio, rt::AssetData& asset) {
   asset.legs = find_legs(clips, asset.height);
   const std::size_t legs = asset.legs.size();
   asset.contacts.assign(static_cast<std::size_t>(asset.frame_count()) * legs, 0);
@@ -304,7 +309,7 @@ Result<int> largest_loop(const FatGraph& g, std::vector<int>& component) {
 // heading removed), each in the hemisphere of the frame before.
 // `headings[f]`: the smoothed heading at segment frame f.
 void append_segment_frames(const Motion& seg, const std::vector<float>& headings,
-                           rt::Asset& asset) {
+                           rt::AssetData& asset) {
   const int joints = asset.joint_count();
   const auto stride = static_cast<std::size_t>(asset.joint_stride());
   const Vec3 p0 = seg.root_translation(0);
@@ -375,7 +380,7 @@ struct EdgeCompiler {
   // Fat edge `e` into the asset: its member segments (resampled if asked),
   // their registration-curve time maps onto the reference (the longest
   // member, first of equals), and the edge itself, listed at its hub.
-  Status append_fat_edge(const FatEdge& e, int from_hub, int to_hub, rt::Asset& asset) {
+  Status append_fat_edge(const FatEdge& e, int from_hub, int to_hub, rt::AssetData& asset) {
     const FatGraph& g = project.graph;
     rt::FatEdge out;
     out.from_hub = from_hub;
@@ -502,7 +507,7 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
   const int hubs = static_cast<int>(g.hubs.size());
   rep.hub_index.assign(static_cast<std::size_t>(hubs), -1);
   rep.fat_edge_index.assign(g.fat_edges.size(), -1);
-  rt::Asset asset;
+  rt::AssetData asset;
   for (int h = 0; h < hubs; ++h) {
     if (!kept(h)) {
       ++rep.hubs_dropped;
@@ -561,12 +566,11 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
   asset.height =
       static_cast<float>(project.height > 0.0 ? project.height : measure_height(clips[0]));
   label_asset_contacts(clips, compiler.ratio, asset);
-  if (Status s = rt::validate_asset(asset, file); !s) return s.error();
-  if (options.parameterize)
-    if (Status s = build_parameter_spaces(project, compiler.ratio, rep, asset); !s)
-      return s.error();
-  if (report) *report = std::move(rep);
-  return asset;
+  Result<rt::Asset> built = rt::Asset::build(std::move(asset), file);
+  if (built && options.parameterize)
+    built = build_parameter_spaces(project, compiler.ratio, rep, std::move(*built));
+  if (built && report) *report = std::move(rep);
+  return built;
 }
 
 }  // namespace fg

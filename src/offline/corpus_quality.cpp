@@ -48,7 +48,7 @@ void append_rotation_steps(const Motion& m, std::vector<double>& steps) {
 TakeRanges measure_takes(const rt::Asset& asset, const std::vector<Motion>& takes) {
   TakeRanges r;
   r.takes = static_cast<int>(takes.size());
-  r.height = asset.height;
+  r.height = asset.height();
   std::vector<double> steps, accelerations, speeds, knee_steps;
   double speed_frames = 0.0, skate_weight = 0.0;
   for (const Motion& m : takes) {
@@ -85,12 +85,12 @@ TakeRanges measure_takes(const rt::Asset& asset, const std::vector<Motion>& take
 // the edge's last reference frame), or -1.
 int locomotion_edge(const rt::Asset& asset) {
   int best = -1;
-  for (const rt::ParameterSpace& s : asset.parameter_spaces) {
+  for (const rt::ParameterSpace& s : asset.parameter_spaces()) {
     const int e = s.fat_edge;
     const int last = asset.reference_segment(e).frame_count - 1;
     if (s.joint != 0 || std::fabs(s.time - static_cast<float>(last)) > 0.5f) continue;
-    if (best < 0 || asset.fat_edges[static_cast<std::size_t>(e)].member_count >
-                        asset.fat_edges[static_cast<std::size_t>(best)].member_count)
+    if (best < 0 || asset.fat_edges()[static_cast<std::size_t>(e)].member_count >
+                        asset.fat_edges()[static_cast<std::size_t>(best)].member_count)
       best = e;
   }
   return best;
@@ -100,10 +100,10 @@ int locomotion_edge(const rt::Asset& asset) {
 double median_step(const rt::Asset& asset, int fat_edge) {
   std::vector<double> d;
   for (const rt::Member& m : asset.edge_members(fat_edge)) {
-    const rt::Segment& s = asset.segments[static_cast<std::size_t>(m.segment)];
-    const rt::RootSample& a = asset.roots[static_cast<std::size_t>(s.first_frame)];
+    const rt::Segment& s = asset.segments()[static_cast<std::size_t>(m.segment)];
+    const rt::RootSample& a = asset.roots()[static_cast<std::size_t>(s.first_frame)];
     const rt::RootSample& b =
-        asset.roots[static_cast<std::size_t>(s.first_frame + s.frame_count - 1)];
+        asset.roots()[static_cast<std::size_t>(s.first_frame + s.frame_count - 1)];
     d.push_back(std::hypot(b.x - a.x, b.z - a.z));
   }
   return quantile(d, 0.5);
@@ -139,13 +139,13 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
   t.turn_needed_deg = t.step_m / r * 180.0 / 3.14159265358979;
   t.turn_most_deg = -1e9;
   for (const rt::Member& m : asset.edge_members(edge)) {
-    const rt::Segment& s = asset.segments[static_cast<std::size_t>(m.segment)];
+    const rt::Segment& s = asset.segments()[static_cast<std::size_t>(m.segment)];
     const double turn =
-        asset.roots[static_cast<std::size_t>(s.first_frame + s.frame_count - 1)].heading;
+        asset.roots()[static_cast<std::size_t>(s.first_frame + s.frame_count - 1)].heading;
     t.turn_most_deg = std::max(t.turn_most_deg, turn * 180.0 / 3.14159265358979);
   }
   const rt::Segment& ref = asset.reference_segment(edge);
-  const double step_s = (ref.frame_count - 1) / asset.fps;
+  const double step_s = (ref.frame_count - 1) / asset.fps();
   const int count = static_cast<int>(std::ceil(o.seconds / step_s)) + 2;
   std::vector<ScriptEvent> script;
   for (int k = 1; k <= count; ++k) {
@@ -167,7 +167,7 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
   so.seed = o.first_seed;
   so.character = o.character;
   so.character.start_edge = edge;
-  so.character.start_hub = asset.fat_edges[static_cast<std::size_t>(edge)].from_hub;
+  so.character.start_hub = asset.fat_edges()[static_cast<std::size_t>(edge)].from_hub;
   auto played = synthesize(asset, script, so, "circle of targets");
   if (!played) return played.error();
   // Measured on the file, not on the run time's state.
@@ -179,7 +179,7 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
   if (!reread) return reread.error();
   const Motion& m = *reread;
   std::vector<double> to_target, to_prediction;
-  const double h = asset.height;
+  const double h = asset.height();
   for (std::size_t k = 0; k + 1 < played->edges.size(); ++k) {
     const PlayedEdge& e = played->edges[k];
     if (!e.has_target || !e.has_expected || e.fat_edge != edge) continue;
@@ -223,20 +223,20 @@ Result<CorpusQuality> measure_corpus_quality(const rt::Asset& asset,
     return Error{"", 0, "the circle's radius must be between 0 and 1e4 metres",
                  ErrorCode::kInvalidArgument, "circle_radius"};
   for (const Motion& m : takes)
-    if (std::fabs(m.fps() - asset.fps) > 1e-6 * asset.fps)
+    if (std::fabs(m.fps() - asset.fps()) > 1e-6 * asset.fps())
       return Error{"", 0,
                    "take '" + m.source + "' is at " + std::to_string(m.fps()) +
-                       " fps, the asset at " + std::to_string(asset.fps)};
+                       " fps, the asset at " + std::to_string(asset.fps())};
   auto tick = [&](double x) {
     if (progress) progress(x);
   };
   CorpusQuality q;
-  for (int e = 0; e < static_cast<int>(asset.fat_edges.size()); ++e) {
+  for (int e = 0; e < static_cast<int>(asset.fat_edges().size()); ++e) {
     FatEdgeShape s;
     s.shortest_s = 1e300;
     for (const rt::Member& m : asset.edge_members(e)) {
       const double d =
-          (asset.segments[static_cast<std::size_t>(m.segment)].frame_count - 1) / asset.fps;
+          (asset.segments()[static_cast<std::size_t>(m.segment)].frame_count - 1) / asset.fps();
       s.shortest_s = std::min(s.shortest_s, d);
       s.longest_s = std::max(s.longest_s, d);
       ++s.members;
@@ -247,7 +247,7 @@ Result<CorpusQuality> measure_corpus_quality(const rt::Asset& asset,
   tick(0.1);
 
   SynthesisRanges& r = q.synthesis;
-  r.fps = asset.fps;
+  r.fps = asset.fps();
   r.shortest_ratio = 1e300;
   double speed_frames = 0.0, skate_weight = 0.0;
   for (int k = 0; k < o.seeds; ++k) {

@@ -164,15 +164,15 @@ ParameterFigure parameter_figure(const rt::Asset& asset, const Parameterization&
   b.text(kMargin + bar * f.scale + 6, bar_y + 4, metres(bar));
   if (!o.caption) return fig;
 
-  const std::string joint = asset.skeleton.names[static_cast<std::size_t>(s.joint)];
+  const std::string joint = asset.skeleton().names[static_cast<std::size_t>(s.joint)];
   std::ostringstream line1, line2;
   line1 << o.title << ": joint " << joint << " at reference frame " << s.time << " ("
-        << s.time / asset.fps << " s" << (p.locomotion ? ", locomotion" : "") << ")";
+        << s.time / asset.fps() << " s" << (p.locomotion ? ", locomotion" : "") << ")";
   line2.precision(3);
   line2 << p.samples.size() << " samples (" << members << " members, numbered), "
         << p.triangles.size() << " triangles, " << g << "x" << g << " grid over " << metres(du)
         << " x " << metres(dv) << "; plane residual " << metres(s.residual) << " ("
-        << 100.0 * s.residual / asset.height << "% of height)";
+        << 100.0 * s.residual / asset.height() << "% of height)";
   b.text(kMargin, bar_y + 30, line1.str(), 14.0);
   b.text(kMargin, bar_y + 50, line2.str(), 12.0);
   b.text(kMargin, bar_y + 66,

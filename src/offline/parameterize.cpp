@@ -39,7 +39,7 @@ Result<rt::Character> edge_player(const rt::Asset& asset, int fat_edge) {
 void play_to(rt::Character& c, float t) {
   // The rate of Eq. (2) is constant on each reference piece [r, r + 1], so
   // a step that ends at or before the piece's end lands where it aims.
-  const float frame = 1.0f / static_cast<float>(c.asset().fps);
+  const float frame = 1.0f / static_cast<float>(c.asset().fps());
   const std::uint64_t edge = c.edges_started();
   for (int guard = 0; guard < 1 << 16 && c.reference_frame() < t - 1e-4f; ++guard) {
     const float now = c.reference_frame();
@@ -121,7 +121,7 @@ struct Choice {
 // edges, else the joint and reference frame where the members' one-hot
 // positions spread most (largest mean squared distance from their mean).
 Result<Choice> choose_joint_and_time(const rt::Asset& asset, int fat_edge, int joint, double time) {
-  const rt::FatEdge& e = asset.fat_edges[static_cast<std::size_t>(fat_edge)];
+  const rt::FatEdge& e = asset.fat_edges()[static_cast<std::size_t>(fat_edge)];
   const int frames = asset.reference_segment(fat_edge).frame_count;
   const int joints = asset.joint_count();
   // One-hot plays of every member, positions of every joint at every
@@ -147,7 +147,7 @@ Result<Choice> choose_joint_and_time(const rt::Asset& asset, int fat_edge, int j
   travel /= e.member_count;
   turn /= e.member_count;
   Choice choice;
-  choice.locomotion = travel > kLocomotionTravel * asset.height || turn > kLocomotionTurn;
+  choice.locomotion = travel > kLocomotionTravel * asset.height() || turn > kLocomotionTurn;
   if (choice.locomotion && joint < 0 && time < 0.0) {
     choice.joint = 0;
     choice.time = static_cast<float>(frames - 1);
@@ -326,9 +326,9 @@ Status check_parameterize_request(const rt::Asset& asset, int fat_edge,
   auto fail = [](std::string m) -> Status {
     return Error{"", 0, std::move(m), ErrorCode::kInvalidArgument};
   };
-  if (fat_edge < 0 || fat_edge >= static_cast<int>(asset.fat_edges.size()))
+  if (fat_edge < 0 || fat_edge >= static_cast<int>(asset.fat_edges().size()))
     return fail("fat edge " + std::to_string(fat_edge) + " does not exist");
-  const rt::FatEdge& e = asset.fat_edges[static_cast<std::size_t>(fat_edge)];
+  const rt::FatEdge& e = asset.fat_edges()[static_cast<std::size_t>(fat_edge)];
   if (e.member_count < 2)
     return fail("fat edge " + std::to_string(fat_edge) +
                 " has one member: there is nothing to blend, so no parameter space");
@@ -733,7 +733,7 @@ Status mark_cells_that_miss(const GridSolver& s, Parameterization& out) {
 Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
                                            const ParameterizeOptions& options) {
   if (Status st = check_parameterize_request(asset, fat_edge, options); !st) return st.error();
-  const rt::FatEdge& e = asset.fat_edges[static_cast<std::size_t>(fat_edge)];
+  const rt::FatEdge& e = asset.fat_edges()[static_cast<std::size_t>(fat_edge)];
   Result<Choice> choice = choose_joint_and_time(asset, fat_edge, options.joint, options.time);
   if (!choice) return choice.error();
   Parameterization out;
@@ -763,8 +763,8 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
       space,
       static_cast<std::size_t>(e.member_count),
       options.grid,
-      options.refine_tolerance * asset.height,
-      std::max(options.refine_tolerance, options.reach_tolerance) * asset.height};
+      options.refine_tolerance * asset.height(),
+      std::max(options.refine_tolerance, options.reach_tolerance) * asset.height()};
   const std::size_t points = static_cast<std::size_t>(options.grid * options.grid);
   GridSolution grid{std::vector<std::vector<float>>(points), std::vector<char>(points, 0),
                     std::vector<char>(points, 0), std::vector<char>(points, 0)};
@@ -777,9 +777,8 @@ Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
   return out;
 }
 
-void install_parameterization(rt::Asset& asset, const Parameterization& p) {
+void install_parameterization(rt::AssetData& a, const Parameterization& p) {
   // Rebuild the tables without the edge's old space, then append the new one.
-  rt::Asset& a = asset;
   std::vector<rt::ParameterSpace> spaces;
   std::vector<rt::GridPoint> points;
   std::vector<rt::GridEntry> entries;
@@ -817,6 +816,13 @@ void install_parameterization(rt::Asset& asset, const Parameterization& p) {
   a.hull = std::move(hull);
 }
 
+Result<rt::Asset> with_parameterization(rt::Asset asset, const Parameterization& p,
+                                        const std::string& name) {
+  rt::AssetData data = std::move(asset).release();
+  install_parameterization(data, p);
+  return rt::Asset::build(std::move(data), name);
+}
+
 namespace {
 
 // Whether p's grid cell has an extrapolated corner.
@@ -827,7 +833,7 @@ bool touches_extrapolation(const rt::Asset& asset, const rt::ParameterSpace& spa
   const int g = space.grid;
   const int i = std::min(static_cast<int>(0.5f * (u + 1.0f) * static_cast<float>(g - 1)), g - 2);
   const int j = std::min(static_cast<int>(0.5f * (v + 1.0f) * static_cast<float>(g - 1)), g - 2);
-  const rt::GridPoint* grid = asset.grid_points.data() + space.first_point;
+  const rt::GridPoint* grid = asset.grid_points().data() + space.first_point;
   return grid[j * g + i].kind == 2 || grid[j * g + i + 1].kind == 2 ||
          grid[(j + 1) * g + i].kind == 2 || grid[(j + 1) * g + i + 1].kind == 2;
 }
@@ -852,16 +858,16 @@ Result<ParameterEvaluation> evaluate_parameterization(const rt::Asset& asset, in
                  ErrorCode::kInvalidArgument};
   if (targets < 1 || targets > 1000000)
     return Error{"", 0, "targets must be 1 to 1000000", ErrorCode::kInvalidArgument, "targets"};
-  const rt::FatEdge& e = asset.fat_edges[static_cast<std::size_t>(fat_edge)];
+  const rt::FatEdge& e = asset.fat_edges()[static_cast<std::size_t>(fat_edge)];
   std::vector<float> weights(static_cast<std::size_t>(e.member_count));
-  const double h = asset.height;
+  const double h = asset.height();
   std::uint64_t state = seed;
   // Random plane points over the box grown by half its size each way.
   const float du = space->u_max - space->u_min, dv = space->v_max - space->v_min;
   std::vector<double> inside, extrapolated, to_target, to_clamped, outside_distance;
   const bool any_extrapolated =
-      std::any_of(asset.grid_points.begin() + space->first_point,
-                  asset.grid_points.begin() + space->first_point + space->grid * space->grid,
+      std::any_of(asset.grid_points().begin() + space->first_point,
+                  asset.grid_points().begin() + space->first_point + space->grid * space->grid,
                   [](const rt::GridPoint& gp) { return gp.kind == 2; });
   for (int guard = 0;
        (static_cast<int>(inside.size()) < targets || static_cast<int>(to_target.size()) < targets ||
@@ -922,7 +928,7 @@ Result<ParameterEvaluation> evaluate_parameterization(const rt::Asset& asset, in
   int reachable_points = 0;
   for (int k = 0; k < space->grid * space->grid; ++k)
     reachable_points +=
-        asset.grid_points[static_cast<std::size_t>(space->first_point + k)].kind == 0;
+        asset.grid_points()[static_cast<std::size_t>(space->first_point + k)].kind == 0;
   r.reachable_grid_points = reachable_points;
   return r;
 }

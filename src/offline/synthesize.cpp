@@ -21,7 +21,7 @@ bool parse_double(std::string_view t, double& v) {
 Error no_such_edge(const rt::Asset& asset, const ScriptEvent& e, const std::string& script_file) {
   return Error{script_file, e.line,
                "no fat edge named '" + e.action.substr(0, 60) + "' (give a name or an index 0.." +
-                   std::to_string(asset.fat_edges.size() - 1) + ")"};
+                   std::to_string(asset.fat_edges().size() - 1) + ")"};
 }
 
 }  // namespace
@@ -121,26 +121,27 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
   // Fresh mixes for whichever edge starts next (the current one included:
   // a self-loop starts again at its hub).
   auto randomize_next = [&] {
-    for (int k = 0; k < static_cast<int>(asset.fat_edges.size()); ++k) {
+    for (int k = 0; k < static_cast<int>(asset.fat_edges().size()); ++k) {
       const auto w =
-          random_convex_weights(asset.fat_edges[static_cast<std::size_t>(k)].member_count, rng);
+          random_convex_weights(asset.fat_edges()[static_cast<std::size_t>(k)].member_count, rng);
       (void)ch.set_weights_at_next_start(k, w);  // valid by construction
     }
   };
   if (random_at_hubs) {
     // The first edge too: set its weights before its first frame is kept.
-    for (int k = 0; k < static_cast<int>(asset.fat_edges.size()); ++k)
+    for (int k = 0; k < static_cast<int>(asset.fat_edges().size()); ++k)
       (void)ch.set_weights(
-          k, random_convex_weights(asset.fat_edges[static_cast<std::size_t>(k)].member_count, rng));
+          k,
+          random_convex_weights(asset.fat_edges()[static_cast<std::size_t>(k)].member_count, rng));
     ch.update(0.0f);
   }
 
   const int joints = asset.joint_count();
-  const double dt = 1.0 / asset.fps;
+  const double dt = 1.0 / asset.fps();
   // Bounded: 86400 s at the asset limit of 1000 fps.
-  const int frames = static_cast<int>(frame_count_for(options.seconds, asset.fps));
+  const int frames = static_cast<int>(frame_count_for(options.seconds, asset.fps()));
   Synthesis out;
-  out.motion.skeleton = asset.skeleton;
+  out.motion.skeleton = asset.skeleton();
   out.motion.frame_time = dt;
   out.motion.resize(frames);
   out.motion.source = "synthesized";
@@ -161,7 +162,7 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
           if (e.kind == ScriptEvent::Kind::kAction)
             (void)ch.queue_action(k);
           else
-            (void)ch.set_default_action(asset.fat_edges[static_cast<std::size_t>(k)].from_hub,
+            (void)ch.set_default_action(asset.fat_edges()[static_cast<std::size_t>(k)].from_hub,
                                         k);  // the edge leaves that hub
           break;
         }
@@ -169,7 +170,7 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
           if (Status s = ch.set_weights(ch.fat_edge(), e.weights); !s)
             return Error{script_file, e.line,
                          s.error().message + " (fat edge '" +
-                             asset.fat_edges[static_cast<std::size_t>(ch.fat_edge())].name +
+                             asset.fat_edges()[static_cast<std::size_t>(ch.fat_edge())].name +
                              "' plays at this time)"};
           break;
         case ScriptEvent::Kind::kControl:
@@ -182,7 +183,7 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
           (void)ch.set_weights(
               ch.fat_edge(),
               random_convex_weights(
-                  asset.fat_edges[static_cast<std::size_t>(ch.fat_edge())].member_count, rng));
+                  asset.fat_edges()[static_cast<std::size_t>(ch.fat_edge())].member_count, rng));
           break;
       }
       if (f > 0 || (e.kind != ScriptEvent::Kind::kAction && e.kind != ScriptEvent::Kind::kDefault))
@@ -200,9 +201,9 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
       PlayedEdge played{ch.edge_start_time(), ch.fat_edge(), ch.active_members()};
       played.shortest_member_s = 1e300;
       for (const std::int32_t m : ch.active_member_indices()) {
-        const rt::Segment& seg = asset.segments[static_cast<std::size_t>(
-            asset.members[static_cast<std::size_t>(m)].segment)];
-        const double d = (seg.frame_count - 1) / asset.fps;
+        const rt::Segment& seg = asset.segments()[static_cast<std::size_t>(
+            asset.members()[static_cast<std::size_t>(m)].segment)];
+        const double d = (seg.frame_count - 1) / asset.fps();
         played.shortest_member_s = std::min(played.shortest_member_s, d);
         played.longest_member_s = std::max(played.longest_member_s, d);
       }
@@ -225,7 +226,7 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
     Vec3 root{};
     ch.pose(rot, root);
     for (int j = 0; j < joints; ++j)
-      tr[static_cast<std::size_t>(j)] = asset.skeleton.offsets[static_cast<std::size_t>(j)];
+      tr[static_cast<std::size_t>(j)] = asset.skeleton().offsets[static_cast<std::size_t>(j)];
     tr[0] = root;
     bool bad = !is_finite(root);
     for (const Quat& q : rot) bad = bad || !std::isfinite(q.w + q.x + q.y + q.z);

@@ -3,16 +3,17 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <utility>
 
 namespace fg::rt {
 
-int Asset::max_members() const {
+int AssetData::max_members() const {
   int m = 0;
   for (const FatEdge& e : fat_edges) m = std::max(m, static_cast<int>(e.member_count));
   return m;
 }
 
-int Asset::find_fat_edge(std::string_view name_or_index) const {
+int AssetData::find_fat_edge(std::string_view name_or_index) const {
   for (std::size_t k = 0; k < fat_edges.size(); ++k)
     if (!fat_edges[k].name.empty() && fat_edges[k].name == name_or_index)
       return static_cast<int>(k);
@@ -35,7 +36,7 @@ bool unit(Quat q) {
 bool finite(Vec3 v) { return is_finite(v); }
 bool unit_vector(Vec3 v) { return finite(v) && std::fabs(dot(v, v) - 1.0f) < 1e-3f; }
 
-Status validate_parameter_spaces(const Asset& a, const std::string& file) {
+Status validate_parameter_spaces(const AssetData& a, const std::string& file) {
   auto fail = [&](std::size_t s, const std::string& message) -> Status {
     return Error{file, 0, "parameter space " + std::to_string(s) + ": " + message};
   };
@@ -98,7 +99,7 @@ Status validate_parameter_spaces(const Asset& a, const std::string& file) {
 }
 
 // Legs and their contact bytes (see Leg).
-Status validate_legs(const Asset& a, const std::string& file) {
+Status validate_legs(const AssetData& a, const std::string& file) {
   auto fail = [&](std::string message) -> Status { return Error{file, 0, std::move(message)}; };
   if (a.legs.size() > static_cast<std::size_t>(kMaxLegs))
     return fail("more than " + std::to_string(kMaxLegs) + " legs");
@@ -160,7 +161,7 @@ std::string bvh_name_problem(const std::string& name) {
   return {};
 }
 
-Status validate_bounds(const Asset& a, const std::string& file) {
+Status validate_bounds(const AssetData& a, const std::string& file) {
   auto fail = [&](std::string message) -> Status { return Error{file, 0, std::move(message)}; };
   const Skeleton& s = a.skeleton;
   for (std::size_t j = 0; j < s.names.size(); ++j)
@@ -201,7 +202,7 @@ Status validate_bounds(const Asset& a, const std::string& file) {
 
 }  // namespace
 
-Status validate_asset(const Asset& a, const std::string& file) {
+Status validate_asset(const AssetData& a, const std::string& file) {
   auto fail = [&](std::string message) -> Status { return Error{file, 0, std::move(message)}; };
   if (Status s = validate_skeleton(a.skeleton); !s) return fail(s.error().message);
   if (Status s = validate_bounds(a, file); !s) return s;
@@ -290,6 +291,21 @@ Status validate_asset(const Asset& a, const std::string& file) {
     return fail("the character's height is not between 0 and 100 m");
   if (Status s = validate_legs(a, file); !s) return s;
   return validate_parameter_spaces(a, file);
+}
+
+Result<Asset> Asset::build(AssetData data, const std::string& file) {
+  if (Status s = validate_asset(data, file); !s) return s.error();
+  Asset asset;
+  asset.data_ = std::move(data);
+  asset.checked_ = true;
+  return asset;
+}
+
+AssetData Asset::release() && {
+  checked_ = false;
+  AssetData out = std::move(data_);
+  data_ = AssetData{};
+  return out;
 }
 
 }  // namespace fg::rt

@@ -133,7 +133,7 @@ static_assert(sizeof(SkeletonJointRecord) == 24 && sizeof(EndSiteRecord) == 16 &
               sizeof(GridPoint) == 16 && sizeof(GridEntry) == 8 && sizeof(PlanePoint) == 8 &&
               sizeof(Leg) == 28);
 
-void write_payload(Writer& w, const Asset& a) {
+void write_payload(Writer& w, const AssetData& a) {
   const Skeleton& s = a.skeleton;
   w.pod(static_cast<std::uint32_t>(s.joint_count()));
   for (int j = 0; j < s.joint_count(); ++j) {
@@ -173,7 +173,7 @@ void write_payload(Writer& w, const Asset& a) {
   w.array(std::span<const std::uint8_t>(a.contacts));
 }
 
-bool read_payload(Reader& r, Asset& a) {
+bool read_payload(Reader& r, AssetData& a) {
   Skeleton& s = a.skeleton;
   const std::uint32_t joints = r.count(4 + sizeof(SkeletonJointRecord));
   if (joints > static_cast<std::uint32_t>(kMaxJoints)) return false;
@@ -223,7 +223,7 @@ bool read_payload(Reader& r, Asset& a) {
 
 }  // namespace
 
-std::vector<std::uint8_t> serialize_asset(const Asset& asset) {
+std::vector<std::uint8_t> serialize_asset(const AssetData& asset) {
   Writer payload;
   write_payload(payload, asset);
   Writer file;
@@ -259,17 +259,17 @@ Result<Asset> deserialize_asset(std::span<const std::uint8_t> bytes, const std::
                 std::to_string(bytes.size() - kHeaderBytes) + " (truncated or corrupt)");
   const auto payload = bytes.subspan(kHeaderBytes);
   if (fnv1a(payload) != hash) return fail("checksum mismatch (the file is corrupt)");
-  Asset asset;
+  AssetData data;
   Reader r(payload);
-  if (!read_payload(r, asset))
-    return fail("corrupt payload (a count or string runs past its data)");
-  if (Status s = validate_asset(asset, file); !s) return s.error();
-  return asset;
+  if (!read_payload(r, data)) return fail("corrupt payload (a count or string runs past its data)");
+  return Asset::build(std::move(data), file);
 }
 
 Status save_asset(const std::string& path, const Asset& asset) {
-  if (Status s = validate_asset(asset, path); !s) return s;
-  const std::vector<std::uint8_t> bytes = serialize_asset(asset);
+  if (!asset.checked())
+    return Error{path, 0, "the asset is empty (not made by Asset::build); nothing to save",
+                 ErrorCode::kInvalidArgument, "asset"};
+  const std::vector<std::uint8_t> bytes = serialize_asset(asset.data());
   return write_file_atomically(path, [&](std::ostream& out) -> Status {
     out.write(reinterpret_cast<const char*>(bytes.data()),
               static_cast<std::streamsize>(bytes.size()));

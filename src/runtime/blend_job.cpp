@@ -21,10 +21,10 @@ std::size_t BlendJob::scratch_floats(const Asset& asset, std::size_t member_coun
 
 Status BlendJob::validate() const {
   if (!asset) return Error{"", 0, "BlendJob: no asset", ErrorCode::kInvalidArgument};
-  if (fat_edge < 0 || fat_edge >= static_cast<int>(asset->fat_edges.size()))
+  if (fat_edge < 0 || fat_edge >= static_cast<int>(asset->fat_edges().size()))
     return Error{"", 0, "BlendJob: fat edge " + std::to_string(fat_edge) + " does not exist",
                  ErrorCode::kInvalidArgument};
-  const FatEdge& e = asset->fat_edges[static_cast<std::size_t>(fat_edge)];
+  const FatEdge& e = asset->fat_edges()[static_cast<std::size_t>(fat_edge)];
   if (members.empty() || members.size() != weights.size())
     return Error{"", 0, "BlendJob: members and weights must be non-empty and of one size",
                  ErrorCode::kInvalidArgument};
@@ -70,7 +70,7 @@ Status BlendJob::validate() const {
 
 Status BlendJob::run() const {
   if (Status s = validate(); !s) return s;
-  const FatEdge& e = asset->fat_edges[static_cast<std::size_t>(fat_edge)];
+  const FatEdge& e = asset->fat_edges()[static_cast<std::size_t>(fat_edge)];
   const auto stride = static_cast<std::size_t>(asset->joint_stride());
   const std::size_t pose = 4 * stride, n = members.size();
   float* start = scratch.data();

@@ -119,10 +119,17 @@ constexpr float kSettled = 5e-4f;
 }  // namespace
 
 Result<Character> Character::create(const Asset& asset, const CharacterOptions& options) {
-  if (options.start_hub < 0 || options.start_hub >= static_cast<int>(asset.hubs.size()))
+  // Everything below indexes the asset's tables without checks; only a
+  // validated asset makes that safe.
+  if (!asset.checked())
+    return Error{"", 0,
+                 "the asset is unchecked (make it with Asset::build, load_asset or the "
+                 "compiler)",
+                 ErrorCode::kInvalidArgument, "asset"};
+  if (options.start_hub < 0 || options.start_hub >= static_cast<int>(asset.hubs().size()))
     return Error{"", 0,
                  "start hub " + std::to_string(options.start_hub) +
-                     " does not exist (the asset has " + std::to_string(asset.hubs.size()) +
+                     " does not exist (the asset has " + std::to_string(asset.hubs().size()) +
                      " hubs)",
                  ErrorCode::kInvalidArgument, "start_hub"};
   if (!(std::isfinite(options.inertialization_halflife) &&
@@ -142,7 +149,7 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   if (!is_finite(options.start_position) || !std::isfinite(options.start_heading))
     return Error{"", 0, "the start position and heading must be finite",
                  ErrorCode::kInvalidArgument, "start_position"};
-  if (options.start_edge < -1 || options.start_edge >= static_cast<int>(asset.fat_edges.size()))
+  if (options.start_edge < -1 || options.start_edge >= static_cast<int>(asset.fat_edges().size()))
     return Error{"", 0, "start edge " + std::to_string(options.start_edge) + " does not exist",
                  ErrorCode::kInvalidArgument, "start_edge"};
   for (const auto& [value, field] :
@@ -159,14 +166,14 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.joints_ = asset.joint_count();
   const auto joints = static_cast<std::size_t>(c.joints_);
   const auto members = static_cast<std::size_t>(asset.max_members());
-  c.weights_.assign(asset.members.size(), 0.0f);
-  for (const FatEdge& e : asset.fat_edges)
+  c.weights_.assign(asset.members().size(), 0.0f);
+  for (const FatEdge& e : asset.fat_edges())
     c.weights_[static_cast<std::size_t>(e.first_member + e.reference)] = 1.0f;
-  c.pending_weights_.assign(asset.members.size(), 0.0f);
-  c.pending_.assign(asset.fat_edges.size(), 0);
-  c.default_action_.resize(asset.hubs.size());
-  for (std::size_t h = 0; h < asset.hubs.size(); ++h)
-    c.default_action_[h] = asset.hubs[h].out_edges[0];
+  c.pending_weights_.assign(asset.members().size(), 0.0f);
+  c.pending_.assign(asset.fat_edges().size(), 0);
+  c.default_action_.resize(asset.hubs().size());
+  for (std::size_t h = 0; h < asset.hubs().size(); ++h)
+    c.default_action_[h] = asset.hubs()[h].out_edges[0];
   c.active_.reserve(members);
   c.active_weight_.reserve(members);
   c.sample_frame_.resize(members);
@@ -185,24 +192,24 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.control_goal_.assign(members, 0.0f);
   c.weight_speed_.assign(members, 0.0f);
   c.aim_weights_.assign(members, 0.0f);
-  c.feet_.resize(asset.legs.size());
-  for (const Leg& leg : asset.legs) {
+  c.feet_.resize(asset.legs().size());
+  for (const Leg& leg : asset.legs()) {
     // Root first, then down each leg: the path from the root to the contact
     // joint, less the joints an earlier leg already listed.
     const std::size_t start = c.ik_joints_.size();
-    for (int j = leg.contact; j >= 0; j = asset.skeleton.parents[static_cast<std::size_t>(j)])
+    for (int j = leg.contact; j >= 0; j = asset.skeleton().parents[static_cast<std::size_t>(j)])
       if (std::find(c.ik_joints_.begin(), c.ik_joints_.begin() + static_cast<std::ptrdiff_t>(start),
                     j) == c.ik_joints_.begin() + static_cast<std::ptrdiff_t>(start))
         c.ik_joints_.push_back(j);
     std::reverse(c.ik_joints_.begin() + static_cast<std::ptrdiff_t>(start), c.ik_joints_.end());
   }
-  for (std::size_t l = 0; l < asset.legs.size(); ++l)
-    for (std::size_t k = l + 1; k < asset.legs.size(); ++k)
-      for (int j = asset.legs[k].contact; j >= 0;
-           j = asset.skeleton.parents[static_cast<std::size_t>(j)])
-        c.feet_[l].moves_later_leg |= j == asset.legs[l].hip;
-  c.spaces_.resize(asset.fat_edges.size());
-  for (std::size_t k = 0; k < asset.fat_edges.size(); ++k)
+  for (std::size_t l = 0; l < asset.legs().size(); ++l)
+    for (std::size_t k = l + 1; k < asset.legs().size(); ++k)
+      for (int j = asset.legs()[k].contact; j >= 0;
+           j = asset.skeleton().parents[static_cast<std::size_t>(j)])
+        c.feet_[l].moves_later_leg |= j == asset.legs()[l].hip;
+  c.spaces_.resize(asset.fat_edges().size());
+  for (std::size_t k = 0; k < asset.fat_edges().size(); ++k)
     c.spaces_[k] = find_parameter_space(asset, static_cast<int>(k));
 
   c.start_edge(options.start_edge >= 0
@@ -219,10 +226,10 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
 
 Status Character::store_weights(int fat_edge, std::span<const float> weights,
                                 std::vector<float>& into) const {
-  if (fat_edge < 0 || fat_edge >= static_cast<int>(asset_->fat_edges.size()))
+  if (fat_edge < 0 || fat_edge >= static_cast<int>(asset_->fat_edges().size()))
     return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " does not exist",
                  ErrorCode::kInvalidArgument};
-  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
+  const FatEdge& e = asset_->fat_edges()[static_cast<std::size_t>(fat_edge)];
   if (static_cast<int>(weights.size()) != e.member_count)
     return Error{"", 0,
                  "fat edge " + std::to_string(fat_edge) + " has " + std::to_string(e.member_count) +
@@ -260,7 +267,7 @@ Status Character::set_weights(int fat_edge, std::span<const float> weights) {
 }
 
 Status Character::queue_action(int fat_edge) {
-  if (fat_edge < -1 || fat_edge >= static_cast<int>(asset_->fat_edges.size()))
+  if (fat_edge < -1 || fat_edge >= static_cast<int>(asset_->fat_edges().size()))
     return Error{"", 0, "fat edge " + std::to_string(fat_edge) + " does not exist",
                  ErrorCode::kInvalidArgument};
   queued_ = fat_edge;
@@ -268,11 +275,11 @@ Status Character::queue_action(int fat_edge) {
 }
 
 Status Character::set_default_action(int hub, int fat_edge) {
-  if (hub < 0 || hub >= static_cast<int>(asset_->hubs.size()))
+  if (hub < 0 || hub >= static_cast<int>(asset_->hubs().size()))
     return Error{"", 0, "hub " + std::to_string(hub) + " does not exist",
                  ErrorCode::kInvalidArgument};
-  if (fat_edge < 0 || fat_edge >= static_cast<int>(asset_->fat_edges.size()) ||
-      asset_->fat_edges[static_cast<std::size_t>(fat_edge)].from_hub != hub)
+  if (fat_edge < 0 || fat_edge >= static_cast<int>(asset_->fat_edges().size()) ||
+      asset_->fat_edges()[static_cast<std::size_t>(fat_edge)].from_hub != hub)
     return Error{
         "", 0,
         "fat edge " + std::to_string(fat_edge) + " does not leave hub " + std::to_string(hub),
@@ -284,7 +291,7 @@ Status Character::set_default_action(int hub, int fat_edge) {
 bool Character::apply_control(float u, float v) {
   const ParameterSpace* space = spaces_[static_cast<std::size_t>(edge_)];
   if (!space) return false;
-  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(edge_)];
+  const FatEdge& e = asset_->fat_edges()[static_cast<std::size_t>(edge_)];
   control_weights(
       *asset_, *space, u, v,
       std::span<float>(weights_.data() + e.first_member, static_cast<std::size_t>(e.member_count)));
@@ -328,7 +335,7 @@ TargetReport Character::resolve_target(int fat_edge, Vec3 world, Vec3 frame_posi
   const PlanePoint p = position_to_plane(space, local, &r.off_plane);
   PlanePoint q;
   aim(*asset_, space, p, r.u, r.v, q, r.outside);
-  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
+  const FatEdge& e = asset_->fat_edges()[static_cast<std::size_t>(fat_edge)];
   const int last = asset_->reference_segment(fat_edge).frame_count - 1;
   if (space.joint != 0 || std::fabs(space.time - static_cast<float>(last)) > 0.5f) {
     r.expected = to_world(plane_to_position(space, q));
@@ -371,7 +378,7 @@ TargetReport Character::resolve_target(int fat_edge, Vec3 world, Vec3 frame_posi
       best_u = u;
       best_v = v;
     }
-    if (error < 1e-3f * asset_->height) break;
+    if (error < 1e-3f * asset_->height()) break;
     // From the control actually used (a clamped one does not wander off).
     const PlanePoint used = control_to_plane(space, u, v);
     aimed = {used.a + ea, used.b + eb};
@@ -436,13 +443,13 @@ void Character::predicted_edge_end(Vec3& position, float& heading) const {
 }
 
 float Character::reference_speed() const {
-  return reference_rate() * static_cast<float>(asset_->fps);
+  return reference_rate() * static_cast<float>(asset_->fps());
 }
 
-int Character::hub() const { return asset_->fat_edges[static_cast<std::size_t>(edge_)].from_hub; }
+int Character::hub() const { return asset_->fat_edges()[static_cast<std::size_t>(edge_)].from_hub; }
 
 void Character::rebuild_active() {
-  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(edge_)];
+  const FatEdge& e = asset_->fat_edges()[static_cast<std::size_t>(edge_)];
   active_.clear();
   active_weight_.clear();
   extrapolating_ = false;
@@ -467,7 +474,7 @@ void Character::start_edge(int fat_edge, bool transition) {
   ref_last_ = asset_->reference_segment(edge_).frame_count - 1;
   if (pending_[static_cast<std::size_t>(edge_)]) {
     pending_[static_cast<std::size_t>(edge_)] = 0;
-    const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(edge_)];
+    const FatEdge& e = asset_->fat_edges()[static_cast<std::size_t>(edge_)];
     std::copy_n(pending_weights_.begin() + e.first_member, e.member_count,
                 weights_.begin() + e.first_member);
   }
@@ -543,8 +550,8 @@ Event& Character::raise(EventType type, int fat_edge, int hub) {
 }
 
 int Character::next_edge() const {
-  const int to = asset_->fat_edges[static_cast<std::size_t>(edge_)].to_hub;
-  if (queued_ >= 0 && asset_->fat_edges[static_cast<std::size_t>(queued_)].from_hub == to)
+  const int to = asset_->fat_edges()[static_cast<std::size_t>(edge_)].to_hub;
+  if (queued_ >= 0 && asset_->fat_edges()[static_cast<std::size_t>(queued_)].from_hub == to)
     return queued_;
   return default_action_[static_cast<std::size_t>(to)];
 }
@@ -556,13 +563,13 @@ float Character::reference_rate() const {
 float Character::rate_on_piece(int r) const {
   // Reference frames per output frame on piece [r, r + 1], where member i's
   // time map has slope sᵢ = dFᵢ/dT (its frames per reference frame).
-  const float* maps = asset_->time_maps.data();
+  const float* maps = asset_->time_maps().data();
   if (options_.timing == BlendTiming::kPaperEq2) {
     // Eq. (2): dT = Σ wᵢ (dT/dFᵢ) dt.
     float rate = 0.0f, slowest = INFINITY;
     for (std::size_t k = 0; k < active_.size(); ++k) {
       const float* map =
-          maps + asset_->members[static_cast<std::size_t>(active_[k])].time_map_first;
+          maps + asset_->members()[static_cast<std::size_t>(active_[k])].time_map_first;
       rate += active_weight_[k] / (map[r + 1] - map[r]);
       slowest = std::min(slowest, 1.0f / (map[r + 1] - map[r]));
     }
@@ -574,7 +581,8 @@ float Character::rate_on_piece(int r) const {
   // members' (BlendTiming::kMemberDurations).
   float frames = 0.0f, shortest = INFINITY;
   for (std::size_t k = 0; k < active_.size(); ++k) {
-    const float* map = maps + asset_->members[static_cast<std::size_t>(active_[k])].time_map_first;
+    const float* map =
+        maps + asset_->members()[static_cast<std::size_t>(active_[k])].time_map_first;
     const float s = map[r + 1] - map[r];
     frames += active_weight_[k] * s;
     shortest = std::min(shortest, s);
@@ -592,8 +600,8 @@ struct RootAt {
 };
 
 inline RootAt root_at(const Asset& a, std::int32_t frame, float b) {
-  const RootSample& p = a.roots[static_cast<std::size_t>(frame)];
-  const RootSample& q = a.roots[static_cast<std::size_t>(frame) + 1];
+  const RootSample& p = a.roots()[static_cast<std::size_t>(frame)];
+  const RootSample& q = a.roots()[static_cast<std::size_t>(frame) + 1];
   auto mix = [b](float u, float v) { return u + b * (v - u); };
   return {mix(p.x, q.x),
           mix(p.z, q.z),
@@ -642,7 +650,7 @@ void Character::root_delta(float t0, float t1, float& dx, float& dz, float& dh) 
 Vec3 Character::edge_root_landing(int fat_edge, std::span<const float> weights) const {
   // Integrated as update() integrates: reference piece by piece, each
   // piece's blended displacement turned by the heading reached so far.
-  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(fat_edge)];
+  const FatEdge& e = asset_->fat_edges()[static_cast<std::size_t>(fat_edge)];
   const int last = asset_->reference_segment(fat_edge).frame_count - 1;
   float x = 0.0f, z = 0.0f, heading = 0.0f;
   for (int r = 0; r < last; ++r) {
@@ -706,7 +714,7 @@ void Character::decay_offsets(float dt) {
 void Character::follow_control(float dt) {
   const ParameterSpace* space = spaces_[static_cast<std::size_t>(edge_)];
   if (!control_on_ || control_settled_ || !space) return;
-  const FatEdge& e = asset_->fat_edges[static_cast<std::size_t>(edge_)];
+  const FatEdge& e = asset_->fat_edges()[static_cast<std::size_t>(edge_)];
   const auto n = static_cast<std::size_t>(e.member_count);
   control_weights(*asset_, *space, control_u_, control_v_,
                   std::span<float>(control_goal_.data(), n));
@@ -738,11 +746,11 @@ void Character::follow_control(float dt) {
 
 void Character::transition() {
   const int next = next_edge();
-  raise(EventType::kHubReached, edge_, asset_->fat_edges[static_cast<std::size_t>(edge_)].to_hub);
+  raise(EventType::kHubReached, edge_, asset_->fat_edges()[static_cast<std::size_t>(edge_)].to_hub);
   if (next == queued_) {
     queued_ = -1;
     Event& action = raise(EventType::kActionStarted, next,
-                          asset_->fat_edges[static_cast<std::size_t>(next)].from_hub);
+                          asset_->fat_edges()[static_cast<std::size_t>(next)].from_hub);
     action.edge_serial = edges_started_ + 1;  // the serial its edge is about to get
   }
   const bool inertialize = options_.inertialization_halflife > 0.0f;
@@ -752,7 +760,7 @@ void Character::transition() {
   }
   // The outgoing edge at its end and half a frame before, the incoming one
   // at its start and half a frame after: the poses and velocities at the hub.
-  const float step_s = 0.5f / static_cast<float>(asset_->fps);
+  const float step_s = 0.5f / static_cast<float>(asset_->fps());
   float h_a = 0.0f, h_a0 = 0.0f, h_b = 0.0f, h_b1 = 0.0f;
   const float back = std::min(0.5f * reference_rate(), static_cast<float>(ref_last_));
   blend_pose(static_cast<float>(ref_last_), raw_.data(), scratch_a_.data(), h_a, 2);
@@ -786,7 +794,7 @@ void Character::update(float dt) {
   if (!events_from_create_) event_count_ = events_dropped_ = 0;
   events_from_create_ = first_frame_;  // create()'s own update(0) keeps them
   event_time_ = 0.0f;
-  const float fps = static_cast<float>(asset_->fps);
+  const float fps = static_cast<float>(asset_->fps());
   float frames_left = dt * fps;
   // Every member's time map is linear between reference frames, so Eq. (2)
   // has a constant rate on each piece [r, r + 1]: integrate it exactly,
@@ -877,7 +885,7 @@ Status Character::set_root(Vec3 floor_position, float heading) {
 }
 
 void Character::leg_globals() {
-  const Skeleton& s = asset_->skeleton;
+  const Skeleton& s = asset_->skeleton();
   for (std::int32_t j : ik_joints_) {
     const auto u = static_cast<std::size_t>(j);
     globals_[u] = j == 0 ? Transform{rotations_[0], root_position_}
@@ -912,20 +920,20 @@ void Character::lock_feet(float dt) {
     float c = 0.0f;
     for (std::size_t k = 0; k < active_.size(); ++k) {
       const std::size_t f = static_cast<std::size_t>(sample_frame_[k]) * legs + l;
-      const float c0 = a.contacts[f], c1 = a.contacts[f + legs];
+      const float c0 = a.contacts()[f], c1 = a.contacts()[f + legs];
       c += active_weight_[k] * (c0 + sample_fraction_[k] * (c1 - c0));
     }
     feet_[l].contact = c;
   }
   leg_globals();
-  const float unlock = options_.foot_unlock_distance * a.height;
+  const float unlock = options_.foot_unlock_distance * a.height();
   // Two springs: the release's, and the touch-down glide's.
   const float y_free = 2.0f * 0.69314718f / options_.foot_release_halflife;
   const float y_plant = 2.0f * 0.69314718f / options_.foot_plant_halflife;
   const float e_free = std::exp(-y_free * dt), e_plant = std::exp(-y_plant * dt);
   for (std::size_t l = 0; l < legs; ++l) {
     Foot& foot = feet_[l];
-    const Leg& leg = a.legs[l];
+    const Leg& leg = a.legs()[l];
     const Vec3 blend = globals_[static_cast<std::size_t>(leg.contact)].translation;
     const bool wants = options_.foot_locking && foot.contact >= 0.5f;
     if (!wants) foot.armed = true;
@@ -973,7 +981,7 @@ void Character::lock_feet(float dt) {
       // Along the floor only (the lock holds no height).
       const Vec3 shown_velocity = velocity + foot.offset_velocity;
       Vec3 glide{shown_velocity.x / y_plant, 0.0f, shown_velocity.z / y_plant};
-      const float most = kMostGlide * a.height;
+      const float most = kMostGlide * a.height();
       if (length(glide) > most) glide = glide * (most / length(glide));
       // The height keeps its release offset and velocity (see above).
       foot.planted = true;
@@ -987,8 +995,8 @@ void Character::lock_feet(float dt) {
     const Vec3 shown = foot.planted ? foot.lock + foot.offset : blend + foot.offset;
     // A released foot back on the blend within a millimetre (and slow) is
     // the blend's again: no IK until its next touch-down.
-    if (!foot.planted && length(foot.offset) < kSettled * a.height &&
-        length(foot.offset_velocity) < kSettled * a.height * y_free) {
+    if (!foot.planted && length(foot.offset) < kSettled * a.height() &&
+        length(foot.offset_velocity) < kSettled * a.height() * y_free) {
       foot.offset = foot.offset_velocity = Vec3{};
       continue;
     }

@@ -22,7 +22,7 @@ Status ForwardKinematicsJob::run() const {
   if (Status s = validate(); !s) return s;
   // The root's translation is its world position; every other joint sits at
   // its rest offset.
-  const Skeleton& s = asset->skeleton;
+  const Skeleton& s = asset->skeleton();
   out[0] = {rotations[0], root_position};
   for (std::size_t j = 1; j < rotations.size(); ++j)
     out[j] =

@@ -9,7 +9,7 @@
 namespace fg::rt {
 
 const ParameterSpace* find_parameter_space(const Asset& asset, int fat_edge) {
-  for (const ParameterSpace& s : asset.parameter_spaces)
+  for (const ParameterSpace& s : asset.parameter_spaces())
     if (s.fat_edge == fat_edge) return &s;
   return nullptr;
 }
@@ -40,7 +40,7 @@ PlanePoint position_to_plane(const ParameterSpace& space, Vec3 position, float* 
 
 PlanePoint nearest_hull_point(const Asset& asset, const ParameterSpace& space, PlanePoint p,
                               float& distance) {
-  const PlanePoint* hull = asset.hull.data() + space.first_hull;
+  const PlanePoint* hull = asset.hull().data() + space.first_hull;
   const int n = space.hull_count;
   if (n == 1) {
     distance = std::hypot(p.a - hull[0].a, p.b - hull[0].b);
@@ -81,7 +81,7 @@ bool is_reachable(const Asset& asset, const ParameterSpace& space, PlanePoint p)
   const float gv = 0.5f * (v + 1.0f) * static_cast<float>(g - 1);
   const int i = std::min(static_cast<int>(gu), g - 2);
   const int j = std::min(static_cast<int>(gv), g - 2);
-  const GridPoint* grid = asset.grid_points.data() + space.first_point;
+  const GridPoint* grid = asset.grid_points().data() + space.first_point;
   return grid[j * g + i].kind != 1 && grid[j * g + i + 1].kind != 1 &&
          grid[(j + 1) * g + i].kind != 1 && grid[(j + 1) * g + i + 1].kind != 1;
 }
@@ -95,7 +95,7 @@ void aim(const Asset& asset, const ParameterSpace& space, PlanePoint p, float& u
     return;
   }
   const int g = space.grid;
-  const GridPoint* grid = asset.grid_points.data() + space.first_point;
+  const GridPoint* grid = asset.grid_points().data() + space.first_point;
   int best = -1;
   float best_d = INFINITY;
   for (int pass = 0; pass < 2 && best < 0; ++pass)  // reachable points first
@@ -134,8 +134,8 @@ void control_weights(const Asset& asset, const ParameterSpace& space, float u, f
   for (int c = 0; c < 4; ++c) {
     if (corner[c] == 0.0f) continue;
     const GridPoint& point =
-        asset.grid_points[static_cast<std::size_t>(space.first_point + index[c])];
-    const GridEntry* e = asset.grid_entries.data() + point.first;
+        asset.grid_points()[static_cast<std::size_t>(space.first_point + index[c])];
+    const GridEntry* e = asset.grid_entries().data() + point.first;
     for (int k = 0; k < point.count; ++k)
       weights[static_cast<std::size_t>(e[k].member)] += corner[c] * e[k].weight;
   }

@@ -54,8 +54,8 @@ float blend_members(const Asset& asset, const std::int32_t* members, const float
   float h = 0.0f;
   for (std::size_t k = 0; k < count; ++k) {
     locate(asset, members[k], t, ref_last, frames[k], fractions[k]);
-    const RootSample& p = asset.roots[static_cast<std::size_t>(frames[k])];
-    const RootSample& q = asset.roots[static_cast<std::size_t>(frames[k]) + 1];
+    const RootSample& p = asset.roots()[static_cast<std::size_t>(frames[k])];
+    const RootSample& q = asset.roots()[static_cast<std::size_t>(frames[k]) + 1];
     h += weights[k] * (p.height + fractions[k] * (q.height - p.height));
   }
   // Consecutive frames of a segment share a hemisphere (the compiler makes
@@ -66,7 +66,8 @@ float blend_members(const Asset& asset, const std::int32_t* members, const float
   for (int it = 0; it < iterations; ++it) {
     std::fill(accumulator, accumulator + frame_floats, 0.0f);
     for (std::size_t k = 0; k < count; ++k) {
-      const float* a = asset.rotations.data() + static_cast<std::size_t>(frames[k]) * frame_floats;
+      const float* a =
+          asset.rotations().data() + static_cast<std::size_t>(frames[k]) * frame_floats;
       accumulate_member(a, a + frame_floats, fractions[k], weights[k], v, accumulator, stride);
     }
     normalize_all(accumulator, out, stride);

@@ -15,9 +15,9 @@ namespace fg::rt::detail {
 // frame index and a fraction towards the next frame.
 inline void locate(const Asset& a, int m, float t, int ref_last, std::int32_t& frame,
                    float& fraction) {
-  const Member& mem = a.members[static_cast<std::size_t>(m)];
-  const Segment& seg = a.segments[static_cast<std::size_t>(mem.segment)];
-  const float* map = a.time_maps.data() + mem.time_map_first;
+  const Member& mem = a.members()[static_cast<std::size_t>(m)];
+  const Segment& seg = a.segments()[static_cast<std::size_t>(mem.segment)];
+  const float* map = a.time_maps().data() + mem.time_map_first;
   const int r = std::min(static_cast<int>(t), ref_last - 1);
   const float f = map[r] + (t - static_cast<float>(r)) * (map[r + 1] - map[r]);
   const int k = std::clamp(static_cast<int>(f), 0, seg.frame_count - 2);

@@ -190,7 +190,7 @@ TEST_F(CliHardening, CraftedAssetsAreRefusedInOneLine) {
   auto asset = rt::load_asset(path("walk.fg"));
   ASSERT_TRUE(asset) << asset.error().to_string();
   auto craft = [&](const std::string& name, auto change) {
-    rt::Asset a = *asset;
+    rt::AssetData a = asset->data();
     change(a);
     const std::vector<std::uint8_t> bytes = rt::serialize_asset(a);
     std::ofstream(path(name), std::ios::binary)
@@ -200,15 +200,15 @@ TEST_F(CliHardening, CraftedAssetsAreRefusedInOneLine) {
   };
   const std::vector<std::pair<std::string, std::string>> crafted = {
       {craft("huge.fg",
-             [](rt::Asset& a) {
+             [](rt::AssetData& a) {
                for (std::size_t f = 0; f < a.roots.size(); ++f)
                  a.roots[f].x = f % 2 ? 3e38f : -3e38f;
              }),
        "root sample"},
-      {craft("newline.fg", [](rt::Asset& a) { a.skeleton.names[1] = "a\nb"; }), "joint 1"},
-      {craft("long.fg", [](rt::Asset& a) { a.skeleton.names[1] = std::string(300, 'n'); }),
+      {craft("newline.fg", [](rt::AssetData& a) { a.skeleton.names[1] = "a\nb"; }), "joint 1"},
+      {craft("long.fg", [](rt::AssetData& a) { a.skeleton.names[1] = std::string(300, 'n'); }),
        "256 bytes"},
-      {craft("far.fg", [](rt::Asset& a) { a.skeleton.offsets[1].x = 2e9f; }), "offset"}};
+      {craft("far.fg", [](rt::AssetData& a) { a.skeleton.offsets[1].x = 2e9f; }), "offset"}};
   for (const auto& [file, needle] : crafted) {
     expect_one_line(run_cli("synth " + file + " -o " + shq(path("c.bvh"))), 1, needle);
     expect_one_line(run_cli("evaluate-param " + file), 1, needle);

@@ -49,7 +49,7 @@ const std::vector<std::uint8_t>& base_asset() {
     project.graph = *graph;
     auto asset = fg::compile_project(project, clips, *features, {});
     if (!asset) std::abort();
-    return fg::rt::serialize_asset(*asset);
+    return fg::rt::serialize_asset(asset->data());
   }();
   return bytes;
 }

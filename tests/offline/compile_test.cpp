@@ -46,8 +46,8 @@ TEST(Compile, DropsHubsACharacterCouldNotLeave) {
   CompileReport report;
   auto asset = compile_project(c.project, c.clips, *features, {}, &report);
   ASSERT_TRUE(asset) << asset.error().to_string();
-  EXPECT_EQ(asset->hubs.size(), 1u);
-  EXPECT_EQ(asset->fat_edges.size(), 1u);
+  EXPECT_EQ(asset->hubs().size(), 1u);
+  EXPECT_EQ(asset->fat_edges().size(), 1u);
   EXPECT_EQ(report.hubs_dropped, 1);
   EXPECT_EQ(report.fat_edges_dropped, 1);
   EXPECT_EQ(report.segments_dropped, 1);
@@ -89,7 +89,7 @@ TEST(Compile, OtherRatesResampleSegmentsAndTimeMaps) {
   o.fps = 60.0;
   auto fast = compile_project(c.project, c.clips, *features, o);
   ASSERT_TRUE(fast) << fast.error().to_string();
-  EXPECT_EQ(fast->fps, 60.0);
+  EXPECT_EQ(fast->fps(), 60.0);
   // About twice the frames per segment.
   const double ratio = double(fast->frame_count()) / double(c.asset.frame_count());
   EXPECT_NEAR(ratio, 2.0, 0.05);
@@ -142,14 +142,14 @@ TEST(Compile, StaticRootAboveTheHipsGivesTheSameAsset) {
   ASSERT_EQ(wrapped->motion.joint_count(), original->motion.joint_count() + 1);
   const test::CompiledCorpus a = test::compile_clips({original->motion}, {file});
   const test::CompiledCorpus b = test::compile_clips({wrapped->motion}, {file});
-  EXPECT_EQ(b.asset.skeleton.names, a.asset.skeleton.names);
-  ASSERT_EQ(b.asset.fat_edges.size(), a.asset.fat_edges.size());
+  EXPECT_EQ(b.asset.skeleton().names, a.asset.skeleton().names);
+  ASSERT_EQ(b.asset.fat_edges().size(), a.asset.fat_edges().size());
   ASSERT_EQ(b.asset.frame_count(), a.asset.frame_count());
-  ASSERT_EQ(b.asset.rotations.size(), a.asset.rotations.size());
+  ASSERT_EQ(b.asset.rotations().size(), a.asset.rotations().size());
   double worst_root = 0.0, worst_rotation = 0.0;
   for (int f = 0; f < a.asset.frame_count(); ++f) {
-    const rt::RootSample& p = a.asset.roots[static_cast<std::size_t>(f)];
-    const rt::RootSample& q = b.asset.roots[static_cast<std::size_t>(f)];
+    const rt::RootSample& p = a.asset.roots()[static_cast<std::size_t>(f)];
+    const rt::RootSample& q = b.asset.roots()[static_cast<std::size_t>(f)];
     worst_root = std::max({worst_root, double(std::fabs(p.x - q.x)), double(std::fabs(p.z - q.z)),
                            double(std::fabs(p.heading - q.heading)),
                            double(std::fabs(p.height - q.height))});
@@ -183,10 +183,10 @@ TEST(Compile, HeadingsFaceWhereTheWalkGoes) {
   const rt::Asset& a = c.asset;
   int straight = 0;
   double left_turn = 0.0, right_turn = 0.0;
-  for (const rt::Segment& s : a.segments) {
+  for (const rt::Segment& s : a.segments()) {
     const rt::RootSample& end =
-        a.roots[static_cast<std::size_t>(s.first_frame + s.frame_count - 1)];
-    const std::string& clip = a.clip_names[static_cast<std::size_t>(s.clip)];
+        a.roots()[static_cast<std::size_t>(s.first_frame + s.frame_count - 1)];
+    const std::string& clip = a.clip_names()[static_cast<std::size_t>(s.clip)];
     const double deg = 180.0 / 3.14159265358979;
     if (clip == "16_21_1" && std::hypot(end.x, end.z) > 1.0) {
       ++straight;
@@ -211,7 +211,7 @@ TEST(Synthesize, RealWalkOfSixtySecondsIsCleanSmoothAndGrounded) {
   ASSERT_TRUE(m) << m.error().to_string();
   std::vector<Motion> clips{m->motion};
   const test::CompiledCorpus c = test::compile_clips(clips, {file});
-  ASSERT_EQ(c.asset.fat_edges.size(), 1u);
+  ASSERT_EQ(c.asset.fat_edges().size(), 1u);
   SynthesisOptions o;
   o.seconds = 60.0;
   o.seed = 5;
@@ -251,8 +251,8 @@ TEST(Synthesize, RealTennisPlaysQueuedSwingsAndWaitsInOrder) {
   const test::CompiledCorpus c = test::compile_clips(std::move(clips), std::move(names));
   const rt::Asset& a = c.asset;
   // Fat edge 0 is the swing group, 1 the short wait (docs/graph.md).
-  ASSERT_GE(a.fat_edges.size(), 3u);
-  ASSERT_EQ(a.fat_edges[0].from_hub, a.fat_edges[1].from_hub);
+  ASSERT_GE(a.fat_edges().size(), 3u);
+  ASSERT_EQ(a.fat_edges()[0].from_hub, a.fat_edges()[1].from_hub);
   const std::vector<int> wanted{1, 0, 1, 1, 2, 1};
   std::string script;
   for (std::size_t i = 0; i < wanted.size(); ++i)
@@ -274,8 +274,8 @@ TEST(Synthesize, RealTennisPlaysQueuedSwingsAndWaitsInOrder) {
     EXPECT_EQ(s->edges[next].fat_edge, wanted[i]) << "request " << i << " at " << t << " s";
     // Every edge starts at a hub: the one the previous edge ended at.
     if (next > 0) {
-      EXPECT_EQ(a.fat_edges[static_cast<std::size_t>(s->edges[next].fat_edge)].from_hub,
-                a.fat_edges[static_cast<std::size_t>(s->edges[next - 1].fat_edge)].to_hub);
+      EXPECT_EQ(a.fat_edges()[static_cast<std::size_t>(s->edges[next].fat_edge)].from_hub,
+                a.fat_edges()[static_cast<std::size_t>(s->edges[next - 1].fat_edge)].to_hub);
     }
   }
 }

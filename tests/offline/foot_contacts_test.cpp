@@ -23,22 +23,22 @@ std::string name(const Skeleton& s, int j) { return s.names[static_cast<std::siz
 TEST(FootContacts, TheSyntheticWalkHasTwoLegsThatTakeTurns) {
   const test::CompiledCorpus c = test::synthetic_walk_asset();
   const rt::Asset& a = c.asset;
-  ASSERT_EQ(a.legs.size(), 2u);
-  const Skeleton& s = a.skeleton;
-  for (const rt::Leg& l : a.legs) {
+  ASSERT_EQ(a.legs().size(), 2u);
+  const Skeleton& s = a.skeleton();
+  for (const rt::Leg& l : a.legs()) {
     const std::string side = name(s, l.contact).substr(0, name(s, l.contact).size() - 7);
     EXPECT_EQ(name(s, l.contact), side + "ToeBase");
     EXPECT_EQ(name(s, l.ankle), side + "Foot");
     EXPECT_EQ(name(s, l.knee), side + "Leg");
     EXPECT_EQ(name(s, l.hip), side + "UpLeg");
   }
-  ASSERT_EQ(a.contacts.size(), static_cast<std::size_t>(a.frame_count()) * 2u);
+  ASSERT_EQ(a.contacts().size(), static_cast<std::size_t>(a.frame_count()) * 2u);
   // A walk: each foot planted for roughly half the time, and at every
   // moment at least one foot on the floor nearly always.
   long planted[2] = {0, 0}, neither = 0;
   for (int f = 0; f < a.frame_count(); ++f) {
-    const std::uint8_t l = a.contacts[static_cast<std::size_t>(f) * 2];
-    const std::uint8_t r = a.contacts[static_cast<std::size_t>(f) * 2 + 1];
+    const std::uint8_t l = a.contacts()[static_cast<std::size_t>(f) * 2];
+    const std::uint8_t r = a.contacts()[static_cast<std::size_t>(f) * 2 + 1];
     planted[0] += l;
     planted[1] += r;
     neither += (l == 0 && r == 0) ? 1 : 0;
@@ -97,8 +97,9 @@ TEST(FootContacts, RealWalkWithLockingPlantsFeetWithoutKneePops) {
   auto m = import_motion(file, test::import_at_fps(30.0));
   ASSERT_TRUE(m) << m.error().to_string();
   const test::CompiledCorpus c = test::compile_clips({m->motion}, {file});
-  ASSERT_EQ(c.asset.legs.size(), 2u);
-  EXPECT_EQ(name(c.asset.skeleton, c.asset.legs[0].knee).find("Leg") != std::string::npos, true);
+  ASSERT_EQ(c.asset.legs().size(), 2u);
+  EXPECT_EQ(name(c.asset.skeleton(), c.asset.legs()[0].knee).find("Leg") != std::string::npos,
+            true);
   SynthesisOptions o;
   o.seconds = 60.0;
   o.seed = 5;

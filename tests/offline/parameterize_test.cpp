@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/io/bvh_reader.h"
 #include "fatgraph/io/bvh_writer.h"
-#include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/parameter_settings.h"
 #include "fatgraph/offline/random.h"
@@ -51,14 +51,14 @@ void print_stats(const char* what, const ParameterEvaluation& r) {
 
 TEST(Parameterize, SyntheticWalkIsLocomotionOnAFlatPlaneAndReachesTargets) {
   const test::CompiledCorpus c = test::synthetic_walk_asset();
-  ASSERT_EQ(c.asset.fat_edges.size(), 1u);
+  ASSERT_EQ(c.asset.fat_edges().size(), 1u);
   const rt::ParameterSpace* s = rt::find_parameter_space(c.asset, 0);
   ASSERT_NE(s, nullptr) << "compile builds the space by default";
   EXPECT_EQ(s->joint, 0);  // the root, at the end of the edge
   EXPECT_FLOAT_EQ(s->time, static_cast<float>(c.asset.reference_segment(0).frame_count - 1));
   EXPECT_GT(std::fabs(s->normal.y), 0.95f);  // step ends lie on the floor plane
   EXPECT_GT(s->axis_v.z, 0.95f);             // v is forward
-  EXPECT_LT(s->residual / c.asset.height, 0.01f);
+  EXPECT_LT(s->residual / c.asset.height(), 0.01f);
   auto r = evaluate_parameterization(c.asset, 0, 150);
   ASSERT_TRUE(r) << r.error().to_string();
   print_stats("synthetic walk", *r);
@@ -85,11 +85,10 @@ TEST(Parameterize, ExtrapolationReachesFurtherAndPlaysCleanly) {
   }
   EXPECT_GT(extrapolated, 0);
   EXPECT_GT(negative, 0);
-  rt::Asset a = c.asset;
-  const auto plain = evaluate_parameterization(a, 0, 150);
-  install_parameterization(a, *p);
-  ASSERT_TRUE(rt::validate_asset(a, "extrapolated"));
-  auto r = evaluate_parameterization(a, 0, 150);
+  const auto plain = evaluate_parameterization(c.asset, 0, 150);
+  auto a = with_parameterization(c.asset, *p, "extrapolated");
+  ASSERT_TRUE(a) << a.error().to_string();
+  auto r = evaluate_parameterization(*a, 0, 150);
   ASSERT_TRUE(r && plain);
   print_stats("synthetic walk, extrapolated", *r);
   std::printf(
@@ -112,7 +111,7 @@ TEST(Parameterize, ExtrapolationReachesFurtherAndPlaysCleanly) {
   }
   SynthesisOptions so;
   so.seconds = 21.0;
-  auto s = synthesize(a, script, so);
+  auto s = synthesize(*a, script, so);
   ASSERT_TRUE(s) << s.error().to_string();
   EXPECT_EQ(s->nan_frames, 0);
   const MotionQuality q = measure_quality(s->motion);
@@ -149,11 +148,10 @@ TEST(Parameterize, ChosenJointAndTimeAreKeptAndDeterministic) {
   ASSERT_EQ(a->grid_entries.size(), b->grid_entries.size());
   for (std::size_t k = 0; k < a->grid_entries.size(); ++k)
     EXPECT_EQ(a->grid_entries[k].weight, b->grid_entries[k].weight);
-  rt::Asset copy = c.asset;
-  install_parameterization(copy, *a);
-  EXPECT_TRUE(rt::validate_asset(copy, "installed"));
-  EXPECT_EQ(copy.parameter_spaces.size(), 1u);  // replaced, not added
-  EXPECT_EQ(rt::find_parameter_space(copy, 0)->joint, 3);
+  auto copy = with_parameterization(c.asset, *a, "installed");
+  ASSERT_TRUE(copy) << copy.error().to_string();
+  EXPECT_EQ(copy->parameter_spaces().size(), 1u);  // replaced, not added
+  EXPECT_EQ(rt::find_parameter_space(*copy, 0)->joint, 3);
 }
 
 TEST(Parameterize, RealWalkReachesTargetsWithinOnePercentOfHeight) {
@@ -201,7 +199,7 @@ TEST(Parameterize, RealKickAndSwingEdgesReachTargetsWithinOnePercentOfHeight) {
       auto r = evaluate_parameterization(c.asset, k, 200);
       ASSERT_TRUE(r) << r.error().to_string();
       const std::string what = std::string(corpus.name) + " edge " + std::to_string(k) + " (" +
-                               c.asset.skeleton.names[static_cast<std::size_t>(s->joint)] + ")";
+                               c.asset.skeleton().names[static_cast<std::size_t>(s->joint)] + ")";
       print_stats(what.c_str(), *r);
       EXPECT_GE(r->inside.count, 200) << k;
       EXPECT_LT(r->inside.mean, 0.01) << k;
@@ -211,12 +209,12 @@ TEST(Parameterize, RealKickAndSwingEdgesReachTargetsWithinOnePercentOfHeight) {
     // The swing (edge 1, what the demo queues as one) by the hand, at the
     // time the hand spreads most (the automatic choice takes the toes).
     ParameterizeOptions o;
-    o.joint = *c.asset.skeleton.find("RightHand");
+    o.joint = *c.asset.skeleton().find("RightHand");
     auto p = parameterize_edge(c.asset, 1, o);
     ASSERT_TRUE(p) << p.error().to_string();
-    rt::Asset hand = c.asset;
-    install_parameterization(hand, *p);
-    auto r = evaluate_parameterization(hand, 1, 200);
+    auto hand = with_parameterization(c.asset, *p, "hand");
+    ASSERT_TRUE(hand) << hand.error().to_string();
+    auto r = evaluate_parameterization(*hand, 1, 200);
     ASSERT_TRUE(r) << r.error().to_string();
     const std::string what = "SNU tennis swing edge 1 (RightHand, frame " +
                              std::to_string(static_cast<int>(p->space.time)) + ")";
@@ -272,7 +270,7 @@ TEST(Parameterize, SynthesizedWalkFollowsWorldTargetsMeasuredOnTheWrittenBvh) {
     ASSERT_TRUE(ch->set_target(targets[0], true));
     ch->update(0.0f);
     for (int f = 1; static_cast<int>(targets.size()) < kSteps && f < 100000; ++f) {
-      ch->update(static_cast<float>(1.0 / a.fps));
+      ch->update(static_cast<float>(1.0 / a.fps()));
       if (!ch->has_pending_target()) {
         Vec3 end;
         float heading;
@@ -307,7 +305,7 @@ TEST(Parameterize, SynthesizedWalkFollowsWorldTargetsMeasuredOnTheWrittenBvh) {
     if (!e.has_target) continue;
     const Vec3 reached = root_at(*back, synth->edges[k + 1].start);
     // Written in metres (the writer's default unit), read back as written.
-    const double d = length(reached - e.target) / a.height;
+    const double d = length(reached - e.target) / a.height();
     sum += d;
     worst = std::max(worst, d);
     ++measured;

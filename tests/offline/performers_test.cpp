@@ -202,20 +202,20 @@ TEST_F(Performers, CompilerPlaysEveryActorOnTheCharacterSkeleton) {
 
   auto asset = compile_project(project_, raw_, *features);
   ASSERT_TRUE(asset) << asset.error().to_string();
-  EXPECT_EQ(asset->skeleton.names, character->names);
+  EXPECT_EQ(asset->skeleton().names, character->names);
   for (int j = 0; j < character->joint_count(); ++j) {
-    const Vec3 a = asset->skeleton.offsets[static_cast<std::size_t>(j)];
+    const Vec3 a = asset->skeleton().offsets[static_cast<std::size_t>(j)];
     const Vec3 b = character->offsets[static_cast<std::size_t>(j)];
     EXPECT_TRUE(a.x == b.x && a.y == b.y && a.z == b.z)
         << character->names[static_cast<std::size_t>(j)];
   }
   // Some played fat edge holds several actors.
   bool mixed = false;
-  for (const rt::FatEdge& e : asset->fat_edges) {
+  for (const rt::FatEdge& e : asset->fat_edges()) {
     std::set<std::string> who;
     for (int m = 0; m < e.member_count; ++m) {
-      const rt::Segment& seg = asset->segments[static_cast<std::size_t>(
-          asset->members[static_cast<std::size_t>(e.first_member + m)].segment)];
+      const rt::Segment& seg = asset->segments()[static_cast<std::size_t>(
+          asset->members()[static_cast<std::size_t>(e.first_member + m)].segment)];
       who.insert(actor(project_.clips[static_cast<std::size_t>(seg.clip)].path));
     }
     mixed = mixed || who.size() >= 2;
@@ -228,10 +228,10 @@ TEST_F(Performers, CompilerPlaysEveryActorOnTheCharacterSkeleton) {
   for (std::size_t c = 0; c < raw_.size(); ++c)
     for (int f = 0; f < raw_[c].frame_count; ++f)
       raw_height[actor(project_.clips[c].path)].push_back(raw_[c].root_translation(f).y);
-  for (const rt::Segment& seg : asset->segments)
+  for (const rt::Segment& seg : asset->segments())
     for (int f = 0; f < seg.frame_count; ++f)
       played_height[actor(project_.clips[static_cast<std::size_t>(seg.clip)].path)].push_back(
-          asset->roots[static_cast<std::size_t>(seg.first_frame + f)].height);
+          asset->roots()[static_cast<std::size_t>(seg.first_frame + f)].height);
   auto spread = [](const std::map<std::string, std::vector<double>>& heights, const char* what) {
     double low = 1e9, high = -1e9;
     std::cout << "median hip height " << what << ":";
@@ -301,9 +301,9 @@ TEST_F(Performers, TheProjectRecordsCharacterJointMapAndRootScales) {
   // so the layout depends on how long the paths are.
   const nlohmann::json saved = nlohmann::json::parse(text);
   ASSERT_TRUE(saved.contains("character")) << text.substr(0, 400);
-  EXPECT_EQ(saved["character"], nlohmann::json::parse("{\"skeleton\": " +
-                                                      nlohmann::json(project_.skeleton).dump() +
-                                                      ", \"joint_map\": [[\"lthumb\", \"lthumb\"]]}"))
+  EXPECT_EQ(saved["character"],
+            nlohmann::json::parse("{\"skeleton\": " + nlohmann::json(project_.skeleton).dump() +
+                                  ", \"joint_map\": [[\"lthumb\", \"lthumb\"]]}"))
       << text.substr(0, 400);
   ASSERT_TRUE(save_project(file.string(), *loaded));
   EXPECT_EQ(read_text(file), text);  // the same bytes

@@ -8,7 +8,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <type_traits>
 
+#include "fatgraph/runtime/character.h"
 #include "runtime_fixtures.h"
 
 namespace fg::rt {
@@ -16,8 +18,8 @@ namespace {
 
 // A tiny asset by hand: 4 joints (one leg), 2 hubs, 2 fat edges (0 -> 1 ->
 // 0), one of two members; small enough to damage every byte of it in a test.
-Asset tiny_asset() {
-  Asset a;
+AssetData tiny_data() {
+  AssetData a;
   a.skeleton.add_joint("hips", -1, {0.0f, 0.9f, 0.0f}, RotationOrder::kZYX, true);
   a.skeleton.add_joint("spine", 0, {0.0f, 0.2f, 0.0f});
   a.skeleton.add_joint("knee", 1, {0.0f, -0.5f, 0.0f});
@@ -56,25 +58,67 @@ Asset tiny_asset() {
   return a;
 }
 
+Asset tiny_asset() {
+  Result<Asset> a = Asset::build(tiny_data(), "tiny");
+  EXPECT_TRUE(a) << a.error().to_string();
+  return a ? std::move(*a) : Asset{};
+}
+
 TEST(AssetFile, TinyAssetIsValidAndRoundTripsExactly) {
-  const Asset a = tiny_asset();
+  const AssetData a = tiny_data();
   ASSERT_TRUE(validate_asset(a, "tiny")) << validate_asset(a, "tiny").error().to_string();
   const auto bytes = serialize_asset(a);
   auto b = deserialize_asset(bytes, "tiny.fg");
   ASSERT_TRUE(b) << b.error().to_string();
-  EXPECT_EQ(serialize_asset(*b), bytes);
-  EXPECT_EQ(b->skeleton.names, a.skeleton.names);
-  EXPECT_EQ(b->fat_edges[1].name, "back");
-  EXPECT_EQ(b->hubs[1].out_edges, std::vector<std::int32_t>{1});
-  ASSERT_EQ(b->legs.size(), 1u);
-  EXPECT_EQ(b->legs[0].knee, 2);
-  EXPECT_EQ(b->contacts, a.contacts);
+  EXPECT_TRUE(b->checked());
+  EXPECT_EQ(serialize_asset(b->data()), bytes);
+  EXPECT_EQ(b->skeleton().names, a.skeleton.names);
+  EXPECT_EQ(b->fat_edges()[1].name, "back");
+  EXPECT_EQ(b->hubs()[1].out_edges, std::vector<std::int32_t>{1});
+  ASSERT_EQ(b->legs().size(), 1u);
+  EXPECT_EQ(b->legs()[0].knee, 2);
+  EXPECT_EQ(b->data().contacts, a.contacts);
   EXPECT_EQ(
-      std::memcmp(b->rotations.data(), a.rotations.data(), a.rotations.size() * sizeof(float)), 0);
+      std::memcmp(b->rotations().data(), a.rotations.data(), a.rotations.size() * sizeof(float)),
+      0);
+}
+
+// Immutable by type: every view is of const data, so code holding an Asset
+// (a character, a crowd's threads) cannot change it.
+static_assert(std::is_const_v<std::remove_reference_t<decltype(Asset{}.fat_edges()[0])>>);
+static_assert(std::is_const_v<std::remove_reference_t<decltype(Asset{}.roots()[0])>>);
+static_assert(std::is_const_v<std::remove_reference_t<decltype(Asset{}.rotations()[0])>>);
+static_assert(std::is_const_v<std::remove_reference_t<decltype(Asset{}.skeleton())>>);
+static_assert(std::is_const_v<std::remove_reference_t<decltype(Asset{}.hubs()[0])>>);
+
+// Only build() makes a checked asset, and a character refuses any other.
+TEST(AssetFile, OnlyBuiltAssetsAreCheckedAndCharactersRefuseTheRest) {
+  const Asset empty;
+  EXPECT_FALSE(empty.checked());
+  auto refused = Character::create(empty);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().field, "asset");
+
+  AssetData broken = tiny_data();
+  broken.hubs[1].out_edges.clear();
+  auto bad = Asset::build(broken, "broken.fg");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().file, "broken.fg");
+  EXPECT_NE(bad.error().message.find("no fat edge leaving it"), std::string::npos);
+
+  Asset good = tiny_asset();
+  ASSERT_TRUE(good.checked());
+  EXPECT_TRUE(Character::create(good));
+  // Giving the data back leaves the asset empty and unchecked again.
+  const AssetData back = std::move(good).release();
+  EXPECT_FALSE(good.checked());  // NOLINT(bugprone-use-after-move): documented state
+  EXPECT_EQ(good.frame_count(), 0);
+  EXPECT_EQ(serialize_asset(back), serialize_asset(tiny_data()));
 }
 
 TEST(AssetFile, EveryFlippedByteIsRefused) {
-  const auto bytes = serialize_asset(tiny_asset());
+  const auto bytes = serialize_asset(tiny_data());
   int refused = 0;
   for (std::size_t i = 0; i < bytes.size(); ++i) {
     for (std::uint8_t flip : {std::uint8_t{0x01}, std::uint8_t{0x80}, std::uint8_t{0xff}}) {
@@ -93,7 +137,7 @@ TEST(AssetFile, EveryFlippedByteIsRefused) {
 }
 
 TEST(AssetFile, EveryTruncationIsRefused) {
-  const auto bytes = serialize_asset(tiny_asset());
+  const auto bytes = serialize_asset(tiny_data());
   for (std::size_t n = 0; n < bytes.size(); ++n) {
     auto r = deserialize_asset(std::span(bytes).first(n), "cut.fg");
     EXPECT_FALSE(r) << "cut at " << n << " of " << bytes.size() << " was accepted";
@@ -106,36 +150,40 @@ TEST(AssetFile, EveryTruncationIsRefused) {
 // Damage that keeps the checksum right (a hostile file, not noise) must be
 // caught by the structural checks.
 TEST(AssetFile, HostileValuesWithAValidChecksumAreRefused) {
-  auto check = [](const std::function<void(Asset&)>& damage, const std::string& expect) {
-    Asset a = tiny_asset();
+  auto check = [](const std::function<void(AssetData&)>& damage, const std::string& expect) {
+    AssetData a = tiny_data();
     damage(a);
-    // serialize_asset's precondition is a valid asset, but it writes any one.
+    // serialize_asset writes any data, valid or not.
     const auto bytes = serialize_asset(a);
     auto r = deserialize_asset(bytes, "hostile.fg");
     ASSERT_FALSE(r) << expect;
     EXPECT_NE(r.error().message.find(expect), std::string::npos) << r.error().message;
+    // Asset::build refuses the same data with the same words.
+    auto built = Asset::build(a, "hostile.fg");
+    ASSERT_FALSE(built) << expect;
+    EXPECT_EQ(built.error().message, r.error().message);
   };
-  check([](Asset& a) { a.members[1].segment = 99; }, "names no segment");
-  check([](Asset& a) { a.members[2].time_map_first = 1 << 30; }, "time map");
-  check([](Asset& a) { a.time_maps[9] = 0.2f; }, "strictly increasing");
-  check([](Asset& a) { a.segments[2].frame_count = 1000; }, "outside the frame arrays");
-  check([](Asset& a) { a.fat_edges[0].to_hub = 7; }, "hubs that do not exist");
-  check([](Asset& a) { a.hubs[1].out_edges = {0}; }, "does not leave it");
-  check([](Asset& a) { a.hubs[1].out_edges.clear(); }, "no fat edge leaving it");
-  check([](Asset& a) { a.rotations[5] = std::nanf(""); }, "unit quaternion");
-  check([](Asset& a) { a.roots[2].height = INFINITY; }, "root sample");
-  check([](Asset& a) { a.skeleton.parents[1] = 5; }, "");
-  check([](Asset& a) { a.fps = 0.0; }, "working rate");
-  check([](Asset& a) { a.rotations.pop_back(); }, "rotations hold");
-  check([](Asset& a) { a.legs[0].knee = 0; }, "do not descend");
-  check([](Asset& a) { a.legs[0].contact = 9; }, "names no joint");
-  check([](Asset& a) { a.contacts.pop_back(); }, "contacts hold");
-  check([](Asset& a) { a.contacts[3] = 2; }, "neither 0 nor 1");
-  check([](Asset& a) { a.legs[0].hinge = {2.0f, 0.0f, 0.0f}; }, "hinge");
+  check([](AssetData& a) { a.members[1].segment = 99; }, "names no segment");
+  check([](AssetData& a) { a.members[2].time_map_first = 1 << 30; }, "time map");
+  check([](AssetData& a) { a.time_maps[9] = 0.2f; }, "strictly increasing");
+  check([](AssetData& a) { a.segments[2].frame_count = 1000; }, "outside the frame arrays");
+  check([](AssetData& a) { a.fat_edges[0].to_hub = 7; }, "hubs that do not exist");
+  check([](AssetData& a) { a.hubs[1].out_edges = {0}; }, "does not leave it");
+  check([](AssetData& a) { a.hubs[1].out_edges.clear(); }, "no fat edge leaving it");
+  check([](AssetData& a) { a.rotations[5] = std::nanf(""); }, "unit quaternion");
+  check([](AssetData& a) { a.roots[2].height = INFINITY; }, "root sample");
+  check([](AssetData& a) { a.skeleton.parents[1] = 5; }, "");
+  check([](AssetData& a) { a.fps = 0.0; }, "working rate");
+  check([](AssetData& a) { a.rotations.pop_back(); }, "rotations hold");
+  check([](AssetData& a) { a.legs[0].knee = 0; }, "do not descend");
+  check([](AssetData& a) { a.legs[0].contact = 9; }, "names no joint");
+  check([](AssetData& a) { a.contacts.pop_back(); }, "contacts hold");
+  check([](AssetData& a) { a.contacts[3] = 2; }, "neither 0 nor 1");
+  check([](AssetData& a) { a.legs[0].hinge = {2.0f, 0.0f, 0.0f}; }, "hinge");
 }
 
 TEST(AssetFile, HeaderErrorsSayWhatIsWrong) {
-  auto bytes = serialize_asset(tiny_asset());
+  auto bytes = serialize_asset(tiny_data());
   auto r = deserialize_asset(std::span(bytes).first(4), "x.fg");
   ASSERT_FALSE(r);
   EXPECT_NE(r.error().message.find("not a fatgraph asset"), std::string::npos);
@@ -153,23 +201,24 @@ TEST(AssetFile, SaveAndLoadAFileAndRefuseNonFiles) {
   ASSERT_TRUE(save_asset(path, tiny_asset()));
   auto loaded = load_asset(path);
   ASSERT_TRUE(loaded) << loaded.error().to_string();
-  EXPECT_EQ(serialize_asset(*loaded), serialize_asset(tiny_asset()));
+  EXPECT_EQ(serialize_asset(loaded->data()), serialize_asset(tiny_data()));
   EXPECT_FALSE(load_asset(dir.string()));  // a directory
   EXPECT_FALSE(load_asset((dir / "missing.fg").string()));
   EXPECT_FALSE(load_asset("/dev/zero"));  // not a regular file
-  Asset bad = tiny_asset();
-  bad.fat_edges.clear();
-  EXPECT_FALSE(save_asset((dir / "bad.fg").string(), bad));
+  // An unchecked asset (the only kind that is not valid) is not written.
+  const Status unchecked = save_asset((dir / "bad.fg").string(), Asset{});
+  ASSERT_FALSE(unchecked);
+  EXPECT_EQ(unchecked.error().code, ErrorCode::kInvalidArgument);
   EXPECT_FALSE(std::filesystem::exists(dir / "bad.fg"));
   std::filesystem::remove_all(dir);
 }
 
 TEST(AssetFile, CompiledSyntheticWalkRoundTrips) {
   const auto c = test::synthetic_walk_asset();
-  const auto bytes = serialize_asset(c.asset);
+  const auto bytes = serialize_asset(c.asset.data());
   auto back = deserialize_asset(bytes, "walk.fg");
   ASSERT_TRUE(back) << back.error().to_string();
-  EXPECT_EQ(serialize_asset(*back), bytes);
+  EXPECT_EQ(serialize_asset(back->data()), bytes);
 }
 
 }  // namespace

@@ -33,9 +33,9 @@ const test::CompiledCorpus& walk() {
 
 TEST(Character, SyntheticWalkCompilesToOneHubOneFatEdge) {
   const Asset& a = walk().asset;
-  ASSERT_EQ(a.hubs.size(), 1u);
-  ASSERT_EQ(a.fat_edges.size(), 1u);
-  EXPECT_GE(a.fat_edges[0].member_count, 30);
+  ASSERT_EQ(a.hubs().size(), 1u);
+  ASSERT_EQ(a.fat_edges().size(), 1u);
+  EXPECT_GE(a.fat_edges()[0].member_count, 30);
   EXPECT_EQ(walk().report.fat_edges_dropped, 0);
 }
 
@@ -45,15 +45,15 @@ TEST(Character, OneMemberAtWeightOneReproducesItsFrames) {
   const test::CompiledCorpus& c = walk();
   const Asset& a = c.asset;
   const int fat_edge = 0;
-  for (int member : {0, 5, a.fat_edges[0].member_count - 1}) {
+  for (int member : {0, 5, a.fat_edges()[0].member_count - 1}) {
     const Member& m = a.edge_members(fat_edge)[static_cast<std::size_t>(member)];
-    const Segment& seg = a.segments[static_cast<std::size_t>(m.segment)];
+    const Segment& seg = a.segments()[static_cast<std::size_t>(m.segment)];
     const Motion& clip = c.clips[static_cast<std::size_t>(seg.clip)];
     // The blend itself: foot locking would move the legs of a member whose
     // feet slide in the source (its labels say planted where it moves).
     auto ch = Character::create(a, {.foot_locking = false});
     ASSERT_TRUE(ch);
-    std::vector<float> w(static_cast<std::size_t>(a.fat_edges[0].member_count), 0.0f);
+    std::vector<float> w(static_cast<std::size_t>(a.fat_edges()[0].member_count), 0.0f);
     w[static_cast<std::size_t>(member)] = 1.0f;
     ASSERT_TRUE(ch->set_weights(fat_edge, w));
     ch->update(0.0f);
@@ -64,7 +64,7 @@ TEST(Character, OneMemberAtWeightOneReproducesItsFrames) {
     const Quat start_yaw = q0 * conjugate(tilt0);  // R_y(heading of frame 0)
     double worst_rot = 0.0, worst_root = 0.0, worst_root_rot = 0.0;
     for (int f = 0; f + 1 < seg.frame_count; ++f) {
-      if (f > 0) ch->update(static_cast<float>(1.0 / a.fps));
+      if (f > 0) ch->update(static_cast<float>(1.0 / a.fps()));
       ASSERT_EQ(ch->edges_started(), 1u) << "left the segment early at frame " << f;
       const auto src = clip.frame_rotations(seg.source_first + f);
       const auto got = ch->local_rotations();
@@ -105,15 +105,15 @@ TEST(Character, TimeWarpPlaysEachMemberInItsOwnDuration) {
     std::vector<float> w(members.size(), 0.0f);
     w[i] = 1.0f;
     ASSERT_TRUE(ch->set_weights(0, w));
-    const int frames = a.segments[static_cast<std::size_t>(members[i].segment)].frame_count;
-    const double dt = 1.0 / a.fps / 4.0;
+    const int frames = a.segments()[static_cast<std::size_t>(members[i].segment)].frame_count;
+    const double dt = 1.0 / a.fps() / 4.0;
     int steps = 0;
     while (ch->edges_started() == 1 && steps < 100000) {
       ch->update(static_cast<float>(dt));
       ++steps;
     }
     // The edge ends when the member's last frame is reached.
-    EXPECT_NEAR(ch->edge_start_time(), (frames - 1) / a.fps, 1e-3) << "member " << i;
+    EXPECT_NEAR(ch->edge_start_time(), (frames - 1) / a.fps(), 1e-3) << "member " << i;
   }
 }
 
@@ -177,7 +177,7 @@ TEST(Character, NothingIsAllocatedPerFrame) {
   const Asset& a = walk().asset;
   auto ch = Character::create(a);
   ASSERT_TRUE(ch);
-  const int members = a.fat_edges[0].member_count;
+  const int members = a.fat_edges()[0].member_count;
   std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
   std::vector<Quat> pose(static_cast<std::size_t>(a.joint_count()));
   std::vector<Transform> world(static_cast<std::size_t>(a.joint_count()));
@@ -208,7 +208,7 @@ TEST(Character, NothingIsAllocatedPerFrame) {
   EXPECT_TRUE(is_finite(moved));
   EXPECT_EQ(events, started);  // every edge start was reported, create()'s too
   // Foot locking ran in that loop: the walk has two legs and plants them.
-  ASSERT_EQ(a.legs.size(), 2u);
+  ASSERT_EQ(a.legs().size(), 2u);
   EXPECT_TRUE(ch->foot_planted(0) || ch->foot_planted(1) || ch->foot_contact(0) < 0.5f ||
               ch->foot_contact(1) < 0.5f);
 }
@@ -219,20 +219,20 @@ TEST(Character, NothingIsAllocatedPerFrame) {
 // same with locking on or off.
 TEST(Character, PlantedFeetStayPutAndLetGoSmoothly) {
   const Asset& a = walk().asset;
-  ASSERT_EQ(a.legs.size(), 2u);
+  ASSERT_EQ(a.legs().size(), 2u);
   CharacterOptions on, off;
   off.foot_locking = false;
   auto locked = Character::create(a, on);
   auto free = Character::create(a, off);
   ASSERT_TRUE(locked && free);
-  const int members = a.fat_edges[0].member_count;
+  const int members = a.fat_edges()[0].member_count;
   std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
   int planted_frames = 0, plants = 0;
   float worst_hold = 0.0f, worst_jump = 0.0f;
-  std::vector<int> planted_for(a.legs.size(), 0);
-  std::vector<Vec3> last(a.legs.size()), last_free(a.legs.size());
+  std::vector<int> planted_for(a.legs().size(), 0);
+  std::vector<Vec3> last(a.legs().size()), last_free(a.legs().size());
   double free_slide = 0.0, locked_slide = 0.0;
   for (int f = 0; f < 1800; ++f) {
     if (locked->edges_started() != free->edges_started() || f == 0) {
@@ -245,9 +245,9 @@ TEST(Character, PlantedFeetStayPutAndLetGoSmoothly) {
     free->update(1.0f / 30.0f);
     const std::span<const Transform> g = locked->forward_kinematics();
     const std::span<const Transform> gf = free->forward_kinematics();
-    for (std::size_t l = 0; l < a.legs.size(); ++l) {
-      const Vec3 p = g[static_cast<std::size_t>(a.legs[l].contact)].translation;
-      const Vec3 pf = gf[static_cast<std::size_t>(a.legs[l].contact)].translation;
+    for (std::size_t l = 0; l < a.legs().size(); ++l) {
+      const Vec3 p = g[static_cast<std::size_t>(a.legs()[l].contact)].translation;
+      const Vec3 pf = gf[static_cast<std::size_t>(a.legs()[l].contact)].translation;
       if (locked->foot_planted(static_cast<int>(l))) {
         ++planted_frames;
         // Past the touch-down's glide (8 frames: 2.2 half-lives).
@@ -280,7 +280,7 @@ TEST(Character, PlantedFeetStayPutAndLetGoSmoothly) {
   // lock holds the foot along the floor at the blend's height, so a leg
   // straight in mid-stance still falls a little short: 1.4 mm at most and
   // 0.048 m in all here, against 0.84 m for the blend.)
-  EXPECT_LT(worst_hold, 0.003f * a.height);
+  EXPECT_LT(worst_hold, 0.003f * a.height());
   EXPECT_LT(locked_slide, 0.08 * free_slide);
   // No jump of a foot larger than a swinging foot's step (5 m/s at 30 fps).
   EXPECT_LT(worst_jump, 5.0f / 30.0f);
@@ -291,14 +291,14 @@ TEST(Character, PlantedFeetStayPutAndLetGoSmoothly) {
 // locked); switching it on again plants feet at their next touch-down.
 TEST(Character, FootLockingSwitchesOffSmoothlyAndOnAgain) {
   const Asset& a = walk().asset;
-  ASSERT_EQ(a.legs.size(), 2u);
+  ASSERT_EQ(a.legs().size(), 2u);
   auto ch = Character::create(a);
   auto free = Character::create(a, {.foot_locking = false});
   ASSERT_TRUE(ch && free);
   auto contacts = [&](Character& c) {
     const std::span<const Transform> g = c.forward_kinematics();
-    return std::array<Vec3, 2>{g[static_cast<std::size_t>(a.legs[0].contact)].translation,
-                               g[static_cast<std::size_t>(a.legs[1].contact)].translation};
+    return std::array<Vec3, 2>{g[static_cast<std::size_t>(a.legs()[0].contact)].translation,
+                               g[static_cast<std::size_t>(a.legs()[1].contact)].translation};
   };
   int planted = 0;
   for (int f = 0; f < 90; ++f) {
@@ -380,29 +380,29 @@ TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {
   ASSERT_TRUE(report);
   // Reachable: the corrected aim lands on the target (a millimetre per
   // metre of height), and `expected` is that landing.
-  EXPECT_LT(report->outside, 1e-3f * a.height);
+  EXPECT_LT(report->outside, 1e-3f * a.height());
   EXPECT_LT(
       length(Vec3{report->expected.x, 0.0f, report->expected.z} - Vec3{target.x, 0.0f, target.z}),
-      2e-3f * a.height);
+      2e-3f * a.height());
   for (int f = 0; f < 1000 && fresh->edges_started() == 1; ++f) {
     const Vec3 before = fresh->root().translation;
     fresh->update(1.0f / 30.0f);
     if (fresh->edges_started() != 1) {
       // Between the last frame of the step and the first of the next.
-      EXPECT_LT(length(Vec3{before.x, target.y, before.z} - target), 0.06f * a.height);
+      EXPECT_LT(length(Vec3{before.x, target.y, before.z} - target), 0.06f * a.height());
     }
   }
   // Where the step really ended: on the target, and where the run time said.
   EXPECT_LT(length(fresh->edge_start_position() - Vec3{target.x, 0.0f, target.z}),
-            3e-3f * a.height);
+            3e-3f * a.height());
   EXPECT_LT(
       length(fresh->edge_start_position() - Vec3{report->expected.x, 0.0f, report->expected.z}),
-      1e-3f * a.height);
+      1e-3f * a.height());
 }
 
 TEST(Character, NegativeWeightsOnlyWhenAllowedAndTimeStillMoves) {
   const Asset& a = walk().asset;
-  const int members = a.fat_edges[0].member_count;
+  const int members = a.fat_edges()[0].member_count;
   std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
   w[0] = 1.3f;
   w[1] = -0.3f;
@@ -442,7 +442,7 @@ TEST(Character, CrossesHubsWithoutAPop) {
       if (ch->edges_started() != seen) {
         seen = ch->edges_started();
         rng = rng * 6364136223846793005ull + 1442695040888963407ull;
-        std::vector<float> w(static_cast<std::size_t>(c.asset.fat_edges[0].member_count), 0.0f);
+        std::vector<float> w(static_cast<std::size_t>(c.asset.fat_edges()[0].member_count), 0.0f);
         w[(rng >> 33) % w.size()] = 1.0f;
         EXPECT_TRUE(ch->set_weights_at_next_start(0, w));
       }
@@ -526,7 +526,7 @@ TEST(Character, SetRootTeleportsWithoutAPop) {
   auto b = Character::create(c.asset);
   ASSERT_TRUE(a && b);
   const int joints = c.asset.joint_count();
-  std::vector<float> w(static_cast<std::size_t>(c.asset.fat_edges[0].member_count), 0.0f);
+  std::vector<float> w(static_cast<std::size_t>(c.asset.fat_edges()[0].member_count), 0.0f);
   for (int f = 0; f < 100; ++f) {
     a->update(1.0f / 30.0f);
     b->update(1.0f / 30.0f);
@@ -594,7 +594,7 @@ TEST(Character, EventsSayWhatHappenedAndWhenInTheFrame) {
 
   std::uint64_t starts = 1, hubs = 0, actions = 0, resolved = 0, clamped = 0;
   std::uint64_t action_serial = 0;
-  std::vector<float> w(static_cast<std::size_t>(a.fat_edges[0].member_count), 0.0f);
+  std::vector<float> w(static_cast<std::size_t>(a.fat_edges()[0].member_count), 0.0f);
   for (int f = 0; f < 30 * 120; ++f) {
     const int phase = (f / 600) % 3;  // weights, then a target now and then, then a stick
     if (phase == 0 && f % 90 == 0) {
@@ -630,7 +630,7 @@ TEST(Character, EventsSayWhatHappenedAndWhenInTheFrame) {
       switch (e.type) {
         case EventType::kHubReached:
           ++hubs;
-          EXPECT_EQ(e.hub, a.fat_edges[static_cast<std::size_t>(e.fat_edge)].to_hub);
+          EXPECT_EQ(e.hub, a.fat_edges()[static_cast<std::size_t>(e.fat_edge)].to_hub);
           ASSERT_LT(k + 1, ch->events().size());  // an edge starts at once
           break;
         case EventType::kActionStarted:
@@ -640,7 +640,7 @@ TEST(Character, EventsSayWhatHappenedAndWhenInTheFrame) {
         case EventType::kEdgeStarted: {
           ++starts;
           EXPECT_EQ(e.edge_serial, starts);
-          EXPECT_EQ(e.hub, a.fat_edges[static_cast<std::size_t>(e.fat_edge)].from_hub);
+          EXPECT_EQ(e.hub, a.fat_edges()[static_cast<std::size_t>(e.fat_edge)].from_hub);
           ASSERT_GE(k, 1u);
           EXPECT_TRUE(ch->events()[k - 1].type == EventType::kHubReached ||
                       ch->events()[k - 1].type == EventType::kActionStarted);
@@ -699,24 +699,24 @@ TEST(Character, EventsSayWhatHappenedAndWhenInTheFrame) {
 TEST(Character, QueuedActionsStartAtTheNextHubAndErrorsAreRefused) {
   static const test::CompiledCorpus two = test::two_hub_walk_asset();
   const Asset& a = two.asset;
-  ASSERT_EQ(a.hubs.size(), 2u);
+  ASSERT_EQ(a.hubs().size(), 2u);
   std::array<std::vector<int>, 2> leaving;
-  for (std::size_t f = 0; f < a.fat_edges.size(); ++f)
-    leaving[static_cast<std::size_t>(a.fat_edges[f].from_hub)].push_back(static_cast<int>(f));
+  for (std::size_t f = 0; f < a.fat_edges().size(); ++f)
+    leaving[static_cast<std::size_t>(a.fat_edges()[f].from_hub)].push_back(static_cast<int>(f));
   ASSERT_FALSE(leaving[0].empty());
   ASSERT_FALSE(leaving[1].empty());
 
   auto ch = Character::create(a, {.start_hub = 0});
   ASSERT_TRUE(ch);
   ASSERT_EQ(ch->hub(), 0);
-  const int first_stop = a.fat_edges[static_cast<std::size_t>(ch->fat_edge())].to_hub;
+  const int first_stop = a.fat_edges()[static_cast<std::size_t>(ch->fat_edge())].to_hub;
   const int action_hub = 1 - first_stop;
   // The smallest edge leaving that hub: not what plays there by default
   // (the largest) whenever there is a choice.
   std::vector<int> candidates = leaving[static_cast<std::size_t>(action_hub)];
   std::sort(candidates.begin(), candidates.end(), [&](int x, int y) {
-    return a.fat_edges[static_cast<std::size_t>(x)].member_count <
-           a.fat_edges[static_cast<std::size_t>(y)].member_count;
+    return a.fat_edges()[static_cast<std::size_t>(x)].member_count <
+           a.fat_edges()[static_cast<std::size_t>(y)].member_count;
   });
   const int action = candidates.front();
   // A newer request replaces an older one.
@@ -744,7 +744,7 @@ TEST(Character, QueuedActionsStartAtTheNextHubAndErrorsAreRefused) {
     }
   }
   ASSERT_TRUE(started) << "the queued action never started in 30 s";
-  std::printf("%zu fat edges; action %d from hub %d started after %d hubs\n", a.fat_edges.size(),
+  std::printf("%zu fat edges; action %d from hub %d started after %d hubs\n", a.fat_edges().size(),
               action, action_hub, hubs_passed);
   EXPECT_GE(hubs_passed, 2);  // the other hub first, then its own
   EXPECT_EQ(ch->queued_action(), -1);
@@ -756,8 +756,8 @@ TEST(Character, QueuedActionsStartAtTheNextHubAndErrorsAreRefused) {
   EXPECT_EQ(ch->queued_action(), -1);
 
   // Errors change nothing.
-  EXPECT_FALSE(ch->queue_action(static_cast<int>(a.fat_edges.size())));
-  const std::size_t members = static_cast<std::size_t>(a.fat_edges[0].member_count);
+  EXPECT_FALSE(ch->queue_action(static_cast<int>(a.fat_edges().size())));
+  const std::size_t members = static_cast<std::size_t>(a.fat_edges()[0].member_count);
   EXPECT_FALSE(ch->set_weights(0, std::vector<float>(members + 1, 1.0f)));  // wrong count
   std::vector<float> w(members, 0.0f);
   EXPECT_FALSE(ch->set_weights(0, w));  // all zero

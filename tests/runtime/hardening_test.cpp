@@ -64,7 +64,7 @@ TEST(CrowdDeathTest, ThreadsThatCannotStartAreAnErrorNotAHang) {
 // The asset with one change, refused by the validator with `needle`.
 template <class Change>
 void expect_refused(Change change, const std::string& needle) {
-  Asset a = walk().asset;
+  AssetData a = walk().asset.data();
   change(a);
   const Status s = validate_asset(a, "crafted.fg");
   ASSERT_FALSE(s) << needle;
@@ -75,51 +75,52 @@ void expect_refused(Change change, const std::string& needle) {
 }
 
 TEST(AssetContract, HugeRootsBadNamesAndFarOffsetsAreRefused) {
-  ASSERT_TRUE(validate_asset(walk().asset, "walk.fg"));
+  ASSERT_TRUE(walk().asset.checked());
+  ASSERT_TRUE(validate_asset(walk().asset.data(), "walk.fg"));
   // Row 5: finite but huge roots (a root x alternating +-3e38; a 0xFF byte).
   expect_refused(
-      [](Asset& a) {
+      [](AssetData& a) {
         for (std::size_t f = 0; f < a.roots.size(); ++f) a.roots[f].x = f % 2 ? 3e38f : -3e38f;
       },
       "root sample 0");
   for (const float v : {2e6f, -2e6f, 3.4e38f, std::nanf(""), INFINITY}) {
-    expect_refused([v](Asset& a) { a.roots[7].z = v; }, "root sample 7");
-    expect_refused([v](Asset& a) { a.roots[7].height = v; }, "root sample 7");
+    expect_refused([v](AssetData& a) { a.roots[7].z = v; }, "root sample 7");
+    expect_refused([v](AssetData& a) { a.roots[7].height = v; }, "root sample 7");
   }
   expect_refused(
-      [](Asset& a) {
+      [](AssetData& a) {
         a.roots[9].heading = 5e6f;
         a.roots[9].cos_heading = std::cos(5e6f);
         a.roots[9].sin_heading = std::sin(5e6f);
       },
       "root sample 9");
   // Row 6: names our BVH reader could not read back, offsets above 1e6 m.
-  expect_refused([](Asset& a) { a.skeleton.names[2] = "Left\nLeg"; }, "joint 2");
-  expect_refused([](Asset& a) { a.skeleton.names[2] = std::string(257, 'x'); }, "256 bytes");
-  expect_refused([](Asset& a) { a.skeleton.names[2] = "Leg "; }, "space");
-  expect_refused([](Asset& a) { a.skeleton.names[2] = std::string("a\0b", 3); }, "control");
-  expect_refused([](Asset& a) { a.skeleton.offsets[1].y = 2e9f; }, "joint 1's offset");
+  expect_refused([](AssetData& a) { a.skeleton.names[2] = "Left\nLeg"; }, "joint 2");
+  expect_refused([](AssetData& a) { a.skeleton.names[2] = std::string(257, 'x'); }, "256 bytes");
+  expect_refused([](AssetData& a) { a.skeleton.names[2] = "Leg "; }, "space");
+  expect_refused([](AssetData& a) { a.skeleton.names[2] = std::string("a\0b", 3); }, "control");
+  expect_refused([](AssetData& a) { a.skeleton.offsets[1].y = 2e9f; }, "joint 1's offset");
   expect_refused(
-      [](Asset& a) {
+      [](AssetData& a) {
         a.skeleton.end_sites.push_back({a.joint_count() - 1, {0.0f, 1e7f, 0.0f}});
       },
       "end site");
   // Row 15: end sites without bound (100,000 made the viewer crawl).
   expect_refused(
-      [](Asset& a) {
+      [](AssetData& a) {
         a.skeleton.end_sites.assign(100000, EndSite{a.joint_count() - 1, {0.0f, 0.1f, 0.0f}});
       },
       "end sites");
   // Row 15: a grid weight the player refuses (below -1).
-  if (!walk().asset.grid_entries.empty())
+  if (!walk().asset.grid_entries().empty())
     expect_refused(
-        [](Asset& a) {
+        [](AssetData& a) {
           GridEntry& e = a.grid_entries[0];
           e.weight = -1.5f;
         },
         "bad weight");
   // A name with inner spaces is what the reader takes (some exporters).
-  Asset spaced = walk().asset;
+  AssetData spaced = walk().asset.data();
   spaced.skeleton.names[2] = "Left Up Leg";
   EXPECT_TRUE(validate_asset(spaced, "spaced.fg"));
 }
@@ -127,13 +128,14 @@ TEST(AssetContract, HugeRootsBadNamesAndFarOffsetsAreRefused) {
 TEST(AssetContract, WhatTheValidatorAcceptsPlaysFiniteAndReadsBack) {
   // Roots and offsets near the bounds: accepted, played to finite motion,
   // written and read back by our own reader.
-  Asset a = walk().asset;
+  AssetData a = walk().asset.data();
   for (std::size_t f = 0; f < a.roots.size(); ++f) a.roots[f].x = f % 2 ? 9e5f : -9e5f;
   a.skeleton.offsets[1].y = 9e5f;
-  ASSERT_TRUE(validate_asset(a, "near.fg"));
+  Result<Asset> near = Asset::build(a, "near.fg");
+  ASSERT_TRUE(near) << near.error().to_string();
   SynthesisOptions o;
   o.seconds = 5.0;
-  auto s = synthesize(a, {}, o, "");
+  auto s = synthesize(*near, {}, o, "");
   ASSERT_TRUE(s) << s.error().to_string();
   EXPECT_EQ(s->nan_frames, 0);
   const fs::path dir = fs::temp_directory_path() / ("fg_contract_" + std::to_string(::getpid()));
@@ -150,12 +152,12 @@ TEST(AssetContract, WhatTheValidatorAcceptsPlaysFiniteAndReadsBack) {
 // (and two flips): each damaged asset is refused in one line, or it plays to
 // finite motion whose BVH our reader reads back (72 of 91 frames were NaN).
 TEST(AssetContract, EveryDamagedRootByteIsRefusedOrPlaysFinite) {
-  const Asset& base = walk().asset;
+  const AssetData& base = walk().asset.data();
   int refused = 0, played = 0;
   for (std::size_t f = 0; f < base.roots.size(); f += 101)
     for (std::size_t byte = 0; byte < sizeof(RootSample); ++byte)
       for (const int change : {-1, 0x80, 0x01}) {
-        Asset a = base;
+        AssetData a = base;
         auto* p = reinterpret_cast<unsigned char*>(&a.roots[f]) + byte;
         *p = change < 0 ? 0xFF : static_cast<unsigned char>(*p ^ change);
         auto loaded = deserialize_asset(serialize_asset(a), "damaged.fg");
@@ -198,7 +200,7 @@ TEST(AssetContract, DISABLED_ProbeSweepEveryByteThreeWaysAndEveryTruncation) {
     names.push_back("w" + std::to_string(seed) + ".bvh");
   }
   const std::vector<std::uint8_t> base =
-      serialize_asset(test::compile_clips(std::move(clips), std::move(names)).asset);
+      serialize_asset(test::compile_clips(std::move(clips), std::move(names)).asset.data());
   long cases = 0, refused = 0, played = 0, nan_outputs = 0, unreadable = 0;
   auto play = [&](const std::vector<std::uint8_t>& bytes) {
     ++cases;

@@ -29,7 +29,7 @@ TEST(BlendJob, GivesTheCharactersPoseFromItsMembersWeightsAndTime) {
   auto ch = Character::create(a, {.inertialization_halflife = 0.0f, .foot_locking = false});
   ASSERT_TRUE(ch);
   const auto joints = static_cast<std::size_t>(a.joint_count());
-  const int edge_members = a.fat_edges[0].member_count;
+  const int edge_members = a.fat_edges()[0].member_count;
   std::vector<float> scratch(BlendJob::scratch_floats(a, static_cast<std::size_t>(edge_members)));
   std::vector<std::int32_t> index_scratch(
       BlendJob::scratch_indices(static_cast<std::size_t>(edge_members)));
@@ -54,7 +54,7 @@ TEST(BlendJob, GivesTheCharactersPoseFromItsMembersWeightsAndTime) {
     ch->update(1.0f / 30.0f);
     const auto active = ch->active_member_indices();
     for (std::size_t k = 0; k < active.size(); ++k) {
-      members[k] = active[k] - a.fat_edges[0].first_member;
+      members[k] = active[k] - a.fat_edges()[0].first_member;
       weights[k] = ch->active_member_weights()[k];
     }
     float height = 0.0f;
@@ -135,7 +135,7 @@ TEST(BlendJob, RefusesEveryBrokenField) {
   j = good;
   j.fat_edge = 99;
   refused(j, "does not exist");
-  const std::int32_t stranger[] = {0, a.fat_edges[0].member_count};
+  const std::int32_t stranger[] = {0, a.fat_edges()[0].member_count};
   j = good;
   j.members = stranger;
   refused(j, "is not one of");

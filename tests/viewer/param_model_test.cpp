@@ -63,7 +63,7 @@ TEST(ViewerParam, PickedReachableGridPointsAreReachedWithinTheReachTolerance) {
   ASSERT_NE(m.space(), nullptr) << m.error();
   const Parameterization& p = *m.space();
   const int g = p.space.grid;
-  const float tolerance = static_cast<float>(m.options().reach_tolerance) * walk().asset.height;
+  const float tolerance = static_cast<float>(m.options().reach_tolerance) * walk().asset.height();
   int tried = 0;
   for (int j = 1; j < g; j += 5)
     for (int i = 1; i < g; i += 5) {
@@ -94,18 +94,18 @@ TEST(ViewerParam, TheCharacterPlaysTheEdgeWithThePickedWeightsAndLoops) {
   const float last = static_cast<float>(c.asset().reference_segment(0).frame_count - 1) - 1e-3f;
   const float time = std::min(s.time, last);  // as reached_position clamps it
   while (c.reference_frame() < time - 1e-4f && c.edges_started() == edge) {
-    const float dt = std::min(0.25f / static_cast<float>(c.asset().fps),
+    const float dt = std::min(0.25f / static_cast<float>(c.asset().fps()),
                               (time - c.reference_frame()) / c.reference_speed());
     c.update(std::max(dt, 1e-5f));
   }
   ASSERT_EQ(c.edges_started(), edge);
   const Vec3 joint = c.forward_kinematics()[static_cast<std::size_t>(s.joint)].translation;
-  EXPECT_LT(length(joint - m.landing()), 0.01f * walk().asset.height);
+  EXPECT_LT(length(joint - m.landing()), 0.01f * walk().asset.height());
   // Past the edge's end the model starts it again from the origin.
   for (int f = 0; f < 600 && m.character()->reference_frame() > 1.0f; ++f) m.update(1.0f / 60.0f);
   EXPECT_LT(m.character()->reference_frame(), 1.0f);
   const Vec3 root = m.character()->root().translation;
-  EXPECT_LT(std::hypot(root.x, root.z), 0.2f * walk().asset.height);
+  EXPECT_LT(std::hypot(root.x, root.z), 0.2f * walk().asset.height());
 }
 
 TEST(ViewerParam, EditedWeightsMoveTheLandingPoint) {
@@ -260,7 +260,7 @@ TEST(ViewerWindow, ParameterizeModeUnderXvfbPlaysAPickedPointAndDrawsTheSpace) {
   ASSERT_TRUE(report.contains("param")) << report.dump();
   const auto& param = report["param"];
   EXPECT_EQ(param["fat_edge"], 0);
-  EXPECT_EQ(param["joint"], walk().asset.skeleton.names[0]);
+  EXPECT_EQ(param["joint"], walk().asset.skeleton().names[0]);
   EXPECT_GT(param["samples"].get<int>(), 100);
   // The picked point is that grid point, and the joint lands within the
   // reach tolerance of it.

@@ -62,9 +62,9 @@ TEST_F(SessionFolder, AFolderOfMotionFilesIsBuiltCompiledAndPlayed) {
   ASSERT_NE(s->author(), nullptr);
   EXPECT_EQ(s->author()->project().clips.size(), 3u);
   // The walk: one hub and one fat edge of every cycle, as `fatgraph build`.
-  EXPECT_EQ(s->asset().hubs.size(), 1u);
-  ASSERT_EQ(s->asset().fat_edges.size(), 1u);
-  EXPECT_GE(s->asset().fat_edges[0].member_count, 15);
+  EXPECT_EQ(s->asset().hubs().size(), 1u);
+  ASSERT_EQ(s->asset().fat_edges().size(), 1u);
+  EXPECT_GE(s->asset().fat_edges()[0].member_count, 15);
   const Vec3 start = s->play().character().root().translation;
   for (int f = 0; f < 120; ++f) s->play().update(1.0f / 60.0f);
   const Vec3 now = s->play().character().root().translation;
@@ -84,7 +84,7 @@ TEST_F(SessionFolder, AnAuthorEditIsCompiledInTheBackgroundAndSwappedIn) {
   auto s = open_folder(project);
   ASSERT_TRUE(s);
   AuthorModel& author = *s->author();
-  ASSERT_EQ(s->asset().hubs.size(), 1u);
+  ASSERT_EQ(s->asset().hubs().size(), 1u);
   for (int f = 0; f < 90; ++f) s->play().update(1.0f / 60.0f);
   const Vec3 before = s->play().character().root().translation;
   const float heading = s->play().character().heading();
@@ -95,7 +95,7 @@ TEST_F(SessionFolder, AnAuthorEditIsCompiledInTheBackgroundAndSwappedIn) {
   ASSERT_GE(matches.size(), 3u);
   author.scrub_global((matches[1] + matches[2]) / 2);
   ASSERT_TRUE(author.add_hub(author.clip(), author.frame()));
-  EXPECT_EQ(s->asset().hubs.size(), 1u);  // still the old graph
+  EXPECT_EQ(s->asset().hubs().size(), 1u);  // still the old graph
   s->recompile_if_edited();
   EXPECT_TRUE(s->compiling());
   // Play goes on meanwhile, on the old asset.
@@ -104,8 +104,8 @@ TEST_F(SessionFolder, AnAuthorEditIsCompiledInTheBackgroundAndSwappedIn) {
   EXPECT_FALSE(s->compiling());
   EXPECT_EQ(s->swaps(), 1);
   EXPECT_EQ(s->compiled_revision(), author.revision());
-  ASSERT_EQ(s->asset().hubs.size(), 2u);
-  EXPECT_GE(s->asset().fat_edges.size(), 2u);
+  ASSERT_EQ(s->asset().hubs().size(), 2u);
+  EXPECT_GE(s->asset().fat_edges().size(), 2u);
   EXPECT_NE(s->status().find("2 hub(s)"), std::string::npos) << s->status();
   // The character goes on from where it stood, facing the same way, with
   // its crowd, and plays the new graph.
@@ -137,7 +137,7 @@ TEST_F(SessionFolder, AGraphThatDoesNotCompileKeepsThePreviousAsset) {
   s->recompile_if_edited();
   EXPECT_FALSE(s->wait());
   EXPECT_EQ(s->swaps(), 0);
-  EXPECT_EQ(s->asset().hubs.size(), 1u);
+  EXPECT_EQ(s->asset().hubs().size(), 1u);
   EXPECT_NE(s->status().find("does not compile"), std::string::npos) << s->status();
   for (int f = 0; f < 60; ++f) s->play().update(1.0f / 60.0f);
   // Not retried until edited again.
@@ -155,7 +155,7 @@ TEST_F(SessionFolder, AssetsProjectsAndBadInputs) {
   auto played = ViewerSession::open(in);
   ASSERT_TRUE(played) << played.error().to_string();
   EXPECT_EQ((*played)->author(), nullptr);
-  EXPECT_EQ((*played)->asset().fat_edges.size(), 1u);
+  EXPECT_EQ((*played)->asset().fat_edges().size(), 1u);
   (*played)->recompile_if_edited();  // no graph to edit
   EXPECT_FALSE((*played)->compiling());
 

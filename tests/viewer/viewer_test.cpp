@@ -117,7 +117,7 @@ TEST(ViewerPlay, ActionSlotsAndAGroundClickMakeTheNextStepLandThere) {
   for (int f = 0; f < 600 && play.played().size() < before + 2; ++f) play.update(1.0f / 60.0f);
   ASSERT_GE(play.played().size(), before + 2);
   const Vec3 root = play.character().edge_start_position();
-  EXPECT_LT(std::hypot(root.x - aim.x, root.z - aim.z), 0.05f * a.height);
+  EXPECT_LT(std::hypot(root.x - aim.x, root.z - aim.z), 0.05f * a.height());
 }
 
 TEST(ViewerPlay, CrowdWalksOnAllCores) {
@@ -143,7 +143,7 @@ TEST(ViewerPlay, CrowdWalksOnAllCores) {
     const Vec3 p = chars[i].root().translation;
     ASSERT_TRUE(is_finite(p)) << i;
     EXPECT_GT(std::hypot(p.x - start[i].x, p.z - start[i].z), 0.8f) << i;
-    EXPECT_GT(p.y, 0.3f * walk().asset.height) << i;
+    EXPECT_GT(p.y, 0.3f * walk().asset.height()) << i;
   }
   // The workers took chunks: not everything ran on the calling thread. A
   // worker woken late (other tests share the cores) may find every chunk

@@ -106,8 +106,14 @@ struct Parameterization {
 [[nodiscard]] Result<Parameterization> parameterize_edge(const rt::Asset& asset, int fat_edge,
                                                          const ParameterizeOptions& options = {});
 
-// Puts `p` into the asset, replacing the edge's old parameter space.
-void install_parameterization(rt::Asset& asset, const Parameterization& p);
+// Puts `p` into the asset data, replacing the edge's old parameter space.
+// The data need Asset::build() again before a character plays them.
+void install_parameterization(rt::AssetData& asset, const Parameterization& p);
+
+// `asset` with `p` installed, validated again (errors named after `name`):
+// a parameter space from elsewhere (a file, an editor) may not fit it.
+[[nodiscard]] Result<rt::Asset> with_parameterization(rt::Asset asset, const Parameterization& p,
+                                                      const std::string& name);
 
 // Figures of evaluate_parameterization, as fractions of the height.
 struct ErrorStats {

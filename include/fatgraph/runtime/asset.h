@@ -55,9 +55,9 @@ struct RootSample {
 // A motion segment: `frame_count` consecutive frames of one source clip,
 // stored from `first_frame` in the frame arrays.
 struct Segment {
-  std::int32_t first_frame = 0;   // into Asset::rotations (times joints) and roots
+  std::int32_t first_frame = 0;   // into the asset's rotations (times joints) and roots
   std::int32_t frame_count = 0;   // >= 2
-  std::int32_t clip = 0;          // source clip index (Asset::clip_names)
+  std::int32_t clip = 0;          // source clip index (into the asset's clip_names)
   std::int32_t source_first = 0;  // the segment's first frame in that clip
 };
 
@@ -67,13 +67,13 @@ struct Segment {
 // the member's last frame. Between reference frames the map is linear.
 struct Member {
   std::int32_t segment = 0;
-  std::int32_t time_map_first = 0;  // into Asset::time_maps; reference frame_count entries
+  std::int32_t time_map_first = 0;  // into the asset's time_maps; reference frame_count entries
 };
 
 struct FatEdge {
   std::int32_t from_hub = 0;
   std::int32_t to_hub = 0;
-  std::int32_t first_member = 0;  // into Asset::members
+  std::int32_t first_member = 0;  // into the asset's members
   std::int32_t member_count = 0;  // >= 1
   std::int32_t reference = 0;     // index among this edge's members
   std::string name;               // may be empty
@@ -102,7 +102,11 @@ struct Hub {
   std::vector<std::int32_t> out_edges;
 };
 
-struct Asset {
+// The asset's contents as plain data, for the code that makes an asset:
+// the compiler, the loader, tools that derive one asset from another, and
+// tests. Anything may be written here; only Asset::build() turns it into an
+// Asset, and only after validate_asset() accepted it.
+struct AssetData {
   Skeleton skeleton;  // the character; joint 0 is the root that moves
   double fps = 30.0;  // working rate of every segment
   // Joint rotations, frame-major, each frame a structure of arrays: the w
@@ -161,6 +165,66 @@ struct Asset {
   int find_fat_edge(std::string_view name_or_index) const;
 };
 
+// The compiled fat graph as characters play it: immutable and checked.
+// An Asset comes only from Asset::build() (which the compiler and
+// load_asset()/deserialize_asset() call), so every Asset a character sees
+// was accepted by validate_asset(); nothing can change it afterwards, since
+// its data are reachable only through the const views below. A
+// default-constructed Asset is empty and unchecked, and Character::create
+// refuses it. Copying is allowed (it copies the tables); characters keep a
+// pointer, so an asset must outlive the characters that play it.
+class Asset {
+ public:
+  Asset() = default;
+
+  // Validates `data` (validate_asset(), errors named after `file`) and makes
+  // the checked asset from it. O(size of the data).
+  [[nodiscard]] static Result<Asset> build(AssetData data, const std::string& file);
+
+  // Whether this asset came from build(); false only for a default one.
+  bool checked() const { return checked_; }
+  // Everything, read-only: what a tool copies to derive another asset.
+  const AssetData& data() const { return data_; }
+  // Gives the data back (for a tool deriving another asset without a copy);
+  // the asset is left empty and unchecked.
+  AssetData release() &&;
+
+  // The tables of AssetData, read-only (see there for what each holds).
+  const Skeleton& skeleton() const { return data_.skeleton; }
+  double fps() const { return data_.fps; }
+  float height() const { return data_.height; }
+  std::span<const float> rotations() const { return data_.rotations; }
+  std::span<const RootSample> roots() const { return data_.roots; }
+  std::span<const Segment> segments() const { return data_.segments; }
+  std::span<const Member> members() const { return data_.members; }
+  std::span<const float> time_maps() const { return data_.time_maps; }
+  std::span<const FatEdge> fat_edges() const { return data_.fat_edges; }
+  std::span<const Hub> hubs() const { return data_.hubs; }
+  std::span<const std::string> clip_names() const { return data_.clip_names; }
+  std::span<const ParameterSpace> parameter_spaces() const { return data_.parameter_spaces; }
+  std::span<const GridPoint> grid_points() const { return data_.grid_points; }
+  std::span<const GridEntry> grid_entries() const { return data_.grid_entries; }
+  std::span<const PlanePoint> hull() const { return data_.hull; }
+  std::span<const Leg> legs() const { return data_.legs; }
+  std::span<const std::uint8_t> contacts() const { return data_.contacts; }
+
+  int joint_count() const { return data_.joint_count(); }
+  int frame_count() const { return data_.frame_count(); }
+  int max_members() const { return data_.max_members(); }
+  std::span<const Member> edge_members(int fat_edge) const { return data_.edge_members(fat_edge); }
+  const Segment& reference_segment(int fat_edge) const { return data_.reference_segment(fat_edge); }
+  int joint_stride() const { return data_.joint_stride(); }
+  const float* frame_rotations(int frame) const { return data_.frame_rotations(frame); }
+  Quat rotation(int frame, int joint) const { return data_.rotation(frame, joint); }
+  int find_fat_edge(std::string_view name_or_index) const {
+    return data_.find_fat_edge(name_or_index);
+  }
+
+ private:
+  AssetData data_;
+  bool checked_ = false;
+};
+
 // Every invariant above: sizes agree, counts within the limits, indices in
 // range, segments inside the frame arrays and at least 2 frames, time maps
 // strictly increasing from 0 to the member's last frame, every hub's
@@ -174,8 +238,7 @@ struct Asset {
 // landing point finite), and at most kMaxLegs legs whose hip, knee, ankle
 // and contact joints exist and descend from each other in that order
 // (ankle == contact allowed) and whose hinge is a unit vector, with one contact byte (0 or 1) per
-// leg and frame. `file` names the errors. Characters rely on it: the loader and the compiler both
-// run it.
-[[nodiscard]] Status validate_asset(const Asset& asset, const std::string& file);
+// leg and frame. `file` names the errors. Asset::build() runs it, so characters can rely on it.
+[[nodiscard]] Status validate_asset(const AssetData& asset, const std::string& file);
 
 }  // namespace fg::rt

@@ -29,17 +29,18 @@ inline constexpr std::uint32_t kAssetVersion = 3;
 // Larger files are refused before reading (a corrupt length, /dev/zero).
 inline constexpr std::uint64_t kMaxAssetBytes = std::uint64_t{4} << 30;
 
-// The file's bytes, for any asset whose counts fit its vectors: an invalid
-// one serializes too (the corruption tests craft hostile files this way);
-// save_asset() validates before writing, and deserialize_asset() refuses
-// what validate_asset() refuses.
-std::vector<std::uint8_t> serialize_asset(const Asset& asset);
+// The file's bytes, for any asset data whose counts fit its vectors: invalid
+// data serialize too (the corruption tests craft hostile files this way);
+// save_asset() writes only a checked Asset, and deserialize_asset() refuses
+// what validate_asset() refuses. Pass `asset.data()` for an Asset.
+std::vector<std::uint8_t> serialize_asset(const AssetData& asset);
 
 // Parses bytes made by serialize_asset(); `file` names the errors.
 [[nodiscard]] Result<Asset> deserialize_asset(std::span<const std::uint8_t> bytes,
                                               const std::string& file);
 
-// Writes atomically (temporary file, then rename). Validates first.
+// Writes atomically (temporary file, then rename). Refuses an unchecked
+// (default-constructed) asset.
 [[nodiscard]] Status save_asset(const std::string& path, const Asset& asset);
 
 // Reads a regular file of at most kMaxAssetBytes in one read, then parses it.

@@ -173,8 +173,8 @@ class Character {
  public:
   // Errors: a start hub out of range, halflife negative or not finite,
   // iterations outside 1..8, max_negative_weight outside [0, 1], a foot
-  // half-life or unlock distance not positive and finite. The asset
-  // must satisfy validate_asset().
+  // half-life or unlock distance not positive and finite, an unchecked
+  // (default-constructed) asset.
   [[nodiscard]] static Result<Character> create(const Asset& asset,
                                                 const CharacterOptions& options = {});
 
