@@ -157,7 +157,7 @@ Command add_build_command(CLI::App& root) {
   app->add_option("-o,--output", args->output, "Project file to write (.fgproj)");
   add_import_options(*app, args->import);
   app->add_option("--window", args->window, "Pose window in frames (default: 1/3 s)")
-      ->check(count_in(0, kMaxWindowFrames));
+      ->check(count_in(1, kMaxWindowFrames));
   app->add_option("--pose-threshold", args->pose_threshold,
                   "Match threshold on D (default " + decimal_text(kDefaultPoseThreshold) +
                       ", or the profile's)")

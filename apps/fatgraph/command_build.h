@@ -21,7 +21,7 @@ Command add_build_command(CLI::App& root);
 struct BuildArgs {
   std::vector<std::string> files;
   ImportArgs import;
-  int window = 0;  // frames; 0 = a third of a second
+  std::optional<int> window;  // frames; unset: a third of a second
   // The graph builder's settings as BuildRequest takes them (thresholds
   // unset: the profile's), and the distance scan's threads.
   std::optional<double> pose_threshold, edge_threshold;

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <utility>
 
 #include "cli_common.h"
@@ -25,7 +26,7 @@ namespace fg::cli {
 Command add_distance_command(CLI::App& root) {
   struct Args {
     std::vector<std::string> files;
-    int window = 0;
+    std::optional<int> window;  // unset: a third of a second
     std::string png, csv;
     int png_size = 1024;
     bool json = false, quiet = false;

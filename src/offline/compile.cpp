@@ -563,8 +563,7 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
     });
   rep.segments = static_cast<int>(asset.segments.size());
   rep.frames = asset.frame_count();
-  asset.height =
-      static_cast<float>(project.height > 0.0 ? project.height : measure_height(clips[0]));
+  asset.height = static_cast<float>(project.height ? *project.height : measure_height(clips[0]));
   label_asset_contacts(clips, compiler.ratio, asset);
   Result<rt::Asset> built = rt::Asset::build(std::move(asset), file);
   if (built && options.parameterize)

@@ -63,13 +63,19 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
                        std::to_string(m0.fps()) + " fps (resample the clips to one rate on import)",
                    ErrorCode::kInvalidArgument, "fps"};
   }
-  if (options.window < 0) return Error{who, 0, "window must be >= 1 frame (0 for the default)"};
-  pf.window_ = options.window > 0 ? options.window
-                                  : std::max(1, static_cast<int>(std::lround(m0.fps() / 3.0)));
+  if (options.window && *options.window < 1)
+    return Error{who, 0, "the window must be at least 1 frame", ErrorCode::kInvalidArgument,
+                 "window"};
+  pf.window_ = options.window.value_or(std::max(1, static_cast<int>(std::lround(m0.fps() / 3.0))));
   if (pf.window_ > kMaxWindowFrames)
     return Error{who, 0,
                  "window of " + std::to_string(pf.window_) + " frames is longer than the " +
-                     std::to_string(kMaxWindowFrames) + " the distance engine supports"};
+                     std::to_string(kMaxWindowFrames) + " the distance engine supports",
+                 ErrorCode::kInvalidArgument, "window"};
+  if (options.height &&
+      !(*options.height >= kMinCharacterHeight && *options.height <= kMaxCharacterHeight))
+    return Error{who, 0, "the character height must be between 0.001 and 1000 metres",
+                 ErrorCode::kInvalidArgument, "height"};
 
   pf.weights_ =
       options.joint_weights.empty() ? default_joint_weights(clips) : options.joint_weights;
@@ -97,8 +103,8 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
     heights.push_back(measure_height(*m));
   }
   pf.frames_ = pf.clip_first_.back();
-  if (options.height > 0.0) {
-    pf.height_ = options.height;
+  if (options.height) {
+    pf.height_ = *options.height;
   } else {
     std::nth_element(heights.begin(),
                      heights.begin() + static_cast<std::ptrdiff_t>(heights.size() / 2),

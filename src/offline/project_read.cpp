@@ -283,7 +283,12 @@ class ProjectReader {
     auto m = ObjectReader::open(**metric, "metric", {"fps", "window", "joint_weights", "height"});
     if (!m) return m.error();
     if (Status s = m->number("fps", p.fps); !s) return s;
-    if (Status s = m->integer("window", p.window); !s) return s;
+    // An entry of 0 (files before the entries became optional) is unset.
+    if (m->has("window")) {
+      int window = 0;
+      if (Status s = m->integer("window", window); !s) return s;
+      if (window != 0) p.window = window;
+    }
     if (m->has("joint_weights")) {
       auto w = m->array("joint_weights");
       if (!w) return w.error();
@@ -294,7 +299,11 @@ class ProjectReader {
         p.joint_weights.push_back(x);
       }
     }
-    if (Status s = m->number("height", p.height); !s) return s;
+    if (m->has("height")) {
+      double height = 0.0;
+      if (Status s = m->number("height", height); !s) return s;
+      if (height != 0.0) p.height = height;
+    }
 
     auto build = r.at("build");
     if (!build) return build.error();

@@ -26,7 +26,7 @@ bool is_finite_positive(double x) { return std::isfinite(x) && x > 0.0; }
 bool in_rate_range(double fps) { return fps > 0.0 && fps <= 10000.0; }
 
 // Bounds of the metric: outside them distances overflow to infinity and NaN.
-constexpr double kMinHeight = 1e-3, kMaxHeight = 1e3, kMaxJointWeight = 1e6;
+constexpr double kMaxJointWeight = 1e6;
 
 Status check_frame(const ClipFrames& fr, int f, const std::string& where) {
   if (f < 0 || f >= fr.total())
@@ -118,16 +118,17 @@ Status check_character(const Project& p) {
 // The metric and build settings, fat edge names and the parameterization.
 Status check_settings(const Project& p, const Status& parameterization_read) {
   if (!in_rate_range(p.fps)) return invalid("metric.fps: expected a frame rate in (0, 10000]");
-  if (p.window < 0 || p.window > kMaxWindowFrames)
-    return invalid("metric.window: expected 0 (automatic) or a frame count up to " +
-                   std::to_string(kMaxWindowFrames));
+  if (p.window && (*p.window < 1 || *p.window > kMaxWindowFrames))
+    return invalid("metric.window: expected a frame count from 1 to " +
+                   std::to_string(kMaxWindowFrames) + " (or no entry: a third of a second)");
   for (std::size_t j = 0; j < p.joint_weights.size(); ++j)
     if (!(p.joint_weights[j] >= 0.0 && p.joint_weights[j] <= kMaxJointWeight))
       return invalid(index_path("metric.joint_weights", j) +
                      ": expected a weight between 0 and 1e6");
-  if (!(p.height == 0.0 || (p.height >= kMinHeight && p.height <= kMaxHeight)))
+  if (p.height && !(*p.height >= kMinCharacterHeight && *p.height <= kMaxCharacterHeight))
     return invalid(
-        "metric.height: expected 0 (measured) or a height between 0.001 and 1000 metres");
+        "metric.height: expected a height between 0.001 and 1000 metres (or no entry: "
+        "measured)");
   if (!is_finite_positive(p.pose_threshold))
     return invalid("build.pose_threshold: expected a positive threshold");
   if (!is_finite_positive(p.edge_threshold))

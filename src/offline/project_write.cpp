@@ -82,10 +82,10 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
     j["character"] = std::move(character);
   }
   j["clips"] = std::move(clips);
-  j["metric"] = {{"fps", p.fps},
-                 {"window", p.window},
-                 {"joint_weights", p.joint_weights},
-                 {"height", p.height}};
+  j["metric"] = {{"fps", p.fps}};
+  if (p.window) j["metric"]["window"] = *p.window;
+  j["metric"]["joint_weights"] = p.joint_weights;
+  if (p.height) j["metric"]["height"] = *p.height;
   j["build"] = {
       {"pose_threshold", p.pose_threshold}, {"edge_threshold", p.edge_threshold}, {"hubs", p.hubs}};
   if (p.min_matches) j["build"]["min_matches"] = *p.min_matches;

@@ -9,12 +9,14 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <random>
 #include <thread>
+#include <tuple>
 
 #include "distance_reference.h"
-#include "fatgraph/io/import.h"
 #include "fatgraph/core/quat.h"
+#include "fatgraph/io/import.h"
 #include "fatgraph/offline/heatmap.h"
 #include "fatgraph/offline/synthetic_walk.h"
 #include "pair_products.h"
@@ -399,6 +401,31 @@ TEST(DistanceMatrix, RejectsBadInput) {
   ASSERT_TRUE(pf);
   EXPECT_FALSE(
       for_each_distance_block(*pf, DistanceRegion{0, 6, 0, 5}, [](const DistanceBlock&) {}));
+  // A window and a height, when given, are real values: 0 no longer means
+  // "the default", and each refusal names its field.
+  for (const auto& [window, height, field] :
+       {std::tuple<std::optional<int>, std::optional<double>, const char*>{0, 1.7, "window"},
+        {-3, 1.7, "window"},
+        {kMaxWindowFrames + 1, 1.7, "window"},
+        {2, 0.0, "height"},
+        {2, std::nan(""), "height"},
+        {2, 2e3, "height"}}) {
+    PoseFeatureOptions bad;
+    bad.window = window;
+    bad.height = height;
+    auto r = PoseFeatures::build(clips, bad);
+    ASSERT_FALSE(r) << field;
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument) << field;
+    EXPECT_EQ(r.error().field, field);
+  }
+  // Unset: a third of a second (at 30 fps, 10 frames; this clip runs at the
+  // Motion default) and the measured height.
+  Motion longer = m;
+  longer.resize(40);
+  auto defaults = PoseFeatures::build(std::vector<const Motion*>{&longer});
+  ASSERT_TRUE(defaults) << defaults.error().to_string();
+  EXPECT_EQ(defaults->window(), std::max(1, static_cast<int>(std::lround(longer.fps() / 3.0))));
+  EXPECT_GT(defaults->height(), 0.0);
 }
 
 TEST(DistanceMatrix, DefaultWeightsDropJointsOnTopOfTheirParent) {

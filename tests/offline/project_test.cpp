@@ -242,15 +242,26 @@ TEST(Project, MinimalHandWrittenFile) {
   EXPECT_EQ(p->graph.hubs[0].matches, (std::vector<int>{5, 30}));
   EXPECT_EQ(p->parameterization, ParameterSettings{});
   EXPECT_TRUE(p->joint_weights.empty());
-  // "min_matches": 0 is how files said "the builder's rule" before it was
-  // optional: read as unset, and written back without the entry.
+  // "min_matches", "window" and "height" of 0 are how files said "the
+  // builder's rule", "a third of a second" and "measured" before they were
+  // optional: read as unset, and written back without the entries.
   EXPECT_FALSE(p->min_matches);
+  EXPECT_FALSE(p->window);
+  EXPECT_FALSE(p->height);
   ASSERT_TRUE(save_project(path, *p));
-  EXPECT_EQ(read_text(path).find("min_matches"), std::string::npos);
+  const std::string written = read_text(path);
+  EXPECT_EQ(written.find("min_matches"), std::string::npos);
+  EXPECT_EQ(written.find("\"window\""), std::string::npos);
+  EXPECT_EQ(written.find("\"height\""), std::string::npos);
   auto again = load_project(path);
   ASSERT_TRUE(again) << again.error().to_string();
   EXPECT_FALSE(again->min_matches);
+  EXPECT_FALSE(again->window);
+  EXPECT_FALSE(again->height);
   EXPECT_EQ(graph_build_options(*again).min_matches, std::nullopt);
+  const PoseFeatureOptions features = feature_options(*again);
+  EXPECT_FALSE(features.window);
+  EXPECT_FALSE(features.height);
 }
 
 // Writes the sample project, applies `edit` to its JSON, and loads it.
@@ -365,13 +376,13 @@ TEST(Project, ValidationErrors) {
       // Values that load but whose distances overflow to NaN, or that every
       // later command refuses: refused at load.
       {"tiny height", [](json& j) { j["metric"]["height"] = 1e-21; },
-       "metric.height: expected 0 (measured) or a height between"},
+       "metric.height: expected a height between 0.001 and 1000 metres"},
       {"huge scale", [](json& j) { j["clips"][0]["scale"] = 1e308; },
        "clips[0].scale: expected metres per file unit between"},
       {"huge weight", [](json& j) { j["metric"]["joint_weights"][0] = 1e308; },
        "metric.joint_weights[0]: expected a weight between 0 and 1e6"},
       {"window too long", [](json& j) { j["metric"]["window"] = 513; },
-       "metric.window: expected 0 (automatic) or a frame count up to 512"},
+       "metric.window: expected a frame count from 1 to 512"},
       {"too many hubs", [](json& j) { j["build"]["hubs"] = 1000; },
        "build.hubs: expected 0 (automatic) or a count up to 64"},
       {"rate too high", [](json& j) { j["metric"]["fps"] = 1e6; }, "metric.fps"},

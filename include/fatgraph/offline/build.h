@@ -28,7 +28,7 @@ inline constexpr std::string_view kStageFeatures = "features";
 struct BuildRequest {
   std::vector<std::string> files;  // .bvh or .amc, at least one
   ImportOptions import;            // one setting for every file (io/import.h)
-  int window = 0;                  // pose window in frames; 0 = a third of a second
+  std::optional<int> window;       // pose window in frames; unset: a third of a second
   // The graph builder's settings; GraphBuildOptions (graph_builder.h) gives
   // each one's units and limits. Thresholds left unset are the profile's
   // (build_profile.h).

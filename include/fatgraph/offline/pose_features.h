@@ -16,6 +16,7 @@
 // shorter than W frames is an error.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -29,18 +30,23 @@ namespace fg {
 // Longest window the distance engine supports (frames): 1/3 s at up to
 // 1,536 fps. Longer windows are refused by PoseFeatures::build.
 inline constexpr int kMaxWindowFrames = 512;
+// Heights a character may be given (metres): from a 1 mm model to a 1 km
+// giant, so that a unit mistake (centimetres read as metres) is still
+// accepted but a 0 or a NaN is not.
+inline constexpr double kMinCharacterHeight = 1e-3;
+inline constexpr double kMaxCharacterHeight = 1e3;
 
 struct PoseFeatureOptions {
-  // Frames per window, or 0 for round(fps / 3) (10 at 30 fps), at least 1.
-  // [Units] frames at the clips' rate. [Limit] 0..kMaxWindowFrames.
-  int window = 0;
+  // Frames per window; unset: round(fps / 3), at least 1 (10 at 30 fps).
+  // [Units] frames at the clips' rate. [Limit] 1..kMaxWindowFrames.
+  std::optional<int> window;
   // One weight per joint, or empty for default_joint_weights(clips).
   // [Limit] finite, >= 0, not all 0.
   std::vector<double> joint_weights;
-  // Character height that distances are divided by, or 0 to measure it
-  // (median over the clips of measure_height(), see body_scale.h).
-  // [Units] metres. [Limit] 0, or finite and > 0.
-  double height = 0.0;
+  // Character height that distances are divided by; unset: measured (the
+  // median over the clips of measure_height(), see body_scale.h).
+  // [Units] metres. [Limit] kMinCharacterHeight..kMaxCharacterHeight.
+  std::optional<double> height;
 };
 
 // Uniform weights over the joints, except that a joint whose rest offset is

@@ -75,9 +75,9 @@ struct Project {
   JointMap joint_map;
   // Pose metric (PoseFeatureOptions) at the working rate.
   double fps = 30.0;                  // working rate every clip is resampled to
-  int window = 0;                     // pose window in frames; 0 = round(fps / 3)
+  std::optional<int> window;          // pose window in frames; unset = round(fps / 3)
   std::vector<double> joint_weights;  // one per joint; empty = default_joint_weights()
-  double height = 0.0;                // metres distances are divided by; 0 = measured
+  std::optional<double> height;       // metres distances are divided by; unset = measured
   // Graph settings (GraphBuildOptions): the values actually used.
   double pose_threshold = kDefaultPoseThreshold;
   double edge_threshold = kDefaultEdgeThreshold;
