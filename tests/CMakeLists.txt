@@ -35,6 +35,7 @@ add_executable(fatgraph_io_tests
   io/mocap_corpus_test.cpp
   io/malformed_input_test.cpp
   io/character_mapping_test.cpp
+  io/mirror_test.cpp
   test_paths.cpp
 )
 target_include_directories(fatgraph_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/io)

@@ -14,6 +14,7 @@ add_library(fatgraph_io
   joint_map.cpp
   character_mapping.cpp
   motion_files.cpp
+  mirror.cpp
 )
 add_library(fatgraph::io ALIAS fatgraph_io)
 target_include_directories(fatgraph_io PUBLIC

@@ -1,0 +1,77 @@
+// Left/right mirroring of motion: a left turn becomes a right turn by the
+// same angle, a right-footed kick a left-footed one (issue 19). A corpus
+// and its mirror image hold twice the motion, and a fat edge built from
+// turns one way gains the other half of its parameter space.
+//
+// The mirror plane is the character's left/right plane at the clip's first
+// frame: vertical (it holds +Y, the up axis after import), through the root
+// there, across the line between the two hips (the pair of partners
+// nearest the root that stand apart). The mirrored clip so starts where the original does,
+// facing the same way.
+//
+// Partners. A joint's mirror partner is found by name first: "Left" and
+// "Right" anywhere in the name (also "left"/"right", "LEFT"/"RIGHT"), a
+// first letter L/R or l/r ("LHipJoint", "lfemur", "l_hip"), or a last letter
+// L/R or l/r after '_' or '.' ("hip_L", "hand.r"), each only where the
+// partner's name exists. A joint named for one side without a partner of
+// that name (exporters name one shoulder "LeftShoulder1" and the other
+// "RightShoulder") takes the other side's unpaired joint under the
+// partner of its parent with a bone of the same length. Every other joint
+// lies on the plane (the spine, the head) and is its own partner.
+//
+// Rigs with other rest poses. Mirroring is done on world transforms, so it
+// does not need the rest pose to be symmetric: SNU's files, whose bones
+// point along their own local X, mirror like CMU's T-pose. With R the
+// reflection through the plane, joint j gets the world rotation
+// R W_p R B_j (W_p its partner's, R W R a proper rotation: the axis
+// reflected and negated) and the world position R P_p. B_j is fixed per
+// joint: the rotation taking j's child offsets (and end sites) onto the
+// reflections of its partner's, so that every bone lands on the reflection
+// of its partner bone. Local rotations and the root's translation follow
+// from those. Bones keep their own rest offsets (the mirrored motion plays
+// on the same skeleton), so partner bones must be as long as each other.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fatgraph/core/error.h"
+#include "fatgraph/core/motion.h"
+#include "fatgraph/core/quat.h"
+#include "fatgraph/core/skeleton.h"
+#include "fatgraph/core/vec3.h"
+
+namespace fg {
+
+// Largest difference, as a fraction of skeleton_size() (the summed bone
+// length, about 4 m on a human; so a few centimetres), between partner
+// bones' lengths, or between a joint's child bone and the reflection of
+// its partner's once turned by B_j. Captured skeletons agree to
+// millimetres; a rig whose sides differ more is refused.
+inline constexpr double kMirrorTolerance = 0.01;
+
+struct MirrorPairs {
+  // Per joint, its mirror partner (itself for a joint on the plane).
+  std::vector<int> partner;
+  // Per joint, B_j (see above) against the plane x = 0: identity on a rig
+  // whose rest pose is symmetric about it.
+  std::vector<Quat> turn;
+  // The partners nearest the root that stand apart at rest (the hips),
+  // whose line at the first frame sets the plane.
+  int left_hip = -1, right_hip = -1;
+  int pairs = 0;  // joints with another joint as partner, counted once per pair
+};
+
+// The partners of `skeleton` and their turns. Errors (naming `file` and the
+// joints): no left/right pair below the root, partners whose parents are
+// not partners, partner bones of other lengths, or a joint whose children
+// are not the reflection of its partner's turned (beyond kMirrorTolerance).
+[[nodiscard]] Result<MirrorPairs> find_mirror_pairs(const Skeleton& skeleton,
+                                                    const std::string& file);
+
+// The mirror image of `motion` (same skeleton, frames and rate); `source`
+// is the original's with "~m" appended. Precondition: `pairs` came from
+// find_mirror_pairs(motion.skeleton, ...) and the motion has a frame.
+Motion mirror_motion(const Motion& motion, const MirrorPairs& pairs);
+
+}  // namespace fg

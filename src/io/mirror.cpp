@@ -1,0 +1,299 @@
+#include "fatgraph/io/mirror.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <string_view>
+
+#include "fatgraph/core/body_root.h"
+#include "fatgraph/core/forward_kinematics.h"
+
+namespace fg {
+namespace {
+
+constexpr std::string_view kSides[][2] = {{"Left", "Right"}, {"left", "right"}, {"LEFT", "RIGHT"}};
+
+char other_side(char c) {
+  switch (c) {
+    case 'L':
+      return 'R';
+    case 'R':
+      return 'L';
+    case 'l':
+      return 'r';
+    case 'r':
+      return 'l';
+    default:
+      return '\0';
+  }
+}
+
+// The names `name` would have on the other side, by each rule of mirror.h.
+std::vector<std::string> other_side_names(const std::string& name) {
+  std::vector<std::string> out;
+  for (const auto& pair : kSides)
+    for (int side = 0; side < 2; ++side)
+      if (const std::size_t at = name.find(pair[side]); at != std::string::npos) {
+        std::string other = name;
+        other.replace(at, pair[side].size(), pair[1 - side]);
+        out.push_back(std::move(other));
+      }
+  if (name.size() >= 2) {
+    if (const char c = other_side(name.front())) {
+      std::string other = name;
+      other.front() = c;
+      out.push_back(std::move(other));
+    }
+    const char before = name[name.size() - 2];
+    if (const char c = other_side(name.back()); c && (before == '_' || before == '.')) {
+      std::string other = name;
+      other.back() = c;
+      out.push_back(std::move(other));
+    }
+  }
+  return out;
+}
+
+// Whether the name says a side by the "Left"/"Right" words (the letter
+// rules name too much: "lowerback", "RL_BoneRoot").
+int side_by_word(const std::string& name) {
+  for (const auto& pair : kSides) {
+    if (name.find(pair[0]) != std::string::npos) return 1;
+    if (name.find(pair[1]) != std::string::npos) return 2;
+  }
+  return 0;
+}
+
+std::optional<int> partner_by_name(const Skeleton& s, int j) {
+  const std::string& name = s.names[static_cast<std::size_t>(j)];
+  for (const std::string& other : other_side_names(name))
+    if (const std::optional<int> k = s.find(other); k && *k != j) {
+      // Only mutual pairs: "LeftHand" -> "RightHand" -> "LeftHand".
+      for (const std::string& back : other_side_names(other))
+        if (back == name) return k;
+    }
+  return std::nullopt;
+}
+
+Vec3 reflect(Vec3 v, Vec3 n) { return v - n * (2.0f * dot(v, n)); }
+
+// R Q R for a rotation Q and the reflection R with unit normal n: the same
+// angle about the reflected axis, negated (an axis is an axial vector).
+Quat reflect(Quat q, Vec3 n) {
+  const Vec3 axis = reflect(Vec3{q.x, q.y, q.z}, n) * -1.0f;
+  return {q.w, axis.x, axis.y, axis.z};
+}
+
+Quat about(Vec3 unit_axis, float angle) {
+  const float s = std::sin(0.5f * angle);
+  return {std::cos(0.5f * angle), unit_axis.x * s, unit_axis.y * s, unit_axis.z * s};
+}
+
+// The smallest rotation taking direction a onto direction b.
+Quat between(Vec3 a, Vec3 b) {
+  a = normalize(a);
+  b = normalize(b);
+  const Vec3 axis = cross(a, b);
+  const float s = length(axis);
+  const float c = std::clamp(dot(a, b), -1.0f, 1.0f);
+  if (s > 1e-6f) return about(axis / s, std::atan2(s, c));
+  if (c > 0.0f) return quat_identity();
+  // Opposite: half a turn about any axis across a.
+  Vec3 across = cross(a, std::fabs(a.x) < 0.9f ? Vec3{1.0f, 0.0f, 0.0f} : Vec3{0.0f, 1.0f, 0.0f});
+  return about(normalize(across), 3.14159265f);
+}
+
+// The rotation that takes `from[i]` onto `to[i]`: exactly for the longest
+// pair, and about that direction as near as can be for the next one not
+// parallel to it (TRIAD); the identity when there is nothing to take.
+Quat turn_onto(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
+  if (from.empty()) return quat_identity();
+  std::size_t first = 0;
+  for (std::size_t i = 1; i < from.size(); ++i)
+    if (length(from[i]) > length(from[first])) first = i;
+  if (!(length(from[first]) > 1e-9f)) return quat_identity();
+  Quat q = between(from[first], to[first]);
+  const Vec3 axis = normalize(to[first]);
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    if (i == first) continue;
+    const Vec3 a = rotate(q, from[i]), b = to[i];
+    const Vec3 pa = a - axis * dot(a, axis), pb = b - axis * dot(b, axis);
+    if (length(pa) < 0.05f * length(a) || length(pb) < 0.05f * length(b)) continue;
+    const float angle = std::atan2(dot(cross(pa, pb), axis), dot(pa, pb));
+    return normalize(about(axis, angle) * q);
+  }
+  return q;
+}
+
+}  // namespace
+
+Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file) {
+  if (Status st = validate_skeleton(s); !st) return st.error();
+  const int joints = s.joint_count();
+  const double tolerance = kMirrorTolerance * std::max(skeleton_size(s), 1e-6);
+  auto name = [&](int j) { return "'" + s.names[static_cast<std::size_t>(j)] + "'"; };
+  auto fail = [&](std::string message) -> Result<MirrorPairs> {
+    return Error{file, 0, "cannot mirror: " + std::move(message), ErrorCode::kInvalidInput,
+                 "skeleton"};
+  };
+  auto parent = [&](int j) { return s.parents[static_cast<std::size_t>(j)]; };
+  auto bone = [&](int j) { return double(length(s.offsets[static_cast<std::size_t>(j)])); };
+
+  MirrorPairs out;
+  std::vector<int>& partner = out.partner;
+  partner.assign(static_cast<std::size_t>(joints), -1);
+  for (int j = 0; j < joints; ++j)
+    if (const std::optional<int> k = partner_by_name(s, j))
+      partner[static_cast<std::size_t>(j)] = *k;
+  // A side's name without the other side's: by structure (parents come
+  // before children, so the parent's partner is known).
+  for (int j = 1; j < joints; ++j) {
+    const int side = side_by_word(s.names[static_cast<std::size_t>(j)]);
+    if (partner[static_cast<std::size_t>(j)] >= 0 || side == 0) continue;
+    const int p = parent(j);
+    const int p_partner =
+        partner[static_cast<std::size_t>(p)] >= 0 ? partner[static_cast<std::size_t>(p)] : p;
+    int best = -1;
+    double best_difference = tolerance;
+    for (int k = 1; k < joints; ++k) {
+      if (k == j || partner[static_cast<std::size_t>(k)] >= 0 || parent(k) != p_partner ||
+          side_by_word(s.names[static_cast<std::size_t>(k)]) != 3 - side)
+        continue;
+      const double d = std::fabs(bone(k) - bone(j));
+      if (d <= best_difference) {
+        best_difference = d;
+        best = k;
+      }
+    }
+    if (best >= 0) {
+      partner[static_cast<std::size_t>(j)] = best;
+      partner[static_cast<std::size_t>(best)] = j;
+    }
+  }
+  for (int j = 0; j < joints; ++j) {
+    int& k = partner[static_cast<std::size_t>(j)];
+    if (k < 0) k = j;
+    if (k > j) ++out.pairs;
+  }
+  // The hips: the pair nearest the root whose joints stand apart at rest
+  // (CMU's LHipJoint and RHipJoint sit on the root: their children).
+  std::vector<Vec3> rest(static_cast<std::size_t>(joints));
+  std::vector<int> depth(static_cast<std::size_t>(joints), 0);
+  for (int j = 0; j < joints; ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    rest[i] =
+        parent(j) < 0 ? s.offsets[i] : rest[static_cast<std::size_t>(parent(j))] + s.offsets[i];
+    depth[i] = parent(j) < 0 ? 0 : depth[static_cast<std::size_t>(parent(j))] + 1;
+  }
+  for (int j = 1; j < joints; ++j) {
+    const int k = partner[static_cast<std::size_t>(j)];
+    if (k <= j ||
+        length(rest[static_cast<std::size_t>(j)] - rest[static_cast<std::size_t>(k)]) <= tolerance)
+      continue;
+    if (out.left_hip >= 0 &&
+        depth[static_cast<std::size_t>(j)] >= depth[static_cast<std::size_t>(out.left_hip)])
+      continue;
+    out.left_hip = side_by_word(s.names[static_cast<std::size_t>(j)]) == 2 ? k : j;
+    out.right_hip = partner[static_cast<std::size_t>(out.left_hip)];
+  }
+  if (out.left_hip < 0)
+    return fail(
+        "no left/right pair of joints apart from each other (names with Left/Right, or L/R as "
+        "their first or last letter)");
+
+  // Structure: partners hang from partners and their bones are as long.
+  for (int j = 0; j < joints; ++j) {
+    const int k = partner[static_cast<std::size_t>(j)];
+    const int pj = parent(j), pk = parent(k);
+    if ((pj < 0) != (pk < 0) || (pj >= 0 && pk != partner[static_cast<std::size_t>(pj)]))
+      return fail("joints " + name(j) + " and " + name(k) +
+                  " are partners but their parents are not");
+    if (j != 0 && std::fabs(bone(j) - bone(k)) > tolerance)
+      return fail("the bones of " + name(j) + " and " + name(k) + " differ by " +
+                  std::to_string(std::fabs(bone(j) - bone(k))) + " units (at most " +
+                  std::to_string(tolerance) + ")");
+  }
+
+  // B_j: j's child offsets onto the reflections of its partner's, against
+  // the X plane (mirror_motion turns it for the clip's own plane).
+  const Vec3 n{1.0f, 0.0f, 0.0f};
+  out.turn.assign(static_cast<std::size_t>(joints), quat_identity());
+  std::vector<std::vector<Vec3>> children(static_cast<std::size_t>(joints));
+  std::vector<std::vector<int>> child_joints(static_cast<std::size_t>(joints));
+  for (int c = 1; c < joints; ++c) {
+    children[static_cast<std::size_t>(parent(c))].push_back(s.offsets[static_cast<std::size_t>(c)]);
+    child_joints[static_cast<std::size_t>(parent(c))].push_back(c);
+  }
+  for (int j = 0; j < joints; ++j) {
+    const int k = partner[static_cast<std::size_t>(j)];
+    std::vector<Vec3> from, to;
+    for (int c : child_joints[static_cast<std::size_t>(j)]) {
+      from.push_back(s.offsets[static_cast<std::size_t>(c)]);
+      to.push_back(
+          reflect(s.offsets[static_cast<std::size_t>(partner[static_cast<std::size_t>(c)])], n));
+    }
+    // End sites in the order they hang: the k-th of j against the k-th of its partner.
+    std::vector<Vec3> sites_j, sites_k;
+    for (const EndSite& e : s.end_sites) {
+      if (e.joint == j) sites_j.push_back(e.offset);
+      if (e.joint == k) sites_k.push_back(e.offset);
+    }
+    if (sites_j.size() == sites_k.size())
+      for (std::size_t i = 0; i < sites_j.size(); ++i) {
+        from.push_back(sites_j[i]);
+        to.push_back(reflect(sites_k[i], n));
+      }
+    const Quat b = turn_onto(from, to);
+    for (std::size_t i = 0; i < from.size(); ++i)
+      if (const double off = length(rotate(b, from[i]) - to[i]); off > tolerance)
+        return fail("the bones below " + name(j) + " are not the mirror image of those below " +
+                    name(k) + " (" + std::to_string(off) + " units apart; at most " +
+                    std::to_string(tolerance) + ")");
+    out.turn[static_cast<std::size_t>(j)] = b;
+  }
+  return out;
+}
+
+Motion mirror_motion(const Motion& motion, const MirrorPairs& pairs) {
+  Motion out = motion;
+  out.source = motion.source + "~m";
+  const int joints = motion.joint_count();
+  const auto J = static_cast<std::size_t>(joints);
+  std::vector<Transform> world(J), mirrored(J);
+  // The plane at the first frame (mirror.h).
+  forward_kinematics(motion, 0, world);
+  Vec3 across = world[static_cast<std::size_t>(pairs.left_hip)].translation -
+                world[static_cast<std::size_t>(pairs.right_hip)].translation;
+  across.y = 0.0f;
+  const Vec3 n = length(across) > 1e-9f ? normalize(across) : Vec3{1.0f, 0.0f, 0.0f};
+  const Vec3 centre{world[0].translation.x, 0.0f, world[0].translation.z};
+  // B_j was taken against the X plane. Two reflections make a turn: R_n R_x
+  // is twice the angle from X to n about +Y, so B_n = R_n R_x B_x (it takes
+  // a child offset a onto R_n b where B_x took it onto R_x b).
+  const Quat half = between(Vec3{1.0f, 0.0f, 0.0f}, n);
+  const Quat x_to_n = half * half;
+  for (int f = 0; f < motion.frame_count; ++f) {
+    forward_kinematics(motion, f, world);
+    auto rot = out.frame_rotations(f);
+    auto tr = out.frame_translations(f);
+    for (std::size_t j = 0; j < J; ++j) {
+      const auto k = static_cast<std::size_t>(pairs.partner[j]);
+      const Quat b = x_to_n * pairs.turn[j];
+      mirrored[j].rotation = normalize(reflect(world[k].rotation, n) * b);
+      mirrored[j].translation = centre + reflect(world[k].translation - centre, n);
+      const int p = motion.skeleton.parents[j];
+      if (p < 0) {
+        rot[j] = mirrored[j].rotation;
+        if (motion.skeleton.has_position_channels[j]) tr[j] = mirrored[j].translation;
+        continue;
+      }
+      const Transform& up = mirrored[static_cast<std::size_t>(p)];
+      rot[j] = normalize(conjugate(up.rotation) * mirrored[j].rotation);
+      if (motion.skeleton.has_position_channels[j])
+        tr[j] = rotate(conjugate(up.rotation), mirrored[j].translation - up.translation);
+    }
+  }
+  return out;
+}
+
+}  // namespace fg
