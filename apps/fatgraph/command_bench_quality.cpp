@@ -36,6 +36,7 @@ struct CorpusRow {
   std::string folder;  // where the files are
   std::string profile = "general";
   std::optional<double> pose_threshold, edge_threshold;  // unset: the profile's
+  bool mirror = false;                                   // build --mirror
 };
 
 bool parse_positive(const std::string& text, double& value) {
@@ -56,6 +57,11 @@ Result<std::vector<CorpusRow>> corpus_table() {
     row.folder = row.name = line.words[0];
     for (std::size_t i = 1; i < line.words.size(); i += 2) {
       const std::string& key = line.words[i];
+      if (key == "--mirror") {  // a flag: no value
+        row.mirror = true;
+        --i;
+        continue;
+      }
       if (i + 1 >= line.words.size()) return fail("expected a value after '" + key + "'");
       const std::string& value = line.words[i + 1];
       if (key == "--profile") {
@@ -67,7 +73,7 @@ Result<std::vector<CorpusRow>> corpus_table() {
         (key == "--pose-threshold" ? row.pose_threshold : row.edge_threshold) = v;
       } else {
         return fail("unknown option '" + key +
-                    "' (expected --profile, --pose-threshold or --edge-threshold)");
+                    "' (expected --profile, --pose-threshold, --edge-threshold or --mirror)");
       }
     }
     rows.push_back(row);
@@ -234,6 +240,7 @@ Command add_bench_quality_command(CLI::App& bench) {
     float halflife = rt::CharacterOptions{}.inertialization_halflife;
     std::string timing = "durations";
     bool no_foot_locking = false;
+    bool mirror = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = bench.add_subcommand(
@@ -259,6 +266,8 @@ Command add_bench_quality_command(CLI::App& bench) {
   app->add_flag("--no-foot-locking", args->no_foot_locking,
                 "Play with foot locking off (the skating column's second figure is then with it "
                 "on)");
+  app->add_flag("--mirror", args->mirror,
+                "Build every corpus with the mirror image of each take added (build --mirror)");
   add_threads_option(*app, args->threads);
   app->add_flag("--json", args->json, "Print JSON");
   app->add_flag("--quiet", args->quiet, "No progress lines");
@@ -313,7 +322,11 @@ Command add_bench_quality_command(CLI::App& bench) {
         for (const CorpusRow& row : rows) {
           CorpusResult r;
           r.name = row.name;
-          if (row.profile != "general") r.name += " (" + row.profile + ")";
+          const bool mirror = row.mirror || args->mirror;
+          if (row.profile != "general" || mirror)
+            r.name += " (" + std::string(row.profile != "general" ? row.profile : "") +
+                      (row.profile != "general" && mirror ? ", " : "") +
+                      (mirror ? "mirrored" : "") + ")";
           say(r.name + ": building");
           const auto t0 = std::chrono::steady_clock::now();
           BuildArgs request;
@@ -322,6 +335,7 @@ Command add_bench_quality_command(CLI::App& bench) {
           request.profile = row.profile;
           request.pose_threshold = row.pose_threshold;
           request.edge_threshold = row.edge_threshold;
+          request.mirror = mirror;
           request.pool = &pool;
           auto run = [&]() -> Status {
             if (request.files.empty()) return Error{row.folder, 0, "no .bvh or .amc files"};

@@ -22,12 +22,16 @@ namespace fg::cli {
 namespace {
 
 // Per clip, how it was mapped onto the character skeleton.
+// `files` as the user named them; a mirrored clip (after them) names its file's.
 nlohmann::json mapping_summary(const std::vector<std::string>& files,
+                               const std::vector<ProjectClip>& clips,
                                const std::vector<MappingReport>& mapping) {
   nlohmann::json out = nlohmann::json::array();
   for (std::size_t c = 0; c < mapping.size(); ++c)
     out.push_back({{"clip", c},
-                   {"path", files[c]},
+                   {"name", clip_name(clips[c])},
+                   {"path", files[c % files.size()]},
+                   {"mirrored", clips[c].mirrored},
                    {"root_scale", mapping[c].root_scale},
                    {"identical", mapping[c].identical},
                    {"missing", mapping[c].missing},
@@ -42,13 +46,14 @@ std::string name_list(const std::vector<std::string>& names) {
 }
 
 // One line per clip that is not on the character skeleton as it is.
-void print_mapping(const std::vector<std::string>& files,
+void print_mapping(const std::vector<ProjectClip>& clips,
                    const std::vector<MappingReport>& mapping) {
   for (std::size_t c = 0; c < mapping.size(); ++c) {
     const MappingReport& m = mapping[c];
     if (m.identical) continue;
-    std::cout << "  clip " << c << " (" << std::filesystem::path(files[c]).filename().string()
-              << "): root translation x " << m.root_scale;
+    std::cout << "  clip " << c << " (" << std::filesystem::path(clips[c].path).filename().string()
+              << (clips[c].mirrored ? ", mirrored" : "") << "): root translation x "
+              << m.root_scale;
     if (!m.missing.empty())
       std::cout << "; rest rotation for " << m.missing.size() << " (" << name_list(m.missing)
                 << ")";
@@ -135,6 +140,7 @@ Result<BuiltProject> run_build(const BuildArgs& args, StageReporter& reporter) {
   request.profile = *profile;
   request.skeleton = args.skeleton;
   request.joint_map = args.joint_map;
+  request.mirror = args.mirror;
   reporter.update(kStageLoad, 0.0, static_cast<double>(args.files.size()), "files");
   request.stage_progress = reporter.stages();
   auto built = build_project(request);
@@ -190,6 +196,9 @@ Command add_build_command(CLI::App& root) {
                   "first clip's)");
   app->add_option("--joint-map", args->joint_map,
                   "Joint names to map: lines 'clip_name character_name', # comments");
+  app->add_flag("--mirror", args->mirror,
+                "Add the mirror image of every file as a clip of its own (NAME~m): left turns "
+                "give right turns");
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress bar");
   add_threads_option(*app, args->threads);
@@ -215,7 +224,7 @@ Command add_build_command(CLI::App& root) {
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             nlohmann::json summary = graph_summary(*features, *graph);
             summary["seconds"] = seconds;
-            summary["mapping"] = mapping_summary(args->files, built->mapping);
+            summary["mapping"] = mapping_summary(args->files, built->project.clips, built->mapping);
             summary["stage_seconds"] = reporter.stage_seconds();
             if (!args->output.empty()) {
               auto saved = save_project(args->output, built->project);
@@ -227,7 +236,7 @@ Command add_build_command(CLI::App& root) {
               std::cout << summary["frames"] << " frames, " << graph->hubs.size() << " hubs, "
                         << graph->edges.size() << " edges, " << graph->fat_edges.size()
                         << " fat edges (" << seconds << " s)\n";
-              print_mapping(args->files, built->mapping);
+              print_mapping(built->project.clips, built->mapping);
               for (std::size_t h = 0; h < graph->hubs.size(); ++h)
                 std::cout << "  hub " << h << ": base " << summary["hubs"][h]["base"]["clip"] << ":"
                           << summary["hubs"][h]["base"]["frame"] << ", "

@@ -37,8 +37,7 @@ std::string seconds_text(double a, double b) {
 Status write_report_pictures(const Project& project, const PoseFeatures& features,
                              const std::string& dir, int width, bool quiet, WorkerPool* pool) {
   std::vector<ClipLabel> labels;
-  for (const ProjectClip& c : project.clips)
-    labels.push_back({std::filesystem::path(c.path).stem().string(), c.frames});
+  for (const ProjectClip& c : project.clips) labels.push_back({clip_name(c), c.frames});
   TimelineOptions to;
   to.width = width;
   to.fps = project.fps;

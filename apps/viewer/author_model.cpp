@@ -50,7 +50,7 @@ std::vector<ClipTimeline> AuthorModel::timelines() const {
   const std::vector<int> first = clip_first_frames(project_);
   std::vector<ClipTimeline> out(project_.clips.size());
   for (std::size_t c = 0; c < out.size(); ++c) {
-    out[c].name = std::filesystem::path(project_.clips[c].path).stem().string();
+    out[c].name = clip_name(project_.clips[c]);
     out[c].frames = project_.clips[c].frames;
   }
   const FatGraph& g = project_.graph;

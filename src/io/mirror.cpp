@@ -106,7 +106,10 @@ Quat between(Vec3 a, Vec3 b) {
 // The rotation that takes `from[i]` onto `to[i]`: exactly for the longest
 // pair, and about that direction as near as can be for the next one not
 // parallel to it (TRIAD); the identity when there is nothing to take.
-Quat turn_onto(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
+// `free_axis`: the longest `from` when no second one fixed the turn about
+// it (a joint with one bone below it), else zero.
+Quat turn_onto(const std::vector<Vec3>& from, const std::vector<Vec3>& to, Vec3& free_axis) {
+  free_axis = Vec3{};
   if (from.empty()) return quat_identity();
   std::size_t first = 0;
   for (std::size_t i = 1; i < from.size(); ++i)
@@ -122,8 +125,11 @@ Quat turn_onto(const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
     const float angle = std::atan2(dot(cross(pa, pb), axis), dot(pa, pb));
     return normalize(about(axis, angle) * q);
   }
+  free_axis = normalize(from[first]);
   return q;
 }
+
+bool is_identity(Quat q) { return std::fabs(q.w) > 1.0f - 1e-6f; }
 
 }  // namespace
 
@@ -218,6 +224,7 @@ Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file
   // the X plane (mirror_motion turns it for the clip's own plane).
   const Vec3 n{1.0f, 0.0f, 0.0f};
   out.turn.assign(static_cast<std::size_t>(joints), quat_identity());
+  out.twist_axis.assign(static_cast<std::size_t>(joints), Vec3{});
   std::vector<std::vector<Vec3>> children(static_cast<std::size_t>(joints));
   std::vector<std::vector<int>> child_joints(static_cast<std::size_t>(joints));
   for (int c = 1; c < joints; ++c) {
@@ -243,25 +250,71 @@ Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file
         from.push_back(sites_j[i]);
         to.push_back(reflect(sites_k[i], n));
       }
-    const Quat b = turn_onto(from, to);
+    Vec3 free_axis;
+    const Quat b = turn_onto(from, to, free_axis);
     for (std::size_t i = 0; i < from.size(); ++i)
       if (const double off = length(rotate(b, from[i]) - to[i]); off > tolerance)
         return fail("the bones below " + name(j) + " are not the mirror image of those below " +
                     name(k) + " (" + std::to_string(off) + " units apart; at most " +
                     std::to_string(tolerance) + ")");
     out.turn[static_cast<std::size_t>(j)] = b;
+    // Only where the two sides' rest axes differ is the turn about a lone
+    // bone a guess; on a rig symmetric at rest the identity is the answer.
+    out.twist_axis[static_cast<std::size_t>(j)] = is_identity(b) ? Vec3{} : free_axis;
   }
   return out;
 }
+
+namespace {
+
+// The turn about `d` (unit, in B0's target frame) that makes the mirrored
+// joint's local rotations A_f about(d, t) B0 nearest the original joint's
+// q_f over the clip, to the nearest quarter turn: the rig's convention for
+// the lone bone's roll, which the bones' positions cannot show. With
+// Z_f = A_f^-1 q_f B0^-1 the match of about(d, t) is
+// |cos(t/2) Z_f.w + sin(t/2) d . Z_f.v|, best at t/2 = atan2(sum b, sum a)
+// once each (a, b) = (Z_f.w, d . Z_f.v) is turned to agree with the sum
+// (q and -q are one rotation).
+float lone_bone_roll(const std::vector<Quat>& a_f, const std::vector<Quat>& q_f, Quat b0, Vec3 d) {
+  double sa = 0.0, sb = 0.0;
+  for (int pass = 0; pass < 2; ++pass) {
+    double na = 0.0, nb = 0.0;
+    for (std::size_t f = 0; f < a_f.size(); ++f) {
+      const Quat z = conjugate(a_f[f]) * q_f[f] * conjugate(b0);
+      double al = z.w, be = dot(d, Vec3{z.x, z.y, z.z});
+      const bool flip = pass == 0 ? (na * al + nb * be < 0.0) : (sa * al + sb * be < 0.0);
+      if (flip) {
+        al = -al;
+        be = -be;
+      }
+      na += al;
+      nb += be;
+    }
+    sa = na;
+    sb = nb;
+  }
+  const double t = 2.0 * std::atan2(sb, sa);
+  const double quarter = 0.5 * 3.14159265358979;
+  return static_cast<float>(std::round(t / quarter) * quarter);
+}
+
+}  // namespace
 
 Motion mirror_motion(const Motion& motion, const MirrorPairs& pairs) {
   Motion out = motion;
   out.source = motion.source + "~m";
   const int joints = motion.joint_count();
   const auto J = static_cast<std::size_t>(joints);
-  std::vector<Transform> world(J), mirrored(J);
+  const auto F = static_cast<std::size_t>(std::max(motion.frame_count, 0));
+  if (F == 0) return out;
+  // World transforms of every frame, then the mirrored ones joint by joint
+  // (parents first: a lone bone's roll is fitted against its parent's).
+  std::vector<Transform> world(F * J), frame(J);
+  for (std::size_t f = 0; f < F; ++f) {
+    forward_kinematics(motion, static_cast<int>(f), frame);
+    std::copy(frame.begin(), frame.end(), world.begin() + static_cast<std::ptrdiff_t>(f * J));
+  }
   // The plane at the first frame (mirror.h).
-  forward_kinematics(motion, 0, world);
   Vec3 across = world[static_cast<std::size_t>(pairs.left_hip)].translation -
                 world[static_cast<std::size_t>(pairs.right_hip)].translation;
   across.y = 0.0f;
@@ -272,25 +325,39 @@ Motion mirror_motion(const Motion& motion, const MirrorPairs& pairs) {
   // a child offset a onto R_n b where B_x took it onto R_x b).
   const Quat half = between(Vec3{1.0f, 0.0f, 0.0f}, n);
   const Quat x_to_n = half * half;
-  for (int f = 0; f < motion.frame_count; ++f) {
-    forward_kinematics(motion, f, world);
-    auto rot = out.frame_rotations(f);
-    auto tr = out.frame_translations(f);
-    for (std::size_t j = 0; j < J; ++j) {
-      const auto k = static_cast<std::size_t>(pairs.partner[j]);
-      const Quat b = x_to_n * pairs.turn[j];
-      mirrored[j].rotation = normalize(reflect(world[k].rotation, n) * b);
-      mirrored[j].translation = centre + reflect(world[k].translation - centre, n);
-      const int p = motion.skeleton.parents[j];
+  std::vector<Transform> mirrored(F * J);
+  std::vector<Quat> reflected(F), relative(F), original(F);
+  for (std::size_t j = 0; j < J; ++j) {
+    const auto k = static_cast<std::size_t>(pairs.partner[j]);
+    const int p = motion.skeleton.parents[j];
+    for (std::size_t f = 0; f < F; ++f) {
+      reflected[f] = reflect(world[f * J + k].rotation, n);
+      relative[f] =
+          p < 0 ? reflected[f]
+                : conjugate(mirrored[f * J + static_cast<std::size_t>(p)].rotation) * reflected[f];
+      original[f] = motion.frame_rotations(static_cast<int>(f))[j];
+    }
+    Quat b = x_to_n * pairs.turn[j];
+    const Vec3 lone = pairs.twist_axis[j];
+    if (length(lone) > 0.5f) {
+      const Vec3 d = normalize(rotate(b, lone));
+      b = normalize(about(d, lone_bone_roll(relative, original, b, d)) * b);
+    }
+    for (std::size_t f = 0; f < F; ++f) {
+      Transform& m = mirrored[f * J + j];
+      m.rotation = normalize(reflected[f] * b);
+      m.translation = centre + reflect(world[f * J + k].translation - centre, n);
+      auto rot = out.frame_rotations(static_cast<int>(f));
+      auto tr = out.frame_translations(static_cast<int>(f));
       if (p < 0) {
-        rot[j] = mirrored[j].rotation;
-        if (motion.skeleton.has_position_channels[j]) tr[j] = mirrored[j].translation;
+        rot[j] = m.rotation;
+        if (motion.skeleton.has_position_channels[j]) tr[j] = m.translation;
         continue;
       }
-      const Transform& up = mirrored[static_cast<std::size_t>(p)];
-      rot[j] = normalize(conjugate(up.rotation) * mirrored[j].rotation);
+      const Transform& up = mirrored[f * J + static_cast<std::size_t>(p)];
+      rot[j] = normalize(conjugate(up.rotation) * m.rotation);
       if (motion.skeleton.has_position_channels[j])
-        tr[j] = rotate(conjugate(up.rotation), mirrored[j].translation - up.translation);
+        tr[j] = rotate(conjugate(up.rotation), m.translation - up.translation);
     }
   }
   return out;

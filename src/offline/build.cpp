@@ -6,6 +6,7 @@
 
 #include "fatgraph/core/body_root.h"
 #include "fatgraph/io/joint_map.h"
+#include "fatgraph/io/mirror.h"
 #include "fatgraph/offline/frame_ref.h"
 #include "fatgraph/offline/graph_parts.h"
 
@@ -17,13 +18,18 @@ namespace fs = std::filesystem;
 
 // The clips of a build as a project's clips (so that a base reads
 // CLIP:FRAME with the parser the project editor uses).
-Project project_of_clips(const std::vector<std::string>& files, const ImportOptions& import,
-                         const PoseFeatures& features) {
+// The clips as the project records them: the files, then (with `mirror`)
+// their mirror images.
+Project project_of_clips(const std::vector<std::string>& files, bool mirror,
+                         const ImportOptions& import, const PoseFeatures& features) {
   Project p;
-  for (std::size_t c = 0; c < files.size(); ++c) {
+  const std::size_t clips = files.size() * (mirror ? 2 : 1);
+  for (std::size_t c = 0; c < clips; ++c) {
     ProjectClip clip;
-    clip.path = fs::absolute(files[c]).lexically_normal().string();
-    clip.path_absolute = fs::path(files[c]).is_absolute();
+    const std::string& file = files[c % files.size()];
+    clip.mirrored = c >= files.size();
+    clip.path = fs::absolute(file).lexically_normal().string();
+    clip.path_absolute = fs::path(file).is_absolute();
     clip.scale = import.scale;
     clip.source_fps = import.source_fps;
     if (!import.asf_path.empty()) {
@@ -73,6 +79,12 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
     built.clips.push_back(std::move(m->motion));
     progress(kStageLoad, static_cast<double>(k + 1) / static_cast<double>(files.size()));
   }
+  if (request.mirror)
+    for (std::size_t k = 0; k < files.size(); ++k) {
+      auto pairs = find_mirror_pairs(built.clips[k].skeleton, files[k]);
+      if (!pairs) return pairs.error();
+      built.clips.push_back(mirror_motion(built.clips[k], *pairs));
+    }
   // One character skeleton: every clip is mapped onto it.
   Project& p = built.project;
   if (!request.skeleton.empty()) {
@@ -119,7 +131,7 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
   built.features = std::move(*features);
   progress(kStageFeatures, 1.0);
 
-  const Project refs = project_of_clips(files, request.import, built.features);
+  const Project refs = project_of_clips(files, request.mirror, request.import, built.features);
   for (const std::string& b : request.bases) {
     auto g = parse_frame_ref(refs, b);
     if (!g)
@@ -138,7 +150,7 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
 
   // The project to save: the clips with their import settings and root
   // scales, the character, the metric and thresholds used, the graph.
-  Project clips = project_of_clips(files, request.import, built.features);
+  Project clips = project_of_clips(files, request.mirror, request.import, built.features);
   p.clips = std::move(clips.clips);
   for (std::size_t c = 0; c < p.clips.size() && c < built.mapping.size(); ++c)
     p.clips[c].root_scale = built.mapping[c].root_scale;

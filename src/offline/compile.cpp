@@ -521,8 +521,7 @@ Result<rt::Asset> compile_project(const Project& project, const std::vector<Moti
   }
   asset.skeleton = clips[0].skeleton;
   asset.fps = fps;
-  for (const ProjectClip& c : project.clips)
-    asset.clip_names.push_back(std::filesystem::path(c.path).stem().string());
+  for (const ProjectClip& c : project.clips) asset.clip_names.push_back(clip_name(c));
 
   EdgeCompiler compiler{project, clips, features, options};
   compiler.fps = fps;

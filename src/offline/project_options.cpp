@@ -5,14 +5,29 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <filesystem>
 #include <functional>
 #include <sstream>
 #include <utility>
 #include <vector>
 
+#include "fatgraph/io/mirror.h"
 #include "fatgraph/offline/project.h"
 
 namespace fg {
+
+std::string clip_name(const ProjectClip& clip) {
+  return std::filesystem::path(clip.path).stem().string() + (clip.mirrored ? "~m" : "");
+}
+
+Result<Motion> import_project_clip(const Project& project, const ProjectClip& clip) {
+  auto m = import_motion(clip.path, clip_import_options(project, clip));
+  if (!m) return m.error();
+  if (!clip.mirrored) return std::move(m->motion);
+  auto pairs = find_mirror_pairs(m->motion.skeleton, clip.path);
+  if (!pairs) return pairs.error();
+  return mirror_motion(m->motion, *pairs);
+}
 
 ImportOptions clip_import_options(const Project& project, const ProjectClip& clip) {
   ImportOptions o;
@@ -29,16 +44,16 @@ Result<std::vector<Motion>> import_project_clips(const Project& project,
   out.reserve(project.clips.size());
   for (std::size_t c = 0; c < project.clips.size(); ++c) {
     const ProjectClip& clip = project.clips[c];
-    auto m = import_motion(clip.path, clip_import_options(project, clip));
+    auto m = import_project_clip(project, clip);
     if (!m) return m.error();
-    if (clip.frames > 0 && m->motion.frame_count != clip.frames) {
+    if (clip.frames > 0 && m->frame_count != clip.frames) {
       std::ostringstream msg;
-      msg << "gives " << m->motion.frame_count << " frames at " << project.fps
+      msg << "gives " << m->frame_count << " frames at " << project.fps
           << " fps but the project (clip " << c << ") was built with " << clip.frames
           << "; the file changed since the build (build the project again)";
       return Error{clip.path, 0, msg.str()};
     }
-    out.push_back(std::move(m->motion));
+    out.push_back(std::move(*m));
     if (progress) progress(static_cast<double>(c + 1) / static_cast<double>(project.clips.size()));
   }
   auto reports = map_project_clips(project, out);

@@ -224,8 +224,8 @@ class ProjectReader {
   }
 
   Status read_clip(const json& j, const std::string& where, ProjectClip& c) const {
-    auto r = ObjectReader::open(j, where,
-                                {"path", "frames", "scale", "source_fps", "asf", "root_scale"});
+    auto r = ObjectReader::open(
+        j, where, {"path", "frames", "scale", "source_fps", "asf", "root_scale", "mirrored"});
     if (!r) return r.error();
     std::string path;
     if (Status s = r->string("path", path); !s) return s;
@@ -240,6 +240,8 @@ class ProjectReader {
       if (!(c.root_scale >= kMinRootScale && c.root_scale <= kMaxRootScale))
         return invalid(r->path("root_scale") + ": expected a scale between 0.001 and 1000");
     }
+    if (r->has("mirrored"))
+      if (Status s = r->boolean("mirrored", c.mirrored); !s) return s;
     if (r->has("asf")) {
       std::string asf;
       if (Status s = r->string("asf", asf); !s) return s;

@@ -68,6 +68,7 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
     if (c.source_fps) cj["source_fps"] = *c.source_fps;
     if (!c.asf.empty()) cj["asf"] = file_path(c.asf, c.asf_absolute, folder);
     if (c.root_scale > 0.0) cj["root_scale"] = c.root_scale;
+    if (c.mirrored) cj["mirrored"] = true;
     clips.push_back(std::move(cj));
   }
   if (!p.skeleton.empty() || !p.joint_map.empty()) {

@@ -197,6 +197,52 @@ TEST(Mirror, EverySharedCorpusMirrorsAndTurnsTheOtherWay) {
   EXPECT_GE(corpora, 9);
 }
 
+// SNU's rigs give each side's bones their own rest axes, so the bones'
+// positions leave the roll about a lone bone (an upper arm, a shin) open;
+// the roll the rig itself uses is taken. Measured on a walk of CMU 69 (SNU's
+// rig): every joint of the mirror turns, on average over the take, as
+// little away from the same joint of the original as the original's two
+// sides differ from each other (a quarter turn off would be 1.6 rad).
+TEST(Mirror, LoneBonesOfRigsWithTheirOwnRestAxesRollAsTheRigDoes) {
+  FG_REQUIRE_MOCAP();
+  ImportOptions o;
+  o.fps = 30.0;
+  auto imported = import_motion(test::mocap_dir() + "/walk/cmu69_snu_retarget/69_06_1.bvh", o);
+  ASSERT_TRUE(imported) << imported.error().to_string();
+  const Motion& m = imported->motion;
+  auto pairs = find_mirror_pairs(m.skeleton, "69_06_1.bvh");
+  ASSERT_TRUE(pairs) << pairs.error().to_string();
+  int lone = 0;
+  for (const Vec3& a : pairs->twist_axis) lone += length(a) > 0.5f;
+  EXPECT_GT(lone, 0);  // this rig has lone bones with their own axes
+  // The largest mean angle over the take between a joint's local rotation
+  // in `other` and in the original.
+  auto farthest = [&](const Motion& other, std::string& joint) {
+    double worst = 0.0;
+    for (int j = 1; j < m.joint_count(); ++j) {
+      double sum = 0.0;
+      for (int f = 0; f < m.frame_count; ++f)
+        sum += angle_between(other.frame_rotations(f)[static_cast<std::size_t>(j)],
+                             m.frame_rotations(f)[static_cast<std::size_t>(j)]);
+      if (sum / m.frame_count > worst) {
+        worst = sum / m.frame_count;
+        joint = m.skeleton.names[static_cast<std::size_t>(j)];
+      }
+    }
+    return worst;
+  };
+  std::string joint, guessed_joint;
+  const double fitted = farthest(mirror_motion(m, *pairs), joint);
+  MirrorPairs guessed = *pairs;  // the smallest turn onto the bone, no roll taken
+  for (Vec3& a : guessed.twist_axis) a = Vec3{};
+  const double unfitted = farthest(mirror_motion(m, guessed), guessed_joint);
+  std::printf("mirror vs original local rotations, largest mean: %.3f rad (%s); %.3f rad (%s) "
+              "without the roll\n",
+              fitted, joint.c_str(), unfitted, guessed_joint.c_str());
+  EXPECT_LT(fitted, 0.8) << joint;
+  EXPECT_GT(unfitted, fitted + 0.5);
+}
+
 // The turning walk of CMU 16 (a left turn of 90 degrees and more): mirrored,
 // the same turn to the right within 1 degree.
 TEST(Mirror, ATurningWalkTurnsTheOtherWayByTheSameAngle) {

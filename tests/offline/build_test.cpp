@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "fatgraph/io/bvh_writer.h"
+#include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/synthetic_walk.h"
+#include "test_paths.h"
 
 namespace fg {
 namespace {
@@ -119,6 +121,86 @@ TEST_F(Build, ABaseYouChooseBecomesAHubAndBadRequestsAreRefused) {
   auto missing = build_project(request);
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.error().to_string().find("missing.bvh"), std::string::npos);
+}
+
+// build --mirror on CMU 16's walks (turns both ways, few of them): every
+// file's mirror image is a clip of its own after the files, the largest fat
+// edge holds members of both sides, and the project saves, loads, imports
+// and compiles with the mirrored clips named NAME~m.
+TEST(BuildMirror, MirroredClipsJoinTheFatEdgesAndCompile) {
+  FG_REQUIRE_MOCAP();
+  BuildRequest request;
+  request.files =
+      test::files_with_extension(test::mocap_dir() + "/walk/cmu16_snu_retarget", ".bvh");
+  ASSERT_EQ(request.files.size(), 5u);
+  request.import.fps = 30.0;
+  request.mirror = true;
+  auto built = build_project(request);
+  ASSERT_TRUE(built) << built.error().to_string();
+  const Project& p = built->project;
+  ASSERT_EQ(p.clips.size(), 10u);
+  for (std::size_t c = 0; c < 10; ++c) {
+    EXPECT_EQ(p.clips[c].mirrored, c >= 5);
+    EXPECT_EQ(p.clips[c].path, p.clips[c % 5].path);
+    EXPECT_EQ(clip_name(p.clips[c]).ends_with("~m"), c >= 5) << clip_name(p.clips[c]);
+    EXPECT_EQ(built->clips[c].frame_count, built->clips[c % 5].frame_count);
+  }
+  ASSERT_FALSE(p.graph.fat_edges.empty());
+  std::size_t largest = 0;
+  for (std::size_t k = 1; k < p.graph.fat_edges.size(); ++k)
+    if (p.graph.fat_edges[k].members.size() > p.graph.fat_edges[largest].members.size())
+      largest = k;
+  int original = 0, mirrored = 0;
+  for (const int e : p.graph.fat_edges[largest].members)
+    ++(p.graph.edges[static_cast<std::size_t>(e)].clip >= 5 ? mirrored : original);
+  EXPECT_GE(original, 3);
+  EXPECT_GE(mirrored, 3);
+
+  const fs::path dir = fs::temp_directory_path() / ("fg_mirror_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string saved = (dir / "mirror.fgproj").string();
+  ASSERT_TRUE(save_project(saved, p));
+  auto loaded = load_project(saved);
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
+  for (std::size_t c = 0; c < 10; ++c) EXPECT_EQ(loaded->clips[c].mirrored, c >= 5);
+  // Imported again from the files: the same frames as the build mirrored.
+  auto again = import_project_clip(*loaded, loaded->clips[6]);
+  ASSERT_TRUE(again) << again.error().to_string();
+  auto original_clip = import_project_clip(*loaded, loaded->clips[1]);
+  ASSERT_TRUE(original_clip);
+  ASSERT_EQ(again->frame_count, original_clip->frame_count);
+  EXPECT_NE(again->rotations[40].x, original_clip->rotations[40].x);
+  auto asset = compile_loaded_project(*loaded, saved);
+  ASSERT_TRUE(asset) << asset.error().to_string();
+  EXPECT_EQ(asset->clip_names()[6], clip_name(loaded->clips[6]));
+  fs::remove_all(dir);
+}
+
+// A rig without left/right pairs cannot be mirrored: the build says so,
+// naming the file.
+TEST_F(Build, MirrorRefusesARigWithoutSidesNamingTheFile) {
+  Motion chain;
+  chain.skeleton.add_joint("root", -1, {0.0f, 1.0f, 0.0f}, RotationOrder::kZYX, true);
+  chain.skeleton.add_joint("neck", 0, {0.0f, 0.5f, 0.0f});
+  chain.skeleton.add_joint("head", 1, {0.0f, 0.2f, 0.0f});
+  chain.resize(40);
+  const std::string file = (dir_ / "chain.bvh").string();
+  ASSERT_TRUE(save_bvh(file, chain));
+  BuildRequest request;
+  request.files = {files_[0], file};
+  request.import.fps = 30.0;
+  request.mirror = true;
+  auto built = build_project(request);
+  ASSERT_FALSE(built);
+  EXPECT_NE(built.error().message.find("cannot mirror"), std::string::npos)
+      << built.error().to_string();
+  EXPECT_NE(built.error().to_string().find("chain.bvh"), std::string::npos)
+      << built.error().to_string();
+  // The synthetic walk's own rig mirrors.
+  request.files = {files_[0]};
+  auto walk = build_project(request);
+  ASSERT_TRUE(walk) << walk.error().to_string();
+  EXPECT_EQ(walk->project.clips.size(), 2u);
 }
 
 }  // namespace

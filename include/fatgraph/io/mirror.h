@@ -56,6 +56,13 @@ struct MirrorPairs {
   // Per joint, B_j (see above) against the plane x = 0: identity on a rig
   // whose rest pose is symmetric about it.
   std::vector<Quat> turn;
+  // Per joint whose B_j is not the identity and has one bone below it (so
+  // the bones fix B_j only up to a roll about that bone): the bone's
+  // direction in the joint's frame, else zero. mirror_motion() takes the
+  // roll, to the nearest quarter turn, that makes the mirrored joint's local
+  // rotations nearest the original joint's (the rig's own convention for
+  // that side).
+  std::vector<Vec3> twist_axis;
   // The partners nearest the root that stand apart at rest (the hips),
   // whose line at the first frame sets the plane.
   int left_hip = -1, right_hip = -1;
@@ -71,7 +78,7 @@ struct MirrorPairs {
 
 // The mirror image of `motion` (same skeleton, frames and rate); `source`
 // is the original's with "~m" appended. Precondition: `pairs` came from
-// find_mirror_pairs(motion.skeleton, ...) and the motion has a frame.
+// find_mirror_pairs(motion.skeleton, ...).
 Motion mirror_motion(const Motion& motion, const MirrorPairs& pairs);
 
 }  // namespace fg

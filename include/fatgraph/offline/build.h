@@ -43,11 +43,14 @@ struct BuildRequest {
   // read) and kStageFeatures. May be empty.
   StageProgress stage_progress;
   // Base frames you choose, "CLIP:FRAME" (frame_ref.h; clips numbered as
-  // `files`), each becoming a hub of its own.
+  // `files`, then their mirror images), each becoming a hub of its own.
   std::vector<std::string> bases;
   BuildProfile profile = BuildProfile::kGeneral;
   std::string skeleton;   // character skeleton file (.bvh, .asf); empty = the first clip's
   std::string joint_map;  // joint map file (io/joint_map.h); empty = names as they are
+  // Adds the mirror image of every file (io/mirror.h) as a clip of its own,
+  // named NAME~m, after the files: turns one way gain the other way's.
+  bool mirror = false;
 };
 
 // Below this share of the motion in the largest strongly connected part
@@ -69,8 +72,8 @@ struct BuiltProject {
   std::vector<std::string> warnings;
 };
 
-// Errors: an empty file list; a file that cannot be read or mapped (its
-// own error); a base that names no frame or repeats one (field "base"); a
+// Errors: an empty file list; a file that cannot be read, mirrored or
+// mapped (its own error); a base that names no frame or repeats one (field "base"); a
 // legs-only profile on a skeleton without two named feet (field "profile");
 // the graph builder's errors.
 [[nodiscard]] Result<BuiltProject> build_project(const BuildRequest& request);

@@ -55,7 +55,14 @@ struct ProjectClip {
   // skeleton (map_onto_character), as built; import_project_clips() checks
   // the clip still maps with it (0 = not recorded: not checked).
   double root_scale = 0.0;
+  // The mirror image of the file's motion (io/mirror.h), as `build --mirror`
+  // adds one for every file; named clip_name() = the stem and "~m".
+  bool mirrored = false;
 };
+
+// The clip's name in frame references, pictures and the asset: the file's
+// stem, with "~m" for a mirrored clip.
+std::string clip_name(const ProjectClip& clip);
 
 // Bounds of a recorded root scale (a performer 1000 times the character's
 // size is a wrong file, not a performer).
@@ -124,6 +131,11 @@ Status validate_project(const Project& project, const std::string& file);
 
 // The import options of one clip at the project's working rate.
 ImportOptions clip_import_options(const Project& project, const ProjectClip& clip);
+
+// One clip imported with its settings, mirrored when it is a mirrored clip
+// (io/mirror.h; a rig that cannot be mirrored is an error naming the file).
+// On its own skeleton: not yet mapped onto the character.
+Result<Motion> import_project_clip(const Project& project, const ProjectClip& clip);
 
 // Imports every clip with its settings at the project's rate, maps them onto
 // the character skeleton (map_project_clips) and checks that each still has
