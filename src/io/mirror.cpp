@@ -84,6 +84,16 @@ Quat reflect(Quat q, Vec3 n) {
   return {q.w, axis.x, axis.y, axis.z};
 }
 
+// The partner's turn for a joint's turn B (mirror.h): R B^-1 R, with R the
+// reflection through x = 0. Mirroring twice then gives W R B_p R B_j = W:
+// the original.
+Quat partner_turn(Quat b) { return reflect(conjugate(b), Vec3{1.0f, 0.0f, 0.0f}); }
+
+// A turn that is its own partner's, nearest B (the midpoint of B and its
+// partner's turn; the map is an involution, so the midpoint is fixed by it):
+// what a joint on the plane needs.
+Quat own_partner_turn(Quat b) { return normalize(slerp(b, partner_turn(b), 0.5f)); }
+
 Quat about(Vec3 unit_axis, float angle) {
   const float s = std::sin(0.5f * angle);
   return {std::cos(0.5f * angle), unit_axis.x * s, unit_axis.y * s, unit_axis.z * s};
@@ -262,6 +272,18 @@ Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file
     // bone a guess; on a rig symmetric at rest the identity is the answer.
     out.twist_axis[static_cast<std::size_t>(j)] = is_identity(b) ? Vec3{} : free_axis;
   }
+  // One turn per pair, the other its partner's (the two sides' bones differ
+  // a little, so two fits would not undo each other).
+  for (int j = 0; j < joints; ++j) {
+    const auto i = static_cast<std::size_t>(j);
+    const int k = partner[i];
+    if (k == j) {
+      out.turn[i] = own_partner_turn(out.turn[i]);
+    } else if (k > j) {
+      out.turn[static_cast<std::size_t>(k)] = partner_turn(out.turn[i]);
+      out.twist_axis[static_cast<std::size_t>(k)] = Vec3{};
+    }
+  }
   return out;
 }
 
@@ -314,19 +336,13 @@ Motion mirror_motion(const Motion& motion, const MirrorPairs& pairs) {
     forward_kinematics(motion, static_cast<int>(f), frame);
     std::copy(frame.begin(), frame.end(), world.begin() + static_cast<std::ptrdiff_t>(f * J));
   }
-  // The plane at the first frame (mirror.h).
-  Vec3 across = world[static_cast<std::size_t>(pairs.left_hip)].translation -
-                world[static_cast<std::size_t>(pairs.right_hip)].translation;
-  across.y = 0.0f;
-  const Vec3 n = length(across) > 1e-9f ? normalize(across) : Vec3{1.0f, 0.0f, 0.0f};
+  // The plane (mirror.h): x = the root's x at the first frame. A plane that
+  // depends on nothing but that point gives the original back when mirrored
+  // twice (the hips' line would move with the two sides' unequal bones).
+  const Vec3 n{1.0f, 0.0f, 0.0f};
   const Vec3 centre{world[0].translation.x, 0.0f, world[0].translation.z};
-  // B_j was taken against the X plane. Two reflections make a turn: R_n R_x
-  // is twice the angle from X to n about +Y, so B_n = R_n R_x B_x (it takes
-  // a child offset a onto R_n b where B_x took it onto R_x b).
-  const Quat half = between(Vec3{1.0f, 0.0f, 0.0f}, n);
-  const Quat x_to_n = half * half;
   std::vector<Transform> mirrored(F * J);
-  std::vector<Quat> reflected(F), relative(F), original(F);
+  std::vector<Quat> reflected(F), relative(F), original(F), turns(J);
   for (std::size_t j = 0; j < J; ++j) {
     const auto k = static_cast<std::size_t>(pairs.partner[j]);
     const int p = motion.skeleton.parents[j];
@@ -337,12 +353,16 @@ Motion mirror_motion(const Motion& motion, const MirrorPairs& pairs) {
                 : conjugate(mirrored[f * J + static_cast<std::size_t>(p)].rotation) * reflected[f];
       original[f] = motion.frame_rotations(static_cast<int>(f))[j];
     }
-    Quat b = x_to_n * pairs.turn[j];
+    Quat b = pairs.turn[j];
     const Vec3 lone = pairs.twist_axis[j];
-    if (length(lone) > 0.5f) {
+    if (k < j) {
+      b = partner_turn(turns[k]);  // the pair's first took the roll
+    } else if (length(lone) > 0.5f) {
       const Vec3 d = normalize(rotate(b, lone));
       b = normalize(about(d, lone_bone_roll(relative, original, b, d)) * b);
+      if (k == j) b = own_partner_turn(b);
     }
+    turns[j] = b;
     for (std::size_t f = 0; f < F; ++f) {
       Transform& m = mirrored[f * J + j];
       m.rotation = normalize(reflected[f] * b);

@@ -22,28 +22,23 @@ namespace {
 
 Vec3 reflect(Vec3 v, Vec3 n) { return v - n * (2.0f * dot(v, n)); }
 
-std::vector<Vec3> positions(const Motion& m, int f);
-
-// The plane mirror.h promises: vertical, through the root at the first
-// frame, across the hips there.
-struct Plane {
-  Vec3 centre, normal;
-  Vec3 image(Vec3 p) const { return centre + reflect(p - centre, normal); }
-};
-Plane plane_of(const Motion& m, const MirrorPairs& pairs) {
-  const std::vector<Vec3> p = positions(m, 0);
-  Vec3 across =
-      p[static_cast<std::size_t>(pairs.left_hip)] - p[static_cast<std::size_t>(pairs.right_hip)];
-  across.y = 0.0f;
-  return {{p[0].x, 0.0f, p[0].z}, normalize(across)};
-}
-
 std::vector<Vec3> positions(const Motion& m, int f) {
   std::vector<Transform> g(static_cast<std::size_t>(m.joint_count()));
   forward_kinematics(m, f, g);
   std::vector<Vec3> p;
   for (const Transform& t : g) p.push_back(t.translation);
   return p;
+}
+
+// The plane mirror.h promises: vertical, normal +X, through the root at
+// the first frame.
+struct Plane {
+  Vec3 centre, normal;
+  Vec3 image(Vec3 p) const { return centre + reflect(p - centre, normal); }
+};
+Plane plane_of(const Motion& m, const MirrorPairs&) {
+  const std::vector<Vec3> p = positions(m, 0);
+  return {{p[0].x, 0.0f, p[0].z}, {1.0f, 0.0f, 0.0f}};
 }
 
 // A symmetric body facing +Z with its left along +X, whose two shoulders
@@ -191,6 +186,20 @@ TEST(Mirror, EverySharedCorpusMirrorsAndTurnsTheOtherWay) {
                   files.front().c_str(), pairs->pairs, turn * 57.2958, mirrored_turn * 57.2958,
                   worst);
       EXPECT_NEAR(mirrored_turn, -turn, 1.0 / 57.2958);
+      // Mirrored twice: the original again, rolls and all.
+      const Motion back = mirror_motion(mirrored, *pairs);
+      double back_angle = 0.0, back_distance = 0.0;
+      for (int f = 0; f < m.frame_count; ++f) {
+        const std::vector<Vec3> p = positions(m, f), r = positions(back, f);
+        for (std::size_t j = 0; j < p.size(); ++j) {
+          back_angle =
+              std::max(back_angle,
+                       double(angle_between(back.frame_rotations(f)[j], m.frame_rotations(f)[j])));
+          back_distance = std::max(back_distance, double(length(r[j] - p[j])));
+        }
+      }
+      EXPECT_LT(back_angle, 1e-3) << "mirrored twice, radians";
+      EXPECT_LT(back_distance, 1e-3) << "mirrored twice, metres";
       ++corpora;
     }
   }
@@ -236,9 +245,10 @@ TEST(Mirror, LoneBonesOfRigsWithTheirOwnRestAxesRollAsTheRigDoes) {
   MirrorPairs guessed = *pairs;  // the smallest turn onto the bone, no roll taken
   for (Vec3& a : guessed.twist_axis) a = Vec3{};
   const double unfitted = farthest(mirror_motion(m, guessed), guessed_joint);
-  std::printf("mirror vs original local rotations, largest mean: %.3f rad (%s); %.3f rad (%s) "
-              "without the roll\n",
-              fitted, joint.c_str(), unfitted, guessed_joint.c_str());
+  std::printf(
+      "mirror vs original local rotations, largest mean: %.3f rad (%s); %.3f rad (%s) "
+      "without the roll\n",
+      fitted, joint.c_str(), unfitted, guessed_joint.c_str());
   EXPECT_LT(fitted, 0.8) << joint;
   EXPECT_GT(unfitted, fitted + 0.5);
 }

@@ -3,11 +3,12 @@
 // and its mirror image hold twice the motion, and a fat edge built from
 // turns one way gains the other half of its parameter space.
 //
-// The mirror plane is the character's left/right plane at the clip's first
-// frame: vertical (it holds +Y, the up axis after import), through the root
-// there, across the line between the two hips (the pair of partners
-// nearest the root that stand apart). The mirrored clip so starts where the original does,
-// facing the same way.
+// The mirror plane is vertical (it holds +Y, the up axis after import), with
+// normal +X, through the root's position at the first frame: the mirrored
+// clip starts on the same spot of the floor. Any vertical plane gives the
+// same motion up to a turn about +Y and a move on the floor, which the
+// graph does not see; this one depends on that spot alone, so mirroring
+// twice gives the original back on every rig.
 //
 // Partners. A joint's mirror partner is found by name first: "Left" and
 // "Right" anywhere in the name (also "left"/"right", "LEFT"/"RIGHT"), a
@@ -53,8 +54,8 @@ inline constexpr double kMirrorTolerance = 0.01;
 struct MirrorPairs {
   // Per joint, its mirror partner (itself for a joint on the plane).
   std::vector<int> partner;
-  // Per joint, B_j (see above) against the plane x = 0: identity on a rig
-  // whose rest pose is symmetric about it.
+  // Per joint, B_j (see above): identity on a rig whose rest pose is
+  // symmetric about a plane x = constant.
   std::vector<Quat> turn;
   // Per joint whose B_j is not the identity and has one bone below it (so
   // the bones fix B_j only up to a roll about that bone): the bone's
@@ -63,8 +64,8 @@ struct MirrorPairs {
   // rotations nearest the original joint's (the rig's own convention for
   // that side).
   std::vector<Vec3> twist_axis;
-  // The partners nearest the root that stand apart at rest (the hips),
-  // whose line at the first frame sets the plane.
+  // The partners nearest the root that stand apart at rest (the hips):
+  // the pair that says which side is which.
   int left_hip = -1, right_hip = -1;
   int pairs = 0;  // joints with another joint as partner, counted once per pair
 };
