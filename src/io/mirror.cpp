@@ -209,7 +209,10 @@ Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file
     if (out.left_hip >= 0 &&
         depth[static_cast<std::size_t>(j)] >= depth[static_cast<std::size_t>(out.left_hip)])
       continue;
-    out.left_hip = side_by_word(s.names[static_cast<std::size_t>(j)]) == 2 ? k : j;
+    const std::string& named = s.names[static_cast<std::size_t>(j)];
+    const bool right = side_by_word(named) == 2 ||
+                       (side_by_word(named) == 0 && (named.front() == 'R' || named.front() == 'r'));
+    out.left_hip = right ? k : j;
     out.right_hip = partner[static_cast<std::size_t>(out.left_hip)];
   }
   if (out.left_hip < 0)
@@ -230,15 +233,13 @@ Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file
                   std::to_string(tolerance) + ")");
   }
 
-  // B_j: j's child offsets onto the reflections of its partner's, against
-  // the X plane (mirror_motion turns it for the clip's own plane).
+  // B_j: j's child offsets onto the reflections of its partner's through
+  // the plane x = 0 (mirror_motion's plane, moved along x: B is the same).
   const Vec3 n{1.0f, 0.0f, 0.0f};
   out.turn.assign(static_cast<std::size_t>(joints), quat_identity());
   out.twist_axis.assign(static_cast<std::size_t>(joints), Vec3{});
-  std::vector<std::vector<Vec3>> children(static_cast<std::size_t>(joints));
   std::vector<std::vector<int>> child_joints(static_cast<std::size_t>(joints));
   for (int c = 1; c < joints; ++c) {
-    children[static_cast<std::size_t>(parent(c))].push_back(s.offsets[static_cast<std::size_t>(c)]);
     child_joints[static_cast<std::size_t>(parent(c))].push_back(c);
   }
   for (int j = 0; j < joints; ++j) {

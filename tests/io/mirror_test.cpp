@@ -180,6 +180,10 @@ TEST(Mirror, EverySharedCorpusMirrorsAndTurnsTheOtherWay) {
       EXPECT_LT(worst, 0.02 * 1.7) << "largest distance from the reflection, metres";
       const int left = pairs->left_hip, right = pairs->right_hip;
       ASSERT_GE(left, 0);
+      const std::string& left_name = m.skeleton.names[static_cast<std::size_t>(left)];
+      EXPECT_TRUE(left_name.find("Left") != std::string::npos || left_name.front() == 'l' ||
+                  left_name.front() == 'L')
+          << left_name;
       const double turn = turn_over_clip(m, left, right);
       const double mirrored_turn = turn_over_clip(mirrored, left, right);
       std::printf("%s: %d pairs, turns %.1f deg, mirrored %.1f deg, %.2g m from the reflection\n",
