@@ -116,10 +116,10 @@ void aim(const Asset& asset, const ParameterSpace& space, PlanePoint p, float& u
 void control_weights(const Asset& asset, const ParameterSpace& space, float u, float v,
                      std::span<float> weights) {
   FG_ASSERT(space.fat_edge >= 0 &&
-                static_cast<std::size_t>(space.fat_edge) < asset.fat_edges.size() &&
+                static_cast<std::size_t>(space.fat_edge) < asset.fat_edges().size() &&
                 weights.size() ==
                     static_cast<std::size_t>(
-                        asset.fat_edges[static_cast<std::size_t>(space.fat_edge)].member_count),
+                        asset.fat_edges()[static_cast<std::size_t>(space.fat_edge)].member_count),
             "control_weights: one weight per member of the space's fat edge");
   std::fill(weights.begin(), weights.end(), 0.0f);
   const int g = space.grid;
