@@ -36,6 +36,7 @@ add_executable(fatgraph_io_tests
   io/malformed_input_test.cpp
   io/character_mapping_test.cpp
   io/mirror_test.cpp
+  io/root_bone_test.cpp
   test_paths.cpp
 )
 target_include_directories(fatgraph_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/io)

@@ -10,6 +10,7 @@
 #include "command_runtime.h"
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/io/bvh_writer.h"
+#include "fatgraph/io/root_bone.h"
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/synthesize.h"
 #include "fatgraph/runtime/asset_file.h"
@@ -62,6 +63,7 @@ Command add_synth_command(CLI::App& root) {
     float halflife = rt::CharacterOptions{}.inertialization_halflife;
     bool json = false;
     bool no_foot_locking = false;
+    std::string root_bone;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("synth", "Play a compiled asset and write the motion as BVH");
@@ -77,6 +79,9 @@ Command add_synth_command(CLI::App& root) {
       ->check(number_in(0.0, 10.0, "a half-life in seconds"));
   app->add_flag("--no-foot-locking", args->no_foot_locking,
                 "Leave the blend's feet as they are (planted feet are locked by default)");
+  app->add_option("--root-bone", args->root_bone,
+                  "Write the path and heading onto a root bone of this name on the floor, the "
+                  "hips below it (root motion as engines take it)");
   app->add_flag("--json", args->json, "Print the played segments as JSON");
   return {
       app, [args]() -> int {
@@ -106,6 +111,11 @@ Command add_synth_command(CLI::App& root) {
                       "range a BVH file holds at frame " +
                       std::to_string(bad) + " (of " + std::to_string(s->motion.frame_count) +
                       "); nothing written to " + args->output);
+        if (!args->root_bone.empty()) {
+          auto rooted = with_root_bone(s->motion, args->root_bone, s->headings, "--root-bone");
+          if (!rooted) return fail(rooted.error());
+          s->motion = std::move(*rooted);
+        }
         if (Status saved = save_bvh(args->output, s->motion); !saved) return fail(saved.error());
         if (args->json) {
           nlohmann::json j;

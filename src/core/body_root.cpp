@@ -67,15 +67,27 @@ int find_body_root(const Motion& m) {
   for (bool constant : c.transform) any_moves = any_moves || !constant;
   if (!any_moves) return 0;
   const Skeleton& s = m.skeleton;
-  int j = 0;
-  while (c.transform[static_cast<std::size_t>(j)]) {
-    int only_child = -1, children = 0;
+  auto children_of = [&](int j, int& only_child) {
+    int children = 0;
     for (int k = j + 1; k < s.joint_count(); ++k)
       if (s.parents[static_cast<std::size_t>(k)] == j) {
         ++children;
         only_child = k;
       }
-    if (children != 1) break;
+    return children;
+  };
+  int j = 0;
+  bool root_bone_seen = false;
+  for (;;) {
+    int only_child = -1;
+    if (children_of(j, only_child) != 1) break;
+    if (!c.transform[static_cast<std::size_t>(j)]) {
+      // A moving joint whose one child branches (legs and spine) is a root
+      // bone carrying the path and heading (see body_root.h); one at most.
+      int grandchild = -1;
+      if (root_bone_seen || children_of(only_child, grandchild) < 2) break;
+      root_bone_seen = true;
+    }
     j = only_child;
   }
   return j;

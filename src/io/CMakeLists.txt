@@ -15,6 +15,7 @@ add_library(fatgraph_io
   character_mapping.cpp
   motion_files.cpp
   mirror.cpp
+  root_bone.cpp
 )
 add_library(fatgraph::io ALIAS fatgraph_io)
 target_include_directories(fatgraph_io PUBLIC

@@ -145,6 +145,7 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
   out.motion.frame_time = dt;
   out.motion.resize(frames);
   out.motion.source = "synthesized";
+  out.headings.assign(static_cast<std::size_t>(frames), 0.0f);
   std::size_t next_event = 0;
   std::uint64_t seen = 0;
   std::vector<Vec3> targets;  // arrived, not yet handed to the character
@@ -221,6 +222,7 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
       out.edges.push_back(played);
       if (random_at_hubs) randomize_next();
     }
+    out.headings[static_cast<std::size_t>(f)] = ch.heading();
     auto rot = out.motion.frame_rotations(f);
     auto tr = out.motion.frame_translations(f);
     Vec3 root{};

@@ -94,6 +94,45 @@ TEST_F(CliRuntime, CompileSynthEvaluateEndToEnd) {
   EXPECT_GT(bj["char_frames_per_s"].get<double>(), 0.0);
 }
 
+// synth --root-bone (issue 19): the same play, its path and heading on a
+// bone on the floor above the hips; every joint where it was.
+TEST_F(CliRuntime, SynthWritesRootMotionOntoARootBone) {
+  const std::string asset = path("rooted.fg");
+  ASSERT_EQ(
+      run_cli("compile " + shq(path("walk.fgproj")) + " -o " + shq(asset) + " --quiet").status, 0);
+  const std::string plain = path("plain.bvh"), rooted = path("rooted.bvh");
+  ASSERT_EQ(run_cli("synth " + shq(asset) + " --seconds 4 --seed 9 -o " + shq(plain)).status, 0);
+  const CliRun r = run_cli("synth " + shq(asset) + " --seconds 4 --seed 9 -o " + shq(rooted) +
+                           " --root-bone root");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const int frame : {0, 37, 119}) {
+    SCOPED_TRACE(frame);
+    auto read = [&](const std::string& file) {
+      const CliRun p = run_cli("positions " + shq(file) + " --frame " + std::to_string(frame) +
+                               " --scale 1 --json");
+      EXPECT_EQ(p.status, 0) << p.err;
+      return nlohmann::json::parse(p.out)["joints"];
+    };
+    const auto a = read(plain), b = read(rooted);
+    ASSERT_EQ(b.size(), a.size() + 1);
+    EXPECT_EQ(b[0]["name"], "root");
+    EXPECT_NEAR(b[0]["position"][1].get<double>(), 0.0, 1e-6);  // on the floor
+    for (std::size_t j = 0; j < a.size(); ++j) {
+      EXPECT_EQ(a[j]["name"], b[j + 1]["name"]);
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(a[j]["position"][k].get<double>(), b[j + 1]["position"][k].get<double>(), 1e-4);
+    }
+  }
+  // A name the skeleton has, or one a BVH cannot hold, is refused and
+  // nothing is written.
+  const std::string none = path("none.bvh");
+  const CliRun taken =
+      run_cli("synth " + shq(asset) + " --seconds 1 -o " + shq(none) + " --root-bone Hips");
+  EXPECT_EQ(taken.status, 1);
+  EXPECT_NE(taken.err.find("already has a joint named 'Hips'"), std::string::npos) << taken.err;
+  EXPECT_FALSE(fs::exists(none));
+}
+
 TEST_F(CliRuntime, BadAssetsAndScriptsAreOneLineErrors) {
   ASSERT_EQ(
       run_cli("compile " + shq(path("walk.fgproj")) + " -o " + shq(path("ok.fg")) + " --quiet")

@@ -94,14 +94,29 @@ TEST(BodyRoot, ChainOfStaticRootsIsWalkedDown) {
   EXPECT_FALSE(fixed[2]);
 }
 
-TEST(BodyRoot, RootThatOnlyTurnsIsNotStatic) {
-  // Position fixed but rotation animated: it carries the body's facing, so
-  // it is the body root, though its point is fixed in the world.
+TEST(BodyRoot, RootThatOnlyTurnsAboveTheHipsIsARootBone) {
+  // Position fixed but rotation animated: it carries the body's facing, as
+  // a game rig's root bone does, and its one child branches (the hips): the
+  // hips are the body, their world transform holding the root's turn.
   Motion m = figure(1);
   for (int f = 0; f < kFrames; ++f)
     m.frame_rotations(f)[0] = quat_from_axis_angle({0, 1, 0}, 0.1f * static_cast<float>(f));
-  EXPECT_EQ(find_body_root(m), 0);
+  EXPECT_EQ(find_body_root(m), 1);
   EXPECT_TRUE(joints_fixed_in_world(m)[0]);
+  // A turning root whose child does not branch is the body itself.
+  Motion chain = m;
+  chain.skeleton.parents[4] = 2;  // the leg hangs from the spine: the hips do not branch
+  EXPECT_EQ(find_body_root(chain), 0);
+}
+
+TEST(BodyRoot, ARootBoneThatCarriesThePathHandsOverToTheHips) {
+  // Unreal's root, iClone's RL_BoneRoot: it moves, the hips below it only turn.
+  Motion m = figure(1);
+  for (int f = 0; f < kFrames; ++f) {
+    m.frame_translations(f)[0] = {0.05f * static_cast<float>(f), 0.0f, 0.0f};
+    m.frame_translations(f)[1] = {0.0f, 0.95f, 0.0f};
+  }
+  EXPECT_EQ(find_body_root(m), 1);
 }
 
 TEST(BodyRoot, JointThatTurnsBeforeItMovesIsNotFixed) {

@@ -11,9 +11,11 @@
 #include <string>
 #include <vector>
 
+#include "fatgraph/io/bvh_reader.h"
 #include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/synthetic_walk.h"
+#include "root_bone_take.h"
 #include "test_paths.h"
 
 namespace fg {
@@ -201,6 +203,49 @@ TEST_F(Build, MirrorRefusesARigWithoutSidesNamingTheFile) {
   auto walk = build_project(request);
   ASSERT_TRUE(walk) << walk.error().to_string();
   EXPECT_EQ(walk->project.clips.size(), 2u);
+}
+
+// Issue 19: a corpus of a take on a root bone beside the other takes of its
+// folder builds the same hubs and fat edges as the folder alone.
+TEST(BuildRootBone, ATakeOnARootBoneBuildsAsTheFolderWithoutIt) {
+  FG_REQUIRE_MOCAP();
+  const std::string folder = test::mocap_dir() + "/walk/cmu16_snu_retarget";
+  const std::vector<std::string> files = test::files_with_extension(folder, ".bvh");
+  ASSERT_EQ(files.size(), 5u);
+  auto original = read_bvh(files[1]);  // 16_24_1, a turning walk
+  ASSERT_TRUE(original) << original.error().to_string();
+  const Motion rooted = test::on_a_root_bone(*original);
+  const fs::path dir = fs::temp_directory_path() / ("fg_root_bone_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::vector<std::string> mixed = files;
+  mixed[1] = (dir / (fs::path(files[1]).stem().string() + "_rooted.bvh")).string();
+  ASSERT_TRUE(save_bvh(mixed[1], rooted));
+  auto reread = read_bvh(mixed[1]);
+  ASSERT_TRUE(reread) << reread.error().to_string();
+  ASSERT_EQ(reread->skeleton.names[0], "RL_BoneRoot");      // the bone is in the file
+  EXPECT_FALSE(reread->skeleton.has_position_channels[1]);  // the hips only turn
+  auto build = [](const std::vector<std::string>& inputs) {
+    BuildRequest r;
+    r.files = inputs;
+    r.import.fps = 30.0;
+    return build_project(r);
+  };
+  auto alone = build(files);
+  auto with_root = build(mixed);
+  fs::remove_all(dir);
+  ASSERT_TRUE(alone) << alone.error().to_string();
+  ASSERT_TRUE(with_root) << with_root.error().to_string();
+  const FatGraph& a = alone->project.graph;
+  const FatGraph& b = with_root->project.graph;
+  ASSERT_EQ(a.hubs.size(), b.hubs.size());
+  for (std::size_t h = 0; h < a.hubs.size(); ++h) {
+    EXPECT_EQ(a.hubs[h].base, b.hubs[h].base);
+    EXPECT_EQ(a.hubs[h].matches, b.hubs[h].matches);
+  }
+  ASSERT_EQ(a.fat_edges.size(), b.fat_edges.size());
+  for (std::size_t k = 0; k < a.fat_edges.size(); ++k)
+    EXPECT_EQ(a.fat_edges[k].members, b.fat_edges[k].members);
+  EXPECT_EQ(a.edges.size(), b.edges.size());
 }
 
 }  // namespace

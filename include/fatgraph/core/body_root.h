@@ -34,7 +34,11 @@ double skeleton_size(const Skeleton& skeleton);
 // transform and exactly one child joint is above the body, so the walk goes
 // on to that child; a constant joint with no child or with several children
 // stops the walk (its children may hang off it in different ways, so it is
-// the body's common ancestor). "Constant": over every frame, the position
+// the body's common ancestor). A moving joint with exactly one child joint
+// that branches (the hips, with the legs and the spine below) is a root
+// bone carrying the body's path and heading, as game rigs have (Unreal's
+// "root", iClone's "RL_BoneRoot"): the walk goes on to that child too, so
+// such a take and a hips-rooted one give the same body. "Constant": over every frame, the position
 // moves at most kFixedJointTolerance × skeleton_size() from frame 0's, and
 // the rotation turns at most kFixedJointTolerance radians from frame 0's.
 // Returns 0 for an ordinary file, and for a clip in which no joint moves (a

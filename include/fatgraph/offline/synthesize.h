@@ -71,6 +71,9 @@ struct PlayedEdge {
 
 struct Synthesis {
   Motion motion;  // the asset's skeleton, at its rate, metres
+  // Per frame, the character's heading (Character::heading(): radians about
+  // +Y, facing (sin h, 0, cos h)), for a root bone (io/root_bone.h).
+  std::vector<float> headings;
   std::vector<PlayedEdge> edges;
   int nan_frames = 0;
 };

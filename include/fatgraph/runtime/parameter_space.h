@@ -22,7 +22,7 @@
 
 namespace fg::rt {
 
-struct Asset;
+class Asset;
 
 // Limits checked on load.
 inline constexpr int kMinGrid = 2;
