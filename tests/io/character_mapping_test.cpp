@@ -16,6 +16,7 @@
 #include "fatgraph/io/import.h"
 #include "static_root_bvh.h"
 #include "test_paths.h"
+#include "test_positions.h"
 
 namespace fg {
 namespace {
@@ -28,14 +29,7 @@ Motion import_or_fail(const std::string& relative) {
   return m ? std::move(m->motion) : Motion{};
 }
 
-// World positions of one frame.
-std::vector<Vec3> positions(const Motion& m, int f) {
-  std::vector<Transform> g(static_cast<std::size_t>(m.joint_count()));
-  forward_kinematics(m, f, g);
-  std::vector<Vec3> p;
-  for (const Transform& t : g) p.push_back(t.translation);
-  return p;
-}
+std::vector<Vec3> positions(const Motion& m, int f) { return test::frame_positions(m, f); }
 
 double distance(Vec3 a, Vec3 b) { return length(a - b); }
 

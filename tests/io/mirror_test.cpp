@@ -16,19 +16,14 @@
 #include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/io/import.h"
 #include "test_paths.h"
+#include "test_positions.h"
 
 namespace fg {
 namespace {
 
 Vec3 reflect(Vec3 v, Vec3 n) { return v - n * (2.0f * dot(v, n)); }
 
-std::vector<Vec3> positions(const Motion& m, int f) {
-  std::vector<Transform> g(static_cast<std::size_t>(m.joint_count()));
-  forward_kinematics(m, f, g);
-  std::vector<Vec3> p;
-  for (const Transform& t : g) p.push_back(t.translation);
-  return p;
-}
+std::vector<Vec3> positions(const Motion& m, int f) { return test::frame_positions(m, f); }
 
 // The plane mirror.h promises: vertical, normal +X, through the root at
 // the first frame.

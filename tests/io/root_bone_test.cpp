@@ -21,19 +21,14 @@
 #include "fatgraph/io/import.h"
 #include "root_bone_take.h"
 #include "test_paths.h"
+#include "test_positions.h"
 
 namespace fg {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<Vec3> positions(const Motion& m, int f) {
-  std::vector<Transform> g(static_cast<std::size_t>(m.joint_count()));
-  forward_kinematics(m, f, g);
-  std::vector<Vec3> p;
-  for (const Transform& t : g) p.push_back(t.translation);
-  return p;
-}
+std::vector<Vec3> positions(const Motion& m, int f) { return test::frame_positions(m, f); }
 
 // A take on a root bone reads as the same body: the hips below it.
 TEST(RootBone, TheBodyOfATakeOnARootBoneIsTheHipsBelowIt) {
