@@ -63,7 +63,7 @@ Result<int> parse_frame_ref(const Project& project, std::string_view text) {
   // that is not the clip of that index makes a number ambiguous.
   std::vector<int> named;
   for (int c = 0; c < clips; ++c)
-    if (clip_stem(project.clips[static_cast<std::size_t>(c)]) == clip_text) named.push_back(c);
+    if (clip_name(project.clips[static_cast<std::size_t>(c)]) == clip_text) named.push_back(c);
   if (named.size() > 1)
     return Error{"", 0,
                  quoted + ": clips " + std::to_string(named[0]) + " and " +
@@ -88,7 +88,7 @@ Result<int> parse_frame_ref(const Project& project, std::string_view text) {
     if (named.empty()) {
       std::string stems;
       for (const ProjectClip& c : project.clips)
-        stems += (stems.empty() ? "" : ", ") + clip_stem(c);
+        stems += (stems.empty() ? "" : ", ") + clip_name(c);
       return Error{"", 0,
                    quoted + ": no clip named " + printable(clip_text) + " (clips: " + stems + ")",
                    ErrorCode::kNotFound};
@@ -110,10 +110,10 @@ Result<int> parse_frame_ref(const Project& project, std::string_view text) {
 std::string format_frame_ref(const Project& project, int frame) {
   const ClipFrames fr{clip_first_frames(project)};
   const int c = fr.clip_of(frame);
-  const std::string stem = clip_stem(project.clips[static_cast<std::size_t>(c)]);
+  const std::string stem = clip_name(project.clips[static_cast<std::size_t>(c)]);
   const bool unique =
       std::count_if(project.clips.begin(), project.clips.end(),
-                    [&](const ProjectClip& o) { return clip_stem(o) == stem; }) == 1;
+                    [&](const ProjectClip& o) { return clip_name(o) == stem; }) == 1;
   const bool usable =
       unique && !stem.empty() && stem.find(':') == std::string::npos &&
       !std::all_of(stem.begin(), stem.end(), [](char ch) { return ch >= '0' && ch <= '9'; });

@@ -31,8 +31,6 @@ inline std::string index_path(const std::string& where, std::size_t i) {
   return where + "[" + std::to_string(i) + "]";
 }
 
-inline std::string clip_stem(const ProjectClip& clip) { return clip_name(clip); }
-
 // The global frame numbering of a project's clips (clip_first_frames).
 struct ClipFrames {
   std::vector<int> first;  // clip_first_frames

@@ -58,7 +58,7 @@ Status check_clip_range(const Project& p, const ClipFrames& fr, int clip, int fi
   if (first < lo || first >= hi || last < lo || last >= hi)
     return invalid(where + ": frames " + std::to_string(first) + ".." + std::to_string(last) +
                    " are not inside clip " + std::to_string(clip) + " (" +
-                   clip_stem(p.clips[static_cast<std::size_t>(clip)]) + ", global frames " +
+                   clip_name(p.clips[static_cast<std::size_t>(clip)]) + ", global frames " +
                    std::to_string(lo) + ".." + std::to_string(hi - 1) + ")");
   if (first >= last) return invalid(where + ": first frame must come before last frame");
   return Ok{};
