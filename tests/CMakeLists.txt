@@ -37,11 +37,14 @@ add_executable(fatgraph_io_tests
   io/character_mapping_test.cpp
   io/mirror_test.cpp
   io/root_bone_test.cpp
+  io/scene_reader_test.cpp
+  blender_export.cpp
   test_paths.cpp
 )
 target_include_directories(fatgraph_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/io)
 target_link_libraries(fatgraph_io_tests PRIVATE fatgraph::io GTest::gtest GTest::gtest_main fatgraph_warnings)
 target_compile_definitions(fatgraph_io_tests PRIVATE
+  FATGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(fatgraph_io_tests DISCOVERY_TIMEOUT 60)

@@ -338,7 +338,7 @@ Command add_bench_quality_command(CLI::App& bench) {
           request.mirror = mirror;
           request.pool = &pool;
           auto run = [&]() -> Status {
-            if (request.files.empty()) return Error{row.folder, 0, "no .bvh or .amc files"};
+            if (request.files.empty()) return Error{row.folder, 0, "no motion files (.bvh, .amc, .fbx, .gltf, .glb, .dae)"};
             StageReporter reporter(args->quiet || args->json);
             auto built = run_build(request, reporter);
             if (!built) return built.error();

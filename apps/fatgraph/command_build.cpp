@@ -158,7 +158,7 @@ Command add_build_command(CLI::App& root) {
   args->import.fps = 30.0;
   CLI::App* app = root.add_subcommand(
       "build", "Find hubs, edges and fat edges of a corpus and save the project");
-  app->add_option("inputs", args->files, "Motion files (.bvh, .amc) or folders of them")
+  app->add_option("inputs", args->files, "Motion files (.bvh, .amc, .fbx, .gltf, .glb, .dae; FILE:TAKE for one take) or folders of them")
       ->required();
   app->add_option("-o,--output", args->output, "Project file to write (.fgproj)");
   add_import_options(*app, args->import);

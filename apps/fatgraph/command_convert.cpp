@@ -46,7 +46,7 @@ Command add_convert_command(CLI::App& root) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand("convert", "Convert a motion file to BVH (metres, Y up)");
-  app->add_option("input", args->in, "Motion file (.bvh or .amc)")->required();
+  app->add_option("input", args->in, "Motion file (.bvh, .amc, .fbx, .gltf, .glb or .dae; FILE:TAKE for one take)")->required();
   app->add_option("output", args->out, "BVH file to write")
       ->required()
       ->check(CLI::Validator(

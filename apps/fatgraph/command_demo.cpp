@@ -97,7 +97,7 @@ Command add_demo_command(CLI::App& root) {
       "demo",
       "Build, parameterize and compile a corpus (the built-in walk by default), then play it "
       "in fatgraph-viewer (without a display: write a synthesized BVH and the pictures)");
-  app->add_option("inputs", args->inputs, "Motion files (.bvh, .amc) or folders of them");
+  app->add_option("inputs", args->inputs, "Motion files (.bvh, .amc, .fbx, .gltf, .glb, .dae; FILE:TAKE for one take) or folders of them");
   app->add_flag("--generated", args->generated,
                 "Use the built-in synthetic walking corpus (the default without files)");
   app->add_option("--out", args->out, "Folder for the project, the asset and the outputs")

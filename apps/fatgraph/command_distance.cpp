@@ -16,6 +16,7 @@
 #include "cli_common.h"
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/core/worker_pool.h"
+#include "fatgraph/io/motion_files.h"
 #include "fatgraph/offline/distance_matrix.h"
 #include "fatgraph/offline/heatmap.h"
 #include "fatgraph/offline/pose_features.h"
@@ -39,7 +40,7 @@ Command add_distance_command(CLI::App& root) {
       "distance",
       "Pose distance matrix (RMS point distance / height, Kovar et al. 2002) of one or more clips");
   app->add_option("files", args->files,
-                  "Motion files (.bvh or .amc) or folders of them; one corpus, pairs across clips "
+                  "Motion files (.bvh, .amc, .fbx, .gltf, .glb or .dae; FILE:TAKE for one take) or folders of them; one corpus, pairs across clips "
                   "included")
       ->required();
   app->add_option("--window", args->window,
@@ -133,7 +134,7 @@ Command add_distance_command(CLI::App& root) {
             if (image) {
               std::vector<ClipLabel> labels;
               for (std::size_t c = 0; c < clips.size(); ++c)
-                labels.push_back({std::filesystem::path(args->files[c]).stem().string(),
+                labels.push_back({motion_input_name(args->files[c]),
                                   clips[c].motion.frame_count});
               auto st = image->write_picture(args->png, labels, 1.0 / pf->frame_time());
               if (!st) return fail(st.error());

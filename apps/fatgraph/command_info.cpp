@@ -17,7 +17,7 @@ Command add_info_command(CLI::App& root) {
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand(
       "info", "Print joints, frames, rate, duration and height of a motion file");
-  app->add_option("file", args->file, "Motion file (.bvh or .amc)")->required();
+  app->add_option("file", args->file, "Motion file (.bvh, .amc, .fbx, .gltf, .glb or .dae; FILE:TAKE for one take)")->required();
   add_import_options(*app, args->import);
   app->add_flag("--json", args->json, "Print JSON instead of text");
   return {app, [args]() -> int {

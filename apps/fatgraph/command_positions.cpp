@@ -19,7 +19,7 @@ Command add_positions_command(CLI::App& root) {
   auto args = std::make_shared<Args>();
   CLI::App* app =
       root.add_subcommand("positions", "Print every joint's world position (metres) at one frame");
-  app->add_option("file", args->file, "Motion file (.bvh or .amc)")->required();
+  app->add_option("file", args->file, "Motion file (.bvh, .amc, .fbx, .gltf, .glb or .dae; FILE:TAKE for one take)")->required();
   app->add_option("--frame", args->frame, "Frame index (0-based, after resampling)")->required();
   add_import_options(*app, args->import);
   app->add_flag("--json", args->json, "Print JSON instead of text");

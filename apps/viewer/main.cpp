@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   int frames = 0, width = 1280, height = 720, crowd = 0;
   app.add_option("inputs", files,
                  "A compiled asset (.fg), a project (.fgproj), or motion files and folders of "
-                 "them (.bvh, .amc) to build as `fatgraph build` does")
+                 "them (.bvh, .amc, .fbx, .gltf, .glb, .dae) to build as `fatgraph build` does")
       ->required();
   app.add_option("-o,--output", project_output,
                  "For motion files: the project file author mode saves to (default: edits are "

@@ -24,7 +24,7 @@ namespace fg::viewer {
 
 struct SessionInputs {
   // One compiled asset (.fg), one project (.fgproj), or motion files and
-  // folders of them (.bvh, .amc), built as `fatgraph build` builds them.
+  // folders of them (.bvh, .amc, .fbx, .gltf, .glb, .dae), built as `fatgraph build` builds them.
   std::vector<std::string> files;
   // For motion files: the settings of the build (build_profile.h), and the
   // project file author mode saves to (empty: edits stay in memory).

@@ -22,4 +22,18 @@ target_include_directories(fatgraph_io PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fatgraph_io PUBLIC fatgraph::core PRIVATE $<BUILD_INTERFACE:fatgraph_warnings>)
+
+# FBX, glTF and Collada come through Assimp (Debian libassimp-dev, which
+# scripts/setup installs). Without it the library still builds, and reading
+# such a file says that this build cannot.
+find_package(assimp CONFIG QUIET)
+if(assimp_FOUND)
+  target_sources(fatgraph_io PRIVATE scene_reader.cpp)
+  target_link_libraries(fatgraph_io PRIVATE assimp::assimp)
+  set(FATGRAPH_IO_ASSIMP ON PARENT_SCOPE)
+else()
+  message(STATUS "fatgraph: Assimp not found: FBX, glTF and Collada files will be refused")
+  target_sources(fatgraph_io PRIVATE scene_reader_absent.cpp)
+  set(FATGRAPH_IO_ASSIMP OFF PARENT_SCOPE)
+endif()
 set_target_properties(fatgraph_io PROPERTIES OUTPUT_NAME fatgraph_io)

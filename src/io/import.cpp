@@ -9,6 +9,8 @@
 #include "fatgraph/core/frame_count.h"
 #include "fatgraph/io/asf_amc_reader.h"
 #include "fatgraph/io/bvh_reader.h"
+#include "fatgraph/io/motion_files.h"
+#include "fatgraph/io/scene_reader.h"
 #include "fatgraph/io/resample.h"
 
 namespace fg {
@@ -25,7 +27,11 @@ bool valid_rate(double fps) { return std::isfinite(fps) && fps > 0.0 && fps <= k
 
 }  // namespace
 
-Result<ImportedMotion> import_motion(const std::string& path, const ImportOptions& options) {
+Result<ImportedMotion> import_motion(const std::string& input, const ImportOptions& options) {
+  // "FILE:TAKE" names one take of a scene file; the file is what is read.
+  const MotionInput in =
+      options.take.empty() ? split_motion_input(input) : MotionInput{input, options.take};
+  const std::string& path = in.file;
   if (options.fps && !valid_rate(*options.fps))
     return Error{path, 0, "the rate to resample to must be in (0, 10000] fps",
                  ErrorCode::kInvalidArgument, "fps"};
@@ -62,13 +68,25 @@ Result<ImportedMotion> import_motion(const std::string& path, const ImportOption
     unit_hint = read->length_unit_m;
     out.format = "asf/amc";
     out.skeleton_path = asf;
+  } else if (has_scene_extension(path)) {
+    SceneReadOptions scene;
+    scene.take = in.take;
+    scene.fps = options.source_fps;
+    scene.fps_if_unknown = options.fps;
+    auto read = read_scene_motion(path, scene);
+    if (!read) return read.error();
+    out.motion = std::move(read->motion);
+    unit_hint = read->metres_per_unit;
+    out.format = read->format;
+    out.take = read->take;
   } else if (ext == ".asf") {
     return Error{path, 0,
                  "an ASF file holds only a skeleton: give the .amc motion (and this file as its "
                  "skeleton if it is not beside it)",
                  ErrorCode::kInvalidArgument, "asf"};
   } else {
-    return Error{path, 0, "unknown motion file type '" + ext + "': expected .bvh or .amc"};
+    return Error{path, 0, "unknown motion file type '" + ext +
+                                  "': expected .bvh, .amc, .fbx, .gltf, .glb or .dae"};
   }
   if (options.up == UpAxis::kZ) convert_z_up_to_y_up(out.motion);
   out.source_fps = out.motion.fps();
@@ -101,7 +119,7 @@ Result<ImportedMotion> import_motion(const std::string& path, const ImportOption
     out.motion = resample(out.motion, *options.fps);
   }
   out.height_m = measure_height(out.motion);
-  out.motion.source = path;
+  out.motion.source = input;
   return out;
 }
 

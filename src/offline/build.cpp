@@ -7,6 +7,7 @@
 #include "fatgraph/core/body_root.h"
 #include "fatgraph/io/joint_map.h"
 #include "fatgraph/io/mirror.h"
+#include "fatgraph/io/motion_files.h"
 #include "fatgraph/offline/frame_ref.h"
 #include "fatgraph/offline/graph_parts.h"
 
@@ -28,8 +29,10 @@ Project project_of_clips(const std::vector<std::string>& files, bool mirror,
     ProjectClip clip;
     const std::string& file = files[c % files.size()];
     clip.mirrored = c >= files.size();
-    clip.path = fs::absolute(file).lexically_normal().string();
-    clip.path_absolute = fs::path(file).is_absolute();
+    const MotionInput in = split_motion_input(file);
+    clip.path = fs::absolute(in.file).lexically_normal().string();
+    clip.path_absolute = fs::path(in.file).is_absolute();
+    clip.take = in.take;
     clip.scale = import.scale;
     clip.source_fps = import.source_fps;
     if (!import.asf_path.empty()) {

@@ -17,7 +17,8 @@
 namespace fg {
 
 std::string clip_name(const ProjectClip& clip) {
-  return std::filesystem::path(clip.path).stem().string() + (clip.mirrored ? "~m" : "");
+  const std::string stem = std::filesystem::path(clip.path).stem().string();
+  return (clip.take.empty() ? stem : stem + ":" + clip.take) + (clip.mirrored ? "~m" : "");
 }
 
 Result<Motion> import_project_clip(const Project& project, const ProjectClip& clip) {
@@ -35,6 +36,7 @@ ImportOptions clip_import_options(const Project& project, const ProjectClip& cli
   o.fps = project.fps;
   o.source_fps = clip.source_fps;
   o.asf_path = clip.asf;
+  o.take = clip.take;
   return o;
 }
 

@@ -225,12 +225,17 @@ class ProjectReader {
 
   Status read_clip(const json& j, const std::string& where, ProjectClip& c) const {
     auto r = ObjectReader::open(
-        j, where, {"path", "frames", "scale", "source_fps", "asf", "root_scale", "mirrored"});
+        j, where, {"path", "take", "frames", "scale", "source_fps", "asf", "root_scale", "mirrored"});
     if (!r) return r.error();
     std::string path;
     if (Status s = r->string("path", path); !s) return s;
     if (Status s = existing_file(path, r->path("path"), "clip file", c.path); !s) return s;
     c.path_absolute = fs::path(path).is_absolute();
+    if (r->has("take")) {
+      if (Status s = r->string("take", c.take); !s) return s;
+      if (c.take.empty() || c.take.find('\0') != std::string::npos)
+        return invalid(r->path("take") + ": expected the name of a take of the clip's file");
+    }
     if (Status s = r->integer("frames", c.frames); !s) return s;
     if (c.frames <= 0) return invalid(r->path("frames") + ": expected a positive frame count");
     if (Status s = r->optional_number("scale", c.scale); !s) return s;

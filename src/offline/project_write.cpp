@@ -63,7 +63,9 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
   j["version"] = kProjectVersion;
   ordered_json clips = ordered_json::array();
   for (const ProjectClip& c : p.clips) {
-    ordered_json cj{{"path", file_path(c.path, c.path_absolute, folder)}, {"frames", c.frames}};
+    ordered_json cj{{"path", file_path(c.path, c.path_absolute, folder)}};
+    if (!c.take.empty()) cj["take"] = c.take;
+    cj["frames"] = c.frames;
     if (c.scale) cj["scale"] = *c.scale;
     if (c.source_fps) cj["source_fps"] = *c.source_fps;
     if (!c.asf.empty()) cj["asf"] = file_path(c.asf, c.asf_absolute, folder);

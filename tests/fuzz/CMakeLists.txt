@@ -5,7 +5,7 @@
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "FATGRAPH_BUILD_FUZZ needs clang (libFuzzer); set CMAKE_CXX_COMPILER=clang++")
 endif()
-foreach(name bvh asf_amc)
+foreach(name bvh asf_amc scene)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE fatgraph::io fatgraph_warnings)
   target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -1,5 +1,6 @@
 // One entry point for every motion file: picks the reader by extension
-// (.bvh, .amc), converts to metres, and optionally resamples. This is what
+// (.bvh, .amc; .fbx, .gltf, .glb, .dae through scene_reader.h), converts to
+// metres, and optionally resamples. This is what
 // every CLI command and test uses, so all of them share the same options.
 #pragma once
 
@@ -35,6 +36,10 @@ struct ImportOptions {
   std::optional<double> source_fps;
   // Skeleton for an AMC file; empty finds it with find_asf_for_amc().
   std::string asf_path;
+  // The take of a scene file (scene_reader.h) that holds several; empty
+  // takes it from a "FILE:TAKE" path (split_motion_input(), motion_files.h),
+  // else the file's only take.
+  std::string take = {};
   // The file's up axis. kZ turns the clip to Y-up (convert_z_up_to_y_up(),
   // up_axis.h) right after reading, before the unit and height are measured.
   UpAxis up = UpAxis::kY;
@@ -42,7 +47,8 @@ struct ImportOptions {
 
 struct ImportedMotion {
   Motion motion;              // metres, Y up, at the requested rate
-  std::string format;         // "bvh" or "asf/amc"
+  std::string format;         // "bvh", "asf/amc", "fbx", "gltf" or "collada"
+  std::string take;           // the take read, for a scene file
   std::string skeleton_path;  // the ASF used, for AMC input
   double scale = 1.0;         // metres per file unit that was applied
   bool scale_detected = false;

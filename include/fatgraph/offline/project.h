@@ -58,10 +58,14 @@ struct ProjectClip {
   // The mirror image of the file's motion (io/mirror.h), as `build --mirror`
   // adds one for every file; named clip_name() = the stem and "~m".
   bool mirrored = false;
+  // The take of a scene file of several ("take" in the file; empty: the
+  // file's only take, or not a scene file).
+  std::string take = {};
 };
 
 // The clip's name in frame references, pictures and the asset: the file's
-// stem, with "~m" for a mirrored clip.
+// stem, then ":TAKE" for a take of a scene file of several, and "~m" for a
+// mirrored clip.
 std::string clip_name(const ProjectClip& clip);
 
 // Bounds of a recorded root scale (a performer 1000 times the character's
