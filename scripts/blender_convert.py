@@ -9,7 +9,14 @@
 #   *.glb / *.gltf   glTF 2.0 (binary / JSON with its buffer embedded)
 #   *-zup.fbx        FBX with Z up, -Y forward (as 3ds Max writes them)
 #   *-m.fbx          FBX in metres (UnitScaleFactor 100) rather than centimetres
-#   *.fbx            FBX as Blender writes it by default (Y up, centimetres)
+#   *-bare.fbx       FBX of the armature alone (no skinned mesh: no bind pose)
+#   *.fbx            FBX as Blender writes it by default (Y up, centimetres),
+#                    with a small mesh skinned to every bone, as game rigs come
+#
+# Without a skinned mesh an FBX holds no rest pose that Assimp reads: each
+# node holds the pose of the frame it was exported at. The mesh's skin
+# clusters hold the bind pose (the armature's rest, which Blender's BVH
+# importer makes the BVH's zero pose).
 import builtins
 import sys
 
@@ -37,6 +44,29 @@ bpy.ops.wm.read_factory_settings(use_empty=True)
 fbx_keys = dict(bake_anim=True, bake_anim_simplify_factor=0.0, add_leaf_bones=False)
 bpy.ops.import_anim.bvh(filepath=source, global_scale=scale, update_scene_fps=True,
                         update_scene_duration=True)
+armature = next(o for o in bpy.context.scene.objects if o.type == "ARMATURE")
+
+
+def add_skinned_mesh():
+    """A small triangle at each bone's head, weighted wholly to that bone."""
+    verts, faces = [], []
+    bones = list(armature.data.bones)
+    size = 0.01 * max(b.length for b in bones)
+    for i, b in enumerate(bones):
+        h = b.head_local
+        verts += [(h.x, h.y, h.z), (h.x + size, h.y, h.z), (h.x, h.y + size, h.z)]
+        faces.append((3 * i, 3 * i + 1, 3 * i + 2))
+    mesh = bpy.data.meshes.new("skin")
+    mesh.from_pydata(verts, [], faces)
+    skin = bpy.data.objects.new("skin", mesh)
+    bpy.context.scene.collection.objects.link(skin)
+    skin.parent = armature
+    for i, b in enumerate(bones):
+        skin.vertex_groups.new(name=b.name).add([3 * i, 3 * i + 1, 3 * i + 2], 1.0, "REPLACE")
+    skin.modifiers.new("armature", "ARMATURE").object = armature
+    return skin
+
+
 for out in outputs:
     low = out.lower()
     if low.endswith(".glb") or low.endswith(".gltf"):
@@ -46,7 +76,11 @@ for out in outputs:
         bpy.ops.export_scene.fbx(filepath=out, **fbx_keys, axis_up="Z", axis_forward="-Y")
     elif low.endswith("-m.fbx"):
         bpy.ops.export_scene.fbx(filepath=out, **fbx_keys, apply_unit_scale=True, apply_scale_options="FBX_SCALE_UNITS")
-    elif low.endswith(".fbx"):
+    elif low.endswith("-bare.fbx"):
         bpy.ops.export_scene.fbx(filepath=out, **fbx_keys)
+    elif low.endswith(".fbx"):
+        skin = add_skinned_mesh()
+        bpy.ops.export_scene.fbx(filepath=out, **fbx_keys)
+        bpy.data.objects.remove(skin)
     else:
         sys.exit("blender_convert.py: unknown output type: " + out)

@@ -38,6 +38,7 @@ add_executable(fatgraph_io_tests
   io/mirror_test.cpp
   io/root_bone_test.cpp
   io/scene_reader_test.cpp
+  io/retarget_test.cpp
   blender_export.cpp
   test_paths.cpp
 )
@@ -67,6 +68,7 @@ add_executable(fatgraph_offline_tests
   offline/foot_contacts_test.cpp
   offline/performers_test.cpp
   offline/build_test.cpp
+  blender_export.cpp
   test_paths.cpp
 )
 # src/offline for the engine's internal kernel switch (every SIMD path is tested).
@@ -76,6 +78,7 @@ find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(fatgraph_offline_tests PRIVATE fatgraph::offline fatgraph_distance_reference Threads::Threads
   nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main fatgraph_warnings)
 target_compile_definitions(fatgraph_offline_tests PRIVATE
+  FATGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(fatgraph_offline_tests DISCOVERY_TIMEOUT 60)

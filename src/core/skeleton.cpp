@@ -1,5 +1,6 @@
 #include "fatgraph/core/skeleton.h"
 
+#include <cmath>
 #include <unordered_set>
 
 #include "fatgraph/core/assert.h"
@@ -21,7 +22,20 @@ int Skeleton::add_joint(std::string name, int parent, Vec3 offset, RotationOrder
   offsets.push_back(offset);
   rotation_orders.push_back(order);
   has_position_channels.push_back(position_channels);
+  if (!rest_rotations.empty()) rest_rotations.push_back(quat_identity());
   return joint_count() - 1;
+}
+
+std::vector<Quat> rest_world_rotations(const Skeleton& s) {
+  std::vector<Quat> world(static_cast<std::size_t>(s.joint_count()), quat_identity());
+  if (s.rest_rotations.empty()) return world;
+  for (int j = 0; j < s.joint_count(); ++j) {
+    const int p = s.parents[static_cast<std::size_t>(j)];
+    const Quat local = s.rest_rotations[static_cast<std::size_t>(j)];
+    world[static_cast<std::size_t>(j)] =
+        p < 0 ? local : normalize(world[static_cast<std::size_t>(p)] * local);
+  }
+  return world;
 }
 
 Status validate_skeleton(const Skeleton& s) {
@@ -31,6 +45,13 @@ Status validate_skeleton(const Skeleton& s) {
   if (s.parents.size() != n || s.offsets.size() != n || s.rotation_orders.size() != n ||
       s.has_position_channels.size() != n)
     return bad("skeleton arrays have different sizes");
+  if (!s.rest_rotations.empty() && s.rest_rotations.size() != n)
+    return bad("skeleton has rest rotations for some joints only");
+  for (const Quat& q : s.rest_rotations) {
+    const float norm = dot(q, q);
+    if (!(std::isfinite(norm) && std::fabs(norm - 1.0f) < 1e-3f))
+      return bad("skeleton has a rest rotation that is not a unit quaternion");
+  }
   if (s.parents[0] != -1) return bad("joint 0 must be the root (parent -1)");
   std::unordered_set<std::string_view> seen;
   for (std::size_t j = 0; j < n; ++j) {

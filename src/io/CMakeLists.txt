@@ -16,6 +16,7 @@ add_library(fatgraph_io
   motion_files.cpp
   mirror.cpp
   root_bone.cpp
+  rest_pose.cpp
 )
 add_library(fatgraph::io ALIAS fatgraph_io)
 target_include_directories(fatgraph_io PUBLIC

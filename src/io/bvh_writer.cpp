@@ -6,6 +6,7 @@
 
 #include "fatgraph/core/assert.h"
 #include "fatgraph/core/atomic_file.h"
+#include "fatgraph/io/rest_pose.h"
 
 namespace fg {
 
@@ -46,8 +47,14 @@ RotationOrder order_of(const Skeleton& s, int j) {
 
 }  // namespace
 
-void write_bvh(std::ostream& stream, const Motion& m, const BvhWriteOptions& options) {
-  FG_ASSERT(validate_motion(m).ok(), "write_bvh: the motion must be valid (validate_motion)");
+void write_bvh(std::ostream& stream, const Motion& motion, const BvhWriteOptions& options) {
+  FG_ASSERT(validate_motion(motion).ok(), "write_bvh: the motion must be valid (validate_motion)");
+  // BVH has no rest pose but its zero pose: a rig's own (a glTF or FBX rig
+  // with bone-aligned axes) becomes it, so that the file reads back as the
+  // same body at rest and in motion.
+  const Motion rezeroed =
+      motion.skeleton.rest_rotations.empty() ? Motion{} : with_rest_as_zero_pose(motion);
+  const Motion& m = motion.skeleton.rest_rotations.empty() ? motion : rezeroed;
   const Skeleton& s = m.skeleton;
   const int n = s.joint_count();
   const double scale = options.unit_scale;

@@ -33,6 +33,8 @@ double offset_length(const Skeleton& s, int j) {
 int parent_of(const Skeleton& s, int j) { return s.parents[static_cast<std::size_t>(j)]; }
 
 bool same(Vec3 a, Vec3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+bool same_rotation(Quat a, Quat b) { return a.w == b.w && a.x == b.x && a.y == b.y && a.z == b.z; }
+bool is_identity(Quat q) { return same_rotation(q, quat_identity()); }
 
 // In double, as scale_motion() does, so that a scale of 1 changes nothing.
 Vec3 scaled(Vec3 v, double s) {
@@ -54,6 +56,11 @@ Motion from_body_root(const Motion& m, int body) {
   }
   for (const EndSite& e : s.end_sites)
     if (e.joint >= body) out.skeleton.end_sites.push_back({e.joint - body, e.offset});
+  if (!s.rest_rotations.empty()) {
+    // The new root rests as the body did in the world, the rest as before.
+    out.skeleton.rest_rotations.assign(s.rest_rotations.begin() + body, s.rest_rotations.end());
+    out.skeleton.rest_rotations[0] = rest_world_rotations(s)[static_cast<std::size_t>(body)];
+  }
   out.frame_time = m.frame_time;
   out.source = m.source;
   out.resize(m.frame_count);
@@ -142,6 +149,8 @@ bool is_on_skeleton(const Motion& motion, const Skeleton& skeleton) {
     if (s.end_sites[e].joint != skeleton.end_sites[e].joint ||
         !same(s.end_sites[e].offset, skeleton.end_sites[e].offset))
       return false;
+  for (int j = 0; j < s.joint_count(); ++j)
+    if (!same_rotation(s.rest_rotation(j), skeleton.rest_rotation(j))) return false;
   return true;
 }
 
@@ -233,6 +242,35 @@ Result<CharacterMapping> map_onto_character(Motion clip, const Skeleton& charact
   const double character_legs = leg_length(character);
   if (character_legs > 0.0 && clip_legs > 0.0) out.report.root_scale = character_legs / clip_legs;
 
+  // Rotations go across relative to each skeleton's rest pose: a bone turns
+  // in the world from its rest as the clip's bone turns from its own. With
+  // D = world * rest_world^-1 the turn from rest, the character's local
+  // rotation is rest_world(parent)^-1 D(ancestor)^-1 D(joint) rest_world(joint),
+  // where D(ancestor)^-1 D(joint) = clip_rest_world(ancestor) * (the clip's
+  // rotations from the matched ancestor down to the joint) *
+  // clip_rest_world(joint)^-1. So each joint's rotation is the clip's between
+  // two constant turns, pre and post, both the identity where the two rest
+  // poses agree joint by joint (BVH onto BVH: copied exactly, as before).
+  const std::vector<Quat> clip_rest = rest_world_rotations(s);
+  const std::vector<Quat> character_rest = rest_world_rotations(character);
+  std::vector<Quat> pre(static_cast<std::size_t>(k), quat_identity()), post = pre;
+  for (int j = 0; j < k; ++j) {
+    const auto u = static_cast<std::size_t>(j);
+    const int i = source[u];
+    if (i < 0) continue;
+    if (j > 0) {
+      int a = parent_of(character, j);
+      while (source[static_cast<std::size_t>(a)] < 0) a = parent_of(character, a);
+      pre[u] = normalize(conjugate(character_rest[static_cast<std::size_t>(parent_of(character, j))]) *
+                         clip_rest[static_cast<std::size_t>(source[static_cast<std::size_t>(a)])]);
+    }
+    post[u] = normalize(conjugate(clip_rest[static_cast<std::size_t>(i)]) * character_rest[u]);
+  }
+  for (std::vector<Quat>* q : {&pre, &post})
+    for (Quat& turn : *q)
+      if (std::fabs(turn.x) + std::fabs(turn.y) + std::fabs(turn.z) < 1e-6f)
+        turn = quat_identity();  // a turn below float noise: keep the copy exact
+
   Motion& r = out.motion;
   r.skeleton = character;
   r.frame_time = m.frame_time;
@@ -246,14 +284,21 @@ Result<CharacterMapping> map_onto_character(Motion clip, const Skeleton& charact
     for (int j = 0; j < k; ++j) {
       const auto u = static_cast<std::size_t>(j);
       const int i = source[u];
-      if (i < 0) continue;  // rest rotation and offset, from resize()
+      if (i < 0) {  // the rest pose's rotation; the offset from resize()
+        rot[u] = character.rest_rotation(j);
+        continue;
+      }
       Quat q = quat_identity();
       for (int d : between[u]) q = q * rot_in[static_cast<std::size_t>(d)];
       rot[u] = between[u].empty() ? rot_in[static_cast<std::size_t>(i)]
                                   : normalize(q * rot_in[static_cast<std::size_t>(i)]);
+      if (!is_identity(pre[u]) || !is_identity(post[u])) rot[u] = normalize(pre[u] * rot[u] * post[u]);
       const bool animated = j == 0 || (character.has_position_channels[u] &&
                                        s.has_position_channels[static_cast<std::size_t>(i)]);
-      if (animated) tr[u] = scaled(tr_in[static_cast<std::size_t>(i)], out.report.root_scale);
+      if (animated) {
+        tr[u] = scaled(tr_in[static_cast<std::size_t>(i)], out.report.root_scale);
+        if (j > 0 && !is_identity(pre[u])) tr[u] = rotate(pre[u], tr[u]);  // into the character's axes
+      }
     }
   }
   return out;

@@ -433,12 +433,13 @@ Result<SceneMotion> motion_of_take(const aiScene& scene, const std::string& path
   const double frame_estimate = std::round(seconds * fps) + 1.0;
 
   // The world above the skeleton: the scene's nodes over it, turned to Y up.
-  aiMatrix4x4 above;
+  aiMatrix4x4 axes;
   if (lower_extension(path) == ".fbx") {
-    auto axes = fbx_axes(scene, path);
-    if (!axes) return axes.error();
-    above = *axes;
+    auto turned = fbx_axes(scene, path);
+    if (!turned) return turned.error();
+    axes = *turned;
   }
+  aiMatrix4x4 above = axes;
   for (std::size_t k = 0; k + 1 < common.size(); ++k) above = above * common[k]->mTransformation;
   // An armature object or a static scene root at the top of the tree, over
   // one child, goes into that world too: the skeleton starts at its body.
@@ -538,6 +539,50 @@ Result<SceneMotion> motion_of_take(const aiScene& scene, const std::string& path
         world_scale[j] = world_scale[p] * s;
       }
     }
+  }
+  // The rig's rest pose. A skinned mesh binds its bones in it: a bone's
+  // world transform then is the mesh's world times its inverse bind matrix
+  // (aiBone::mOffsetMatrix takes mesh space to bone space). Bones no mesh
+  // binds keep their node's own rotation below their parent's rest: glTF
+  // nodes hold the rest pose, and an FBX without a skin holds the pose of
+  // the frame it was exported at (FBX's BindPose is not read by Assimp).
+  {
+    std::unordered_map<const aiNode*, aiMatrix4x4> bind;
+    std::vector<std::pair<const aiNode*, aiMatrix4x4>> open{{scene.mRootNode, axes}};
+    while (!open.empty()) {
+      auto [n, parent_world] = open.back();
+      open.pop_back();
+      const aiMatrix4x4 world = parent_world * n->mTransformation;
+      for (unsigned k = 0; k < n->mNumMeshes; ++k) {
+        if (n->mMeshes[k] >= scene.mNumMeshes) continue;
+        const aiMesh* mesh = scene.mMeshes[n->mMeshes[k]];
+        for (unsigned b = 0; b < mesh->mNumBones; ++b) {
+          const aiNode* bone = scene.mRootNode->FindNode(mesh->mBones[b]->mName);
+          aiMatrix4x4 inverse_bind = mesh->mBones[b]->mOffsetMatrix;
+          if (bone && inverse_bind.Determinant() != 0)
+            bind.emplace(bone, world * inverse_bind.Inverse());
+        }
+      }
+      for (unsigned c = 0; c < n->mNumChildren; ++c) open.push_back({n->mChildren[c], world});
+    }
+    std::vector<Quat> world_rest(static_cast<std::size_t>(joints)), rest = world_rest;
+    bool any = false;
+    for (int j = 0; j < joints; ++j) {
+      const auto u = static_cast<std::size_t>(j);
+      const int p = parents[u];
+      const Quat own = to_quat(tracks[u].rest_r);
+      Quat w = p < 0 ? normalize(to_quat(above_r) * own) : normalize(world_rest[static_cast<std::size_t>(p)] * own);
+      if (const auto it = bind.find(tracks[u].node); it != bind.end()) {
+        aiVector3D bs, bt;
+        aiQuaternion br;
+        it->second.Decompose(bs, br, bt);
+        w = to_quat(br);
+      }
+      world_rest[u] = w;
+      rest[u] = p < 0 ? w : normalize(conjugate(world_rest[static_cast<std::size_t>(p)]) * w);
+      any = any || std::fabs(rest[u].x) + std::fabs(rest[u].y) + std::fabs(rest[u].z) > 1e-6f;
+    }
+    if (any) m.skeleton.rest_rotations = std::move(rest);
   }
   // Offsets as the first frame has them; a joint whose translation moves
   // keeps it as a channel (as the BVH reader marks one).

@@ -205,7 +205,7 @@ TEST_P(BlenderExport, FbxAndGlbOfEachCorpusGiveTheBvhsJointPositions) {
 // One parameter per shared BVH folder (nine today; more skip).
 INSTANTIATE_TEST_SUITE_P(Corpora, BlenderExport, ::testing::Range(0, 12));
 
-TEST(BlenderExportAxes, ZUpFbxMetreFbxAndEmbeddedGltfReadTheSame) {
+TEST(BlenderExportAxes, ZUpMetreAndMeshlessFbxAndEmbeddedGltfReadTheSame) {
   FG_REQUIRE_MOCAP();
   FG_REQUIRE_BLENDER();
   FG_REQUIRE_ASSIMP();
@@ -214,7 +214,7 @@ TEST(BlenderExportAxes, ZUpFbxMetreFbxAndEmbeddedGltfReadTheSame) {
     return f.find("cmu16_snu_retarget") != std::string::npos;
   });
   if (walk == files.end()) GTEST_SKIP() << "no walk/cmu16_snu_retarget";
-  expect_same_positions(*walk, {"w-zup.fbx", "w-m.fbx", "w.gltf"});
+  expect_same_positions(*walk, {"w-zup.fbx", "w-m.fbx", "w-bare.fbx", "w.gltf"});
 }
 
 }  // namespace

@@ -15,6 +15,9 @@
 #include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/synthetic_walk.h"
+#include "blender_export.h"
+#include "fatgraph/io/import.h"
+#include "fatgraph/io/scene_reader.h"
 #include "root_bone_take.h"
 #include "test_paths.h"
 
@@ -246,6 +249,49 @@ TEST(BuildRootBone, ATakeOnARootBoneBuildsAsTheFolderWithoutIt) {
   for (std::size_t k = 0; k < a.fat_edges.size(); ++k)
     EXPECT_EQ(a.fat_edges[k].members, b.fat_edges[k].members);
   EXPECT_EQ(a.edges.size(), b.edges.size());
+}
+
+TEST(BuildSceneFiles, ACorpusOfBvhFbxAndGlbTakesBuildsAsTheBvhFolder) {
+  FG_REQUIRE_MOCAP();
+  FG_REQUIRE_BLENDER();
+  if (!scene_files_supported()) GTEST_SKIP() << "built without Assimp";
+  const std::string folder = test::mocap_dir() + "/walk/cmu16_snu_retarget";
+  const std::vector<std::string> files = test::files_with_extension(folder, ".bvh");
+  ASSERT_EQ(files.size(), 5u);
+  // Two of the five takes as Blender writes them: an FBX (centimetres, its
+  // own bone axes) and a glb. Their joints land where the BVH's do within
+  // float noise, and mapping onto the character (the first take's BVH
+  // skeleton) turns their rotations back into its axes.
+  std::vector<std::string> mixed = files;
+  for (std::size_t k : {std::size_t{1}, std::size_t{3}}) {
+    auto take = import_motion(files[k]);
+    ASSERT_TRUE(take) << take.error().to_string();
+    const std::string stem = fs::path(files[k]).stem().string();
+    auto exported = test::blender_export(files[k], take->scale, {stem + (k == 1 ? ".fbx" : ".glb")});
+    ASSERT_TRUE(exported) << exported.error().to_string();
+    mixed[k] = exported->front();
+  }
+  auto build = [](const std::vector<std::string>& inputs) {
+    BuildRequest r;
+    r.files = inputs;
+    r.import.fps = 30.0;
+    return build_project(r);
+  };
+  auto alone = build(files);
+  auto with_scenes = build(mixed);
+  ASSERT_TRUE(alone) << alone.error().to_string();
+  ASSERT_TRUE(with_scenes) << with_scenes.error().to_string();
+  const FatGraph& a = alone->project.graph;
+  const FatGraph& b = with_scenes->project.graph;
+  ASSERT_EQ(a.hubs.size(), b.hubs.size());
+  for (std::size_t h = 0; h < a.hubs.size(); ++h) EXPECT_EQ(a.hubs[h].base, b.hubs[h].base);
+  ASSERT_EQ(a.fat_edges.size(), b.fat_edges.size());
+  for (std::size_t k = 0; k < a.fat_edges.size(); ++k)
+    EXPECT_EQ(a.fat_edges[k].members.size(), b.fat_edges[k].members.size());
+  EXPECT_EQ(a.edges.size(), b.edges.size());
+  // The project names the scene takes' files, and the mapping was no copy.
+  EXPECT_EQ(fs::path(with_scenes->project.clips[1].path).extension(), ".fbx");
+  EXPECT_FALSE(with_scenes->mapping[1].identical);
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 //
 // Each joint keeps the rotation order and position channels recorded in its
 // Skeleton (joints without a record get ZYX and, for the root, positions).
-// End Sites are written where the skeleton has them. Values are written in
+// End Sites are written where the skeleton has them. A rig with a rest pose
+// of its own (Skeleton::rest_rotations) is written with that rest as the
+// zero pose (with_rest_as_zero_pose(), rest_pose.h): BVH has no other. Values are written in
 // the motion's units (metres after import) times `unit_scale`, with enough
 // digits that reading the file back gives the same joint positions to well
 // under a micrometre.

@@ -2,13 +2,18 @@
 // and other proportions mapped onto one character skeleton, for the pose
 // metric and for playing.
 //
-// The mapping keeps each joint's local rotation as recorded and scales the
+// The mapping turns each character bone in the world from its rest pose as
+// the clip's bone turns from the clip's rest pose (Skeleton::rest_rotations),
+// so that rigs whose bones have other local axes (a glTF or FBX rig with
+// bone-aligned axes under a BVH capture) take the same motion; where both
+// rest poses are the zero-rotation pose (BVH onto BVH) this is each joint's
+// local rotation copied as recorded. It scales the
 // root's translation by the ratio of leg lengths (hip to ankle, character
 // over clip), so that a shorter performer's strides and hip height become
 // the character's. Joints are matched by name below each skeleton's body
 // root (body_root.h), so a file with a static root above the hips matches
-// one without it. A character joint the clip lacks takes its rest rotation
-// (identity: the skeleton's zero-rotation pose); a clip joint the character
+// one without it. A character joint the clip lacks takes its rest rotation;
+// a clip joint the character
 // lacks is dropped, and its rotation passes to the joints below it so that
 // they keep their world orientation. The main chain (body root, spine to
 // the head, both legs to the ankles) must be there: a clip without part of
@@ -34,8 +39,9 @@ Motion from_body_root(const Motion& motion, int body);
 // The character skeleton a clip gives: its skeleton from its body root down.
 Skeleton character_skeleton(const Motion& clip);
 
-// A character skeleton from a file: a BVH (its motion finds the body root
-// and, unless options.scale, the unit), or an ASF alone (its own unit
+// A character skeleton from a file: a BVH or a scene file (FBX, glTF,
+// Collada, with its rig's rest pose; its motion finds the body root and,
+// unless options.scale, the unit), or an ASF alone (its own unit
 // unless options.scale). Rates and the up axis in `options` do not matter.
 Result<Skeleton> import_character_skeleton(const std::string& path, const ImportOptions& options);
 
@@ -88,8 +94,8 @@ Result<std::vector<MappingReport>> map_clips_onto_character(std::vector<Motion>&
 // file and line.
 Status check_joint_map_targets(const JointMap& names, const Skeleton& character);
 
-// Whether `motion` is on `skeleton`: same names, parents, offsets and end
-// sites. A character skeleton has no static root above its body, so a clip
+// Whether `motion` is on `skeleton`: same names, parents, offsets, end
+// sites and rest rotations. A character skeleton has no static root above its body, so a clip
 // on it needs no mapping.
 bool is_on_skeleton(const Motion& motion, const Skeleton& skeleton);
 
