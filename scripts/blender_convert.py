@@ -10,6 +10,8 @@
 #   *-zup.fbx        FBX with Z up, -Y forward (as 3ds Max writes them)
 #   *-m.fbx          FBX in metres (UnitScaleFactor 100) rather than centimetres
 #   *-bare.fbx       FBX of the armature alone (no skinned mesh: no bind pose)
+#   *-rest.fbx       FBX of the armature alone held in its rest pose throughout
+#                    (a T-pose file of the rig, for --rest-pose)
 #   *.fbx            FBX as Blender writes it by default (Y up, centimetres),
 #                    with a small mesh skinned to every bone, as game rigs come
 #
@@ -76,6 +78,10 @@ for out in outputs:
         bpy.ops.export_scene.fbx(filepath=out, **fbx_keys, axis_up="Z", axis_forward="-Y")
     elif low.endswith("-m.fbx"):
         bpy.ops.export_scene.fbx(filepath=out, **fbx_keys, apply_unit_scale=True, apply_scale_options="FBX_SCALE_UNITS")
+    elif low.endswith("-rest.fbx"):
+        armature.data.pose_position = "REST"
+        bpy.ops.export_scene.fbx(filepath=out, **fbx_keys)
+        armature.data.pose_position = "POSE"
     elif low.endswith("-bare.fbx"):
         bpy.ops.export_scene.fbx(filepath=out, **fbx_keys)
     elif low.endswith(".fbx"):

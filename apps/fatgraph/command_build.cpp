@@ -140,6 +140,7 @@ Result<BuiltProject> run_build(const BuildArgs& args, StageReporter& reporter) {
   request.profile = *profile;
   request.skeleton = args.skeleton;
   request.joint_map = args.joint_map;
+  request.rest_poses = args.rest_poses;
   request.mirror = args.mirror;
   reporter.update(kStageLoad, 0.0, static_cast<double>(args.files.size()), "files");
   request.stage_progress = reporter.stages();
@@ -192,10 +193,13 @@ Command add_build_command(CLI::App& root) {
   app->add_option("--base", args->bases, "A base frame CLIP:FRAME you choose (repeatable)")
       ->check(frame_ref_check());
   app->add_option("--skeleton", args->skeleton,
-                  "Character skeleton (.bvh or .asf) every clip is mapped onto (default: the "
-                  "first clip's)");
+                  "Character skeleton (.bvh, .asf, .fbx, .gltf, .glb, .dae) every clip is mapped "
+                  "onto, rotations relative to each rig's rest pose (default: the first clip's)");
   app->add_option("--joint-map", args->joint_map,
                   "Joint names to map: lines 'clip_name character_name', # comments");
+  app->add_option("--rest-pose", args->rest_poses,
+                  "FILE:FRAME: that frame is the rest pose (T-pose) of its rig, the character's "
+                  "or the clips', in place of the file's own (repeatable)");
   app->add_flag("--mirror", args->mirror,
                 "Add the mirror image of every file as a clip of its own (NAME~m): left turns "
                 "give right turns");
@@ -210,6 +214,8 @@ Command add_build_command(CLI::App& root) {
             args->files = std::move(*files);
             std::vector<std::string> inputs = args->files;
             inputs.insert(inputs.end(), {args->skeleton, args->joint_map, args->import.asf});
+            for (const std::string& pose : args->rest_poses)
+              inputs.push_back(split_motion_input(pose.substr(0, pose.rfind(':'))).file);
             if (int refused = refuse_output_over_inputs("-o", args->output, inputs)) return refused;
             StageReporter reporter(args->quiet);
             WorkerPool pool(args->threads);

@@ -33,6 +33,7 @@ struct BuildArgs {
   std::string profile = "general";  // build_profile.h
   std::string skeleton;             // character skeleton file; empty = the first clip's
   std::string joint_map;            // joint map file; may be empty
+  std::vector<std::string> rest_poses;  // "FILE:FRAME" rest poses for retargeting
   bool mirror = false;              // add every file's mirror image (--mirror)
 };
 

@@ -100,6 +100,11 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
     if (!map) return map.error();
     p.joint_map = std::move(map).value();
   }
+  for (const std::string& text : request.rest_poses) {
+    auto pose = parse_rest_pose(text);
+    if (!pose) return pose.error();
+    p.rest_poses.push_back(std::move(*pose));
+  }
   auto mapping = map_project_clips(p, built.clips);
   if (!mapping) return mapping.error();
   built.mapping = std::move(*mapping);

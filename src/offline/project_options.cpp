@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "fatgraph/io/mirror.h"
+#include "fatgraph/io/motion_files.h"
+#include "fatgraph/io/rest_pose.h"
 #include "fatgraph/offline/project.h"
 
 namespace fg {
@@ -82,11 +84,70 @@ Result<Skeleton> project_character_skeleton(const Project& project, const Motion
   return import_character_skeleton(project.skeleton, o);
 }
 
+Result<RestPoseRef> parse_rest_pose(const std::string& text) {
+  const auto colon = text.rfind(':');
+  const auto bad = [&](const std::string& why) {
+    return Error{"", 0, "rest pose '" + text + "': " + why, ErrorCode::kInvalidArgument,
+                 "rest_pose"};
+  };
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
+    return bad("expected FILE:FRAME (a frame of the file at its own rate)");
+  int frame = 0;
+  const std::string digits = text.substr(colon + 1);
+  if (digits.size() > 9 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return bad("the frame after the last ':' must be a whole number");
+  frame = std::stoi(digits);
+  const MotionInput in = split_motion_input(text.substr(0, colon));
+  RestPoseRef r;
+  r.path = std::filesystem::absolute(in.file).lexically_normal().string();
+  r.path_absolute = std::filesystem::path(in.file).is_absolute();
+  r.take = in.take;
+  r.frame = frame;
+  return r;
+}
+
+namespace {
+
+// The project's rest poses applied to `skeleton` where it is their rig.
+// `used[k]` records that pose k found one.
+void apply_rest_poses(const std::vector<Motion>& poses, const std::vector<RestPoseRef>& refs,
+                      Skeleton& skeleton, std::vector<bool>& used) {
+  for (std::size_t k = 0; k < poses.size(); ++k)
+    if (same_rig(skeleton, poses[k].skeleton) && set_rest_pose(skeleton, poses[k], refs[k].frame))
+      used[k] = true;
+}
+
+}  // namespace
+
 Result<std::vector<MappingReport>> map_project_clips(const Project& project,
                                                      std::vector<Motion>& clips) {
   if (clips.empty()) return std::vector<MappingReport>{};
   auto character = project_character_skeleton(project, clips.front());
   if (!character) return character.error();
+  if (!project.rest_poses.empty()) {
+    std::vector<Motion> poses;
+    for (const RestPoseRef& r : project.rest_poses) {
+      ImportOptions o;
+      o.take = r.take;
+      auto pose = import_motion(r.path, o);
+      if (!pose) return pose.error();
+      if (r.frame >= pose->motion.frame_count)
+        return Error{r.path, 0,
+                     "rest pose frame " + std::to_string(r.frame) + " is out of range (the file has " +
+                         std::to_string(pose->motion.frame_count) + " frames)",
+                     ErrorCode::kInvalidArgument, "rest_pose"};
+      poses.push_back(std::move(pose->motion));
+    }
+    std::vector<bool> used(poses.size(), false);
+    apply_rest_poses(poses, project.rest_poses, *character, used);
+    for (Motion& clip : clips) apply_rest_poses(poses, project.rest_poses, clip.skeleton, used);
+    for (std::size_t k = 0; k < poses.size(); ++k)
+      if (!used[k])
+        return Error{project.rest_poses[k].path, 0,
+                     "this rest pose is of no rig in the project: neither the character skeleton "
+                     "nor any clip has its joints",
+                     ErrorCode::kInvalidArgument, "rest_pose"};
+  }
   if (Status s = check_joint_map_targets(project.joint_map, *character); !s) return s.error();
   std::vector<MappingReport> reports;
   for (std::size_t c = 0; c < clips.size(); ++c) {

@@ -259,7 +259,7 @@ class ProjectReader {
   }
 
   Status read_character(const json& j, Project& p) const {
-    auto r = ObjectReader::open(j, "character", {"skeleton", "scale", "joint_map"});
+    auto r = ObjectReader::open(j, "character", {"skeleton", "scale", "joint_map", "rest_poses"});
     if (!r) return r.error();
     if (r->has("skeleton")) {
       std::string path;
@@ -278,6 +278,25 @@ class ProjectReader {
         if (!pair.is_array() || pair.size() != 2 || !pair[0].is_string() || !pair[1].is_string())
           return invalid(where + ": expected [\"clip joint\", \"character joint\"]");
         p.joint_map.entries.push_back({pair[0].get<std::string>(), pair[1].get<std::string>(), 0});
+      }
+    }
+    if (r->has("rest_poses")) {
+      auto poses = r->array("rest_poses");
+      if (!poses) return poses.error();
+      for (std::size_t k = 0; k < (*poses)->size(); ++k) {
+        const std::string where = index_path(r->path("rest_poses"), k);
+        auto e = ObjectReader::open((**poses)[k], where, {"path", "take", "frame"});
+        if (!e) return e.error();
+        RestPoseRef pose;
+        std::string path;
+        if (Status s = e->string("path", path); !s) return s;
+        if (Status s = existing_file(path, e->path("path"), "rest pose file", pose.path); !s) return s;
+        pose.path_absolute = fs::path(path).is_absolute();
+        if (e->has("take"))
+          if (Status s = e->string("take", pose.take); !s) return s;
+        if (Status s = e->integer("frame", pose.frame); !s) return s;
+        if (pose.frame < 0) return invalid(e->path("frame") + ": expected a frame index, 0 or more");
+        p.rest_poses.push_back(std::move(pose));
       }
     }
     return Ok{};

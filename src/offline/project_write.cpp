@@ -73,7 +73,7 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
     if (c.mirrored) cj["mirrored"] = true;
     clips.push_back(std::move(cj));
   }
-  if (!p.skeleton.empty() || !p.joint_map.empty()) {
+  if (!p.skeleton.empty() || !p.joint_map.empty() || !p.rest_poses.empty()) {
     ordered_json character = ordered_json::object();
     if (!p.skeleton.empty())
       character["skeleton"] = file_path(p.skeleton, p.skeleton_absolute, folder);
@@ -82,6 +82,14 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
     for (const JointMapEntry& e : p.joint_map.entries)
       map.push_back(ordered_json::array({e.clip_name, e.character_name}));
     if (!map.empty()) character["joint_map"] = std::move(map);
+    ordered_json poses = ordered_json::array();
+    for (const RestPoseRef& r : p.rest_poses) {
+      ordered_json pose{{"path", file_path(r.path, r.path_absolute, folder)}};
+      if (!r.take.empty()) pose["take"] = r.take;
+      pose["frame"] = r.frame;
+      poses.push_back(std::move(pose));
+    }
+    if (!poses.empty()) character["rest_poses"] = std::move(poses);
     j["character"] = std::move(character);
   }
   j["clips"] = std::move(clips);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@
 #include "fatgraph/io/import.h"
 #include "fatgraph/io/scene_reader.h"
 #include "root_bone_take.h"
+#include "test_positions.h"
 #include "test_paths.h"
 
 namespace fg {
@@ -292,6 +294,69 @@ TEST(BuildSceneFiles, ACorpusOfBvhFbxAndGlbTakesBuildsAsTheBvhFolder) {
   // The project names the scene takes' files, and the mapping was no copy.
   EXPECT_EQ(fs::path(with_scenes->project.clips[1].path).extension(), ".fbx");
   EXPECT_FALSE(with_scenes->mapping[1].identical);
+}
+
+TEST(BuildSceneFiles, AnFbxWithoutABindPoseTakesItsRestFromARestPoseFrame) {
+  FG_REQUIRE_MOCAP();
+  FG_REQUIRE_BLENDER();
+  if (!scene_files_supported()) GTEST_SKIP() << "built without Assimp";
+  const std::string folder = test::mocap_dir() + "/walk/cmu16_snu_retarget";
+  const std::vector<std::string> files = test::files_with_extension(folder, ".bvh");
+  ASSERT_EQ(files.size(), 5u);
+  auto take = import_motion(files[2]);
+  ASSERT_TRUE(take) << take.error().to_string();
+  // An FBX of the armature alone: its nodes hold the first frame's pose, not
+  // the rest; a second file of the rig holds the rest pose.
+  const std::string stem = fs::path(files[2]).stem().string();
+  auto exported = test::blender_export(files[2], take->scale, {stem + "-bare.fbx", stem + "-rest.fbx"});
+  ASSERT_TRUE(exported) << exported.error().to_string();
+  std::vector<std::string> mixed = files;
+  mixed[2] = (*exported)[0];
+  auto build = [](const std::vector<std::string>& inputs, std::vector<std::string> rest) {
+    BuildRequest r;
+    r.files = inputs;
+    r.import.fps = 30.0;
+    r.rest_poses = std::move(rest);
+    return build_project(r);
+  };
+  auto alone = build(files, {});
+  auto guessed = build(mixed, {});
+  auto told = build(mixed, {(*exported)[1] + ":0"});
+  ASSERT_TRUE(alone) << alone.error().to_string();
+  ASSERT_TRUE(guessed) << guessed.error().to_string();
+  ASSERT_TRUE(told) << told.error().to_string();
+  const auto worst = [](const Motion& a, const Motion& b) {
+    double w = 0.0;
+    for (int f = 0; f < std::min(a.frame_count, b.frame_count); f += 5) {
+      const std::vector<Vec3> pa = test::frame_positions(a, f), pb = test::frame_positions(b, f);
+      for (std::size_t j = 0; j < pa.size(); ++j) w = std::max(w, double(length(pa[j] - pb[j])));
+    }
+    return w;
+  };
+  const double height = take->height_m;
+  EXPECT_GT(worst(guessed->clips[2], alone->clips[2]), 0.1 * height);  // the first frame as rest
+  EXPECT_LT(worst(told->clips[2], alone->clips[2]), 1e-3 * height);
+  EXPECT_EQ(told->project.graph.hubs.size(), alone->project.graph.hubs.size());
+  EXPECT_EQ(told->project.graph.edges.size(), alone->project.graph.edges.size());
+  ASSERT_EQ(told->project.rest_poses.size(), 1u);
+  EXPECT_EQ(told->project.rest_poses[0].frame, 0);
+  // The project file keeps it, and its clips import as built.
+  const std::string saved = ::testing::TempDir() + "fg_rest_pose.fgproj";
+  ASSERT_TRUE(save_project(saved, told->project));
+  auto loaded = load_project(saved);
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
+  ASSERT_EQ(loaded->rest_poses.size(), 1u);
+  EXPECT_EQ(loaded->rest_poses[0].path, told->project.rest_poses[0].path);
+  auto clips = import_project_clips(*loaded);
+  ASSERT_TRUE(clips) << clips.error().to_string();
+  EXPECT_LT(worst((*clips)[2], alone->clips[2]), 1e-3 * height);
+  fs::remove(saved);
+
+  // A rest pose of no rig in the project is refused, naming its file.
+  auto stray = build(files, {(*exported)[1] + ":0"});
+  ASSERT_FALSE(stray);
+  EXPECT_NE(stray.error().message.find("of no rig in the project"), std::string::npos)
+      << stray.error().message;
 }
 
 }  // namespace

@@ -48,6 +48,8 @@ struct BuildRequest {
   BuildProfile profile = BuildProfile::kGeneral;
   std::string skeleton;   // character skeleton file (.bvh, .asf); empty = the first clip's
   std::string joint_map;  // joint map file (io/joint_map.h); empty = names as they are
+  // Rest poses for retargeting, "FILE:FRAME" each (Project::rest_poses).
+  std::vector<std::string> rest_poses;
   // Adds the mirror image of every file (io/mirror.h) as a clip of its own,
   // named NAME~m, after the files: turns one way gain the other way's.
   bool mirror = false;

@@ -63,6 +63,19 @@ struct ProjectClip {
   std::string take = {};
 };
 
+// A rest pose for retargeting: a frame of a motion file (at the file's own
+// rate), "FILE:FRAME" on the command line.
+struct RestPoseRef {
+  std::string path;  // absolute in memory, as ProjectClip::path
+  std::string take;  // of a scene file of several; empty otherwise
+  int frame = 0;
+  bool path_absolute = false;
+};
+
+// "FILE:FRAME" (FILE may be "FILE:TAKE") to a rest pose; the error names the
+// text. The path is made absolute.
+Result<RestPoseRef> parse_rest_pose(const std::string& text);
+
 // The clip's name in frame references, pictures and the asset: the file's
 // stem, then ":TAKE" for a take of a scene file of several, and "~m" for a
 // mirrored clip.
@@ -84,6 +97,10 @@ struct Project {
   std::optional<double> skeleton_scale;  // metres per unit of that file; nullopt = its own
   // Clip joint names to the character's (io/joint_map.h), as given.
   JointMap joint_map;
+  // Frames that are the rest pose of their rig (io/rest_pose.h): each sets
+  // the rest of the character skeleton and of every clip on the same rig, in
+  // place of the rest its file states ("rest_poses" under "character").
+  std::vector<RestPoseRef> rest_poses;
   // Pose metric (PoseFeatureOptions) at the working rate.
   double fps = 30.0;                  // working rate every clip is resampled to
   std::optional<int> window;          // pose window in frames; unset = round(fps / 3)
