@@ -143,6 +143,17 @@ bool is_identity(Quat q) { return std::fabs(q.w) > 1.0f - 1e-6f; }
 
 }  // namespace
 
+Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file,
+                                      const JointMap& names) {
+  if (names.entries.empty()) return find_mirror_pairs(s, file);
+  Skeleton renamed = s;
+  for (std::string& n : renamed.names) n = std::string(names.rename(n));
+  if (Status st = validate_skeleton(renamed); !st)
+    return Error{file, 0, "cannot mirror: after the joint map, " + st.error().message,
+                 ErrorCode::kInvalidInput, "joint_map"};
+  return find_mirror_pairs(renamed, file);
+}
+
 Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file) {
   if (Status st = validate_skeleton(s); !st) return st.error();
   const int joints = s.joint_count();

@@ -82,12 +82,6 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
     built.clips.push_back(std::move(m->motion));
     progress(kStageLoad, static_cast<double>(k + 1) / static_cast<double>(files.size()));
   }
-  if (request.mirror)
-    for (std::size_t k = 0; k < files.size(); ++k) {
-      auto pairs = find_mirror_pairs(built.clips[k].skeleton, files[k]);
-      if (!pairs) return pairs.error();
-      built.clips.push_back(mirror_motion(built.clips[k], *pairs));
-    }
   // One character skeleton: every clip is mapped onto it.
   Project& p = built.project;
   if (!request.skeleton.empty()) {
@@ -100,6 +94,12 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
     if (!map) return map.error();
     p.joint_map = std::move(map).value();
   }
+  if (request.mirror)
+    for (std::size_t k = 0; k < files.size(); ++k) {
+      auto pairs = find_mirror_pairs(built.clips[k].skeleton, files[k], p.joint_map);
+      if (!pairs) return pairs.error();
+      built.clips.push_back(mirror_motion(built.clips[k], *pairs));
+    }
   for (const std::string& text : request.rest_poses) {
     auto pose = parse_rest_pose(text);
     if (!pose) return pose.error();

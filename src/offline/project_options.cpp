@@ -27,7 +27,7 @@ Result<Motion> import_project_clip(const Project& project, const ProjectClip& cl
   auto m = import_motion(clip.path, clip_import_options(project, clip));
   if (!m) return m.error();
   if (!clip.mirrored) return std::move(m->motion);
-  auto pairs = find_mirror_pairs(m->motion.skeleton, clip.path);
+  auto pairs = find_mirror_pairs(m->motion.skeleton, clip.path, project.joint_map);
   if (!pairs) return pairs.error();
   return mirror_motion(m->motion, *pairs);
 }

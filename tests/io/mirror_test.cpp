@@ -275,3 +275,44 @@ TEST(Mirror, ATurningWalkTurnsTheOtherWayByTheSameAngle) {
 
 }  // namespace
 }  // namespace fg
+
+namespace fg {
+namespace {
+
+TEST(Mirror, ARigWhoseNamesSayNoSideIsPairedThroughAJointMap) {
+  FG_REQUIRE_MOCAP();
+  auto imported = import_motion(test::mocap_dir() + "/walk/cmu16_snu_retarget/16_28_1.bvh");
+  ASSERT_TRUE(imported) << imported.error().to_string();
+  const Motion& original = imported->motion;
+  auto expected = find_mirror_pairs(original.skeleton, "original");
+  ASSERT_TRUE(expected) << expected.error().to_string();
+  // The same rig with its joints numbered: no name says a side.
+  Motion numbered = original;
+  JointMap map;
+  for (int j = 0; j < numbered.joint_count(); ++j) {
+    const std::string name = "J" + std::to_string(j);
+    map.entries.push_back({name, original.skeleton.names[static_cast<std::size_t>(j)], j + 1});
+    numbered.skeleton.names[static_cast<std::size_t>(j)] = name;
+  }
+  auto unnamed = find_mirror_pairs(numbered.skeleton, "numbered");
+  ASSERT_FALSE(unnamed);
+  EXPECT_EQ(unnamed.error().file, "numbered");
+  auto paired = find_mirror_pairs(numbered.skeleton, "numbered", map);
+  ASSERT_TRUE(paired) << paired.error().to_string();
+  EXPECT_EQ(paired->partner, expected->partner);
+  EXPECT_EQ(paired->pairs, expected->pairs);
+  // Mirrored through the map, the motion is the original's mirror.
+  const Motion a = mirror_motion(original, *expected), b = mirror_motion(numbered, *paired);
+  for (int f = 0; f < a.frame_count; f += 5) {
+    const std::vector<Vec3> pa = positions(a, f), pb = positions(b, f);
+    for (std::size_t j = 0; j < pa.size(); ++j) EXPECT_LT(length(pa[j] - pb[j]), 1e-6f);
+  }
+  // A map that gives two joints one name is refused, naming the map's field.
+  map.entries[1].character_name = map.entries[2].character_name;
+  auto clash = find_mirror_pairs(numbered.skeleton, "numbered", map);
+  ASSERT_FALSE(clash);
+  EXPECT_EQ(clash.error().field, "joint_map");
+}
+
+}  // namespace
+}  // namespace fg

@@ -41,6 +41,7 @@
 #include "fatgraph/core/quat.h"
 #include "fatgraph/core/skeleton.h"
 #include "fatgraph/core/vec3.h"
+#include "fatgraph/io/joint_map.h"
 
 namespace fg {
 
@@ -76,6 +77,13 @@ struct MirrorPairs {
 // are not the reflection of its partner's turned (beyond kMirrorTolerance).
 [[nodiscard]] Result<MirrorPairs> find_mirror_pairs(const Skeleton& skeleton,
                                                     const std::string& file);
+
+// The same, with each joint known by the name `names` gives it (a joint
+// map, joint_map.h): a rig whose names say no side ("thigh_01", "J12") is
+// paired through a map to names that do ("LeftUpLeg").
+[[nodiscard]] Result<MirrorPairs> find_mirror_pairs(const Skeleton& skeleton,
+                                                    const std::string& file,
+                                                    const JointMap& names);
 
 // The mirror image of `motion` (same skeleton, frames and rate); `source`
 // is the original's with "~m" appended. Precondition: `pairs` came from
