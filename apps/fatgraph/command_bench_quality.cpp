@@ -144,19 +144,21 @@ nlohmann::json result_json(const CorpusResult& r) {
       {"foot_skating_locking_switched", s.foot_skating_other},
       {"knee_step_max", s.knee_step_max},
       {"knee_step_max_locking_switched", s.knee_step_max_other}};
-  const TargetFollowing& f = q.targets;
-  j["targets"] = {{"measured", f.measured}};
-  if (f.measured)
-    j["targets"].update({{"count", f.targets},
-                         {"step_m", f.step_m},
-                         {"turn_needed_deg", f.turn_needed_deg},
-                         {"turn_most_deg", f.turn_most_deg},
-                         {"target_mean", f.target_mean},
-                         {"target_p95", f.target_p95},
-                         {"prediction_mean", f.prediction_mean},
-                         {"prediction_p95", f.prediction_p95}});
-  else
-    j["targets"]["why_not"] = f.why_not;
+  for (const auto& [key, f] : {std::pair<const char*, const TargetFollowing&>{"targets", q.targets},
+                               std::pair<const char*, const TargetFollowing&>{"targets_right", q.targets_right}}) {
+    j[key] = {{"measured", f.measured}};
+    if (f.measured)
+      j[key].update({{"count", f.targets},
+                     {"step_m", f.step_m},
+                     {"turn_needed_deg", f.turn_needed_deg},
+                     {"turn_most_deg", f.turn_most_deg},
+                     {"target_mean", f.target_mean},
+                     {"target_p95", f.target_p95},
+                     {"prediction_mean", f.prediction_mean},
+                     {"prediction_p95", f.prediction_p95}});
+    else
+      j[key]["why_not"] = f.why_not;
+  }
   j["cost"] = {{"ns_per_char_frame", r.ns_per_char_frame},
                {"baseline_copy_fk_ns", r.baseline_ns},
                {"ratio_to_baseline", r.cost_ratio()},
@@ -181,7 +183,7 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
                "longest/shortest | segments in bounds | root speed / takes' mean, / fastest | "
                "rotation step: synth vs takes' p99.9, max (rad) | hub ang. acc. / takes' p99 | "
                "skating / takes': as run, locking switched | knee step: synth vs takes' p99.9 "
-               "(rad) | targets: mean, p95 (% height) | prediction: mean, p95 | cost / "
+               "(rad) | targets, circle left / right: mean, p95 (% height) | prediction: mean, p95 (left / right) | cost / "
                "copy+FK (vs first row) |\n"
                "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CorpusResult& r : results) {
@@ -210,15 +212,23 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
               << fixed(ratio(s.foot_skating, t.foot_skating), 2) << ", "
               << fixed(ratio(s.foot_skating_other, t.foot_skating), 2) << " | "
               << fixed(s.knee_step_max, 3) << " vs " << fixed(t.knee_step_p999, 3) << " | ";
-    if (q.targets.measured)
-      std::cout << fixed(100.0 * q.targets.target_mean, 1) << ", "
-                << fixed(100.0 * q.targets.target_p95, 1) << " (" << q.targets.targets
-                << (q.targets.turn_most_deg < 1.5 * q.targets.turn_needed_deg
-                        ? "; " + fixed(q.targets.turn_needed_deg, 0) + "° a step asked, members " +
-                              "turn ≤ " + fixed(q.targets.turn_most_deg, 0) + "°"
-                        : std::string())
-                << ") | " << fixed(100.0 * q.targets.prediction_mean, 2) << ", "
-                << fixed(100.0 * q.targets.prediction_p95, 2) << " | ";
+    const auto aimed = [](const TargetFollowing& f) {
+      return fixed(100.0 * f.target_mean, 1) + ", " + fixed(100.0 * f.target_p95, 1) + " (" +
+             std::to_string(f.targets) +
+             (f.turn_most_deg < 1.5 * f.turn_needed_deg
+                  ? "; " + fixed(f.turn_needed_deg, 0) + "° a step asked, members turn ≤ " +
+                        fixed(f.turn_most_deg, 0) + "°"
+                  : std::string()) +
+             ")";
+    };
+    const auto predicted = [](const TargetFollowing& f) {
+      return fixed(100.0 * f.prediction_mean, 2) + ", " + fixed(100.0 * f.prediction_p95, 2);
+    };
+    if (q.targets.measured && q.targets_right.measured)
+      std::cout << aimed(q.targets) << " / " << aimed(q.targets_right) << " | "
+                << predicted(q.targets) << " / " << predicted(q.targets_right) << " | ";
+    else if (q.targets.measured)
+      std::cout << aimed(q.targets) << " / n/a | " << predicted(q.targets) << " / n/a | ";
     else
       std::cout << "n/a | n/a | ";
     std::cout << fixed(r.cost_ratio(), 2) << " (" << fixed(ratio(r.cost_ratio(), reference_cost), 2)

@@ -119,8 +119,9 @@ Vec3 root_at_time(const Motion& m, double seconds) {
   return {p.x + u * (q.x - p.x), 0.0f, p.z + u * (q.z - p.z)};
 }
 
+// `side` +1 turns left (+X is the character's left), -1 right.
 Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualityOptions& o,
-                                      const std::string& scratch_dir) {
+                                      const std::string& scratch_dir, double side) {
   TargetFollowing t;
   const int edge = locomotion_edge(asset);
   if (edge < 0) {
@@ -133,8 +134,7 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
     return t;
   }
   // Targets along a circle through the start point, tangent to the start
-  // heading (+Z) and turning left (+X is the character's left), one step
-  // of arc apart.
+  // heading (+Z) and turning to `side`, one step of arc apart.
   const double r = o.circle_radius;
   t.turn_needed_deg = t.step_m / r * 180.0 / 3.14159265358979;
   t.turn_most_deg = -1e9;
@@ -142,7 +142,7 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
     const rt::Segment& s = asset.segments()[static_cast<std::size_t>(m.segment)];
     const double turn =
         asset.roots()[static_cast<std::size_t>(s.first_frame + s.frame_count - 1)].heading;
-    t.turn_most_deg = std::max(t.turn_most_deg, turn * 180.0 / 3.14159265358979);
+    t.turn_most_deg = std::max(t.turn_most_deg, side * turn * 180.0 / 3.14159265358979);
   }
   const rt::Segment& ref = asset.reference_segment(edge);
   const double step_s = (ref.frame_count - 1) / asset.fps();
@@ -153,7 +153,7 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
     ScriptEvent e;
     e.kind = ScriptEvent::Kind::kTarget;
     e.time = 0.0;
-    e.weights = {static_cast<float>(r - r * std::cos(a)), 0.0f,
+    e.weights = {static_cast<float>(side * (r - r * std::cos(a))), 0.0f,
                  static_cast<float>(r * std::sin(a))};
     script.push_back(std::move(e));
   }
@@ -301,9 +301,12 @@ Result<CorpusQuality> measure_corpus_quality(const rt::Asset& asset,
   if (skate_weight > 0.0) r.foot_skating /= skate_weight;
   if (r.segments == 0) r.shortest_ratio = 0.0;
 
-  auto t = follow_circle(asset, o, scratch_dir);
+  auto t = follow_circle(asset, o, scratch_dir, 1.0);
   if (!t) return t.error();
   q.targets = *t;
+  auto right = follow_circle(asset, o, scratch_dir, -1.0);
+  if (!right) return right.error();
+  q.targets_right = *right;
   tick(1.0);
   return q;
 }

@@ -86,6 +86,12 @@ TEST(CliQuality, TheWalkOfCmu144PlaysWithinItsMembersAndReachesItsTargets) {
   EXPECT_GE(t["count"].get<int>(), 10);
   EXPECT_LT(t["target_mean"].get<double>(), 0.03) << t.dump();
   EXPECT_LT(t["prediction_mean"].get<double>(), 0.01) << t.dump();
+  // The same circle turning right: reached as well.
+  const auto& right = c["targets_right"];
+  ASSERT_TRUE(right["measured"].get<bool>()) << right.dump();
+  EXPECT_GE(right["count"].get<int>(), 10);
+  EXPECT_LT(right["target_mean"].get<double>(), 0.03) << right.dump();
+  EXPECT_LT(right["prediction_mean"].get<double>(), 0.01) << right.dump();
   EXPECT_GT(c["cost"]["ratio_to_baseline"].get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(out / "walk_cmu_cgspeed_root_speed.png"));
   fs::remove_all(out);

@@ -105,8 +105,9 @@ struct TargetFollowing {
   int targets = 0;      // aimed edges measured
   double step_m = 0.0;  // the median step the targets are apart
   // The heading change a step of the circle asks (step / radius) and the
-  // largest left turn of one member of the locomotion edge (degrees): a
-  // corpus whose members turn less than the circle asks cannot follow it.
+  // largest turn that way (left, or right for the right-hand circle) of one
+  // member of the locomotion edge (degrees): a corpus whose members turn
+  // less than the circle asks cannot follow it.
   double turn_needed_deg = 0.0, turn_most_deg = 0.0;
   // Horizontal distances over the height: BVH root at the edge's end
   // against the target, and against the run time's prediction.
@@ -118,7 +119,8 @@ struct CorpusQuality {
   std::vector<FatEdgeShape> fat_edges;  // the asset's, in its order
   TakeRanges takes;
   SynthesisRanges synthesis;
-  TargetFollowing targets;
+  TargetFollowing targets;        // the circle turning left
+  TargetFollowing targets_right;  // its mirror image, turning right
 };
 
 // Measures `asset` against `takes` (the project's clips as compiled: on the
