@@ -210,6 +210,29 @@ TEST_F(Build, MirrorRefusesARigWithoutSidesNamingTheFile) {
   EXPECT_EQ(walk->project.clips.size(), 2u);
 }
 
+// The folder's takes built at 30 fps with the defaults (and rest poses).
+Result<BuiltProject> build_at_30_fps(const std::vector<std::string>& inputs,
+                                     std::vector<std::string> rest_poses = {}) {
+  BuildRequest r;
+  r.files = inputs;
+  r.import.fps = 30.0;
+  r.rest_poses = std::move(rest_poses);
+  return build_project(r);
+}
+
+// The same hubs (bases and matches), fat edges (members) and edge count.
+void expect_same_graph(const FatGraph& a, const FatGraph& b) {
+  ASSERT_EQ(a.hubs.size(), b.hubs.size());
+  for (std::size_t h = 0; h < a.hubs.size(); ++h) {
+    EXPECT_EQ(a.hubs[h].base, b.hubs[h].base);
+    EXPECT_EQ(a.hubs[h].matches, b.hubs[h].matches);
+  }
+  ASSERT_EQ(a.fat_edges.size(), b.fat_edges.size());
+  for (std::size_t k = 0; k < a.fat_edges.size(); ++k)
+    EXPECT_EQ(a.fat_edges[k].members, b.fat_edges[k].members);
+  EXPECT_EQ(a.edges.size(), b.edges.size());
+}
+
 // Issue 19: a corpus of a take on a root bone beside the other takes of its
 // folder builds the same hubs and fat edges as the folder alone.
 TEST(BuildRootBone, ATakeOnARootBoneBuildsAsTheFolderWithoutIt) {
@@ -229,28 +252,12 @@ TEST(BuildRootBone, ATakeOnARootBoneBuildsAsTheFolderWithoutIt) {
   ASSERT_TRUE(reread) << reread.error().to_string();
   ASSERT_EQ(reread->skeleton.names[0], "RL_BoneRoot");      // the bone is in the file
   EXPECT_FALSE(reread->skeleton.has_position_channels[1]);  // the hips only turn
-  auto build = [](const std::vector<std::string>& inputs) {
-    BuildRequest r;
-    r.files = inputs;
-    r.import.fps = 30.0;
-    return build_project(r);
-  };
-  auto alone = build(files);
-  auto with_root = build(mixed);
+  auto alone = build_at_30_fps(files);
+  auto with_root = build_at_30_fps(mixed);
   fs::remove_all(dir);
   ASSERT_TRUE(alone) << alone.error().to_string();
   ASSERT_TRUE(with_root) << with_root.error().to_string();
-  const FatGraph& a = alone->project.graph;
-  const FatGraph& b = with_root->project.graph;
-  ASSERT_EQ(a.hubs.size(), b.hubs.size());
-  for (std::size_t h = 0; h < a.hubs.size(); ++h) {
-    EXPECT_EQ(a.hubs[h].base, b.hubs[h].base);
-    EXPECT_EQ(a.hubs[h].matches, b.hubs[h].matches);
-  }
-  ASSERT_EQ(a.fat_edges.size(), b.fat_edges.size());
-  for (std::size_t k = 0; k < a.fat_edges.size(); ++k)
-    EXPECT_EQ(a.fat_edges[k].members, b.fat_edges[k].members);
-  EXPECT_EQ(a.edges.size(), b.edges.size());
+  expect_same_graph(alone->project.graph, with_root->project.graph);
 }
 
 TEST(BuildSceneFiles, ACorpusOfBvhFbxAndGlbTakesBuildsAsTheBvhFolder) {
@@ -273,24 +280,11 @@ TEST(BuildSceneFiles, ACorpusOfBvhFbxAndGlbTakesBuildsAsTheBvhFolder) {
     ASSERT_TRUE(exported) << exported.error().to_string();
     mixed[k] = exported->front();
   }
-  auto build = [](const std::vector<std::string>& inputs) {
-    BuildRequest r;
-    r.files = inputs;
-    r.import.fps = 30.0;
-    return build_project(r);
-  };
-  auto alone = build(files);
-  auto with_scenes = build(mixed);
+  auto alone = build_at_30_fps(files);
+  auto with_scenes = build_at_30_fps(mixed);
   ASSERT_TRUE(alone) << alone.error().to_string();
   ASSERT_TRUE(with_scenes) << with_scenes.error().to_string();
-  const FatGraph& a = alone->project.graph;
-  const FatGraph& b = with_scenes->project.graph;
-  ASSERT_EQ(a.hubs.size(), b.hubs.size());
-  for (std::size_t h = 0; h < a.hubs.size(); ++h) EXPECT_EQ(a.hubs[h].base, b.hubs[h].base);
-  ASSERT_EQ(a.fat_edges.size(), b.fat_edges.size());
-  for (std::size_t k = 0; k < a.fat_edges.size(); ++k)
-    EXPECT_EQ(a.fat_edges[k].members.size(), b.fat_edges[k].members.size());
-  EXPECT_EQ(a.edges.size(), b.edges.size());
+  expect_same_graph(alone->project.graph, with_scenes->project.graph);
   // The project names the scene takes' files, and the mapping was no copy.
   EXPECT_EQ(fs::path(with_scenes->project.clips[1].path).extension(), ".fbx");
   EXPECT_FALSE(with_scenes->mapping[1].identical);
@@ -312,16 +306,9 @@ TEST(BuildSceneFiles, AnFbxWithoutABindPoseTakesItsRestFromARestPoseFrame) {
   ASSERT_TRUE(exported) << exported.error().to_string();
   std::vector<std::string> mixed = files;
   mixed[2] = (*exported)[0];
-  auto build = [](const std::vector<std::string>& inputs, std::vector<std::string> rest) {
-    BuildRequest r;
-    r.files = inputs;
-    r.import.fps = 30.0;
-    r.rest_poses = std::move(rest);
-    return build_project(r);
-  };
-  auto alone = build(files, {});
-  auto guessed = build(mixed, {});
-  auto told = build(mixed, {(*exported)[1] + ":0"});
+  auto alone = build_at_30_fps(files);
+  auto guessed = build_at_30_fps(mixed);
+  auto told = build_at_30_fps(mixed, {(*exported)[1] + ":0"});
   ASSERT_TRUE(alone) << alone.error().to_string();
   ASSERT_TRUE(guessed) << guessed.error().to_string();
   ASSERT_TRUE(told) << told.error().to_string();
@@ -336,8 +323,7 @@ TEST(BuildSceneFiles, AnFbxWithoutABindPoseTakesItsRestFromARestPoseFrame) {
   const double height = take->height_m;
   EXPECT_GT(worst(guessed->clips[2], alone->clips[2]), 0.1 * height);  // the first frame as rest
   EXPECT_LT(worst(told->clips[2], alone->clips[2]), 1e-3 * height);
-  EXPECT_EQ(told->project.graph.hubs.size(), alone->project.graph.hubs.size());
-  EXPECT_EQ(told->project.graph.edges.size(), alone->project.graph.edges.size());
+  expect_same_graph(alone->project.graph, told->project.graph);
   ASSERT_EQ(told->project.rest_poses.size(), 1u);
   EXPECT_EQ(told->project.rest_poses[0].frame, 0);
   // The project file keeps it, and its clips import as built.
@@ -353,7 +339,7 @@ TEST(BuildSceneFiles, AnFbxWithoutABindPoseTakesItsRestFromARestPoseFrame) {
   fs::remove(saved);
 
   // A rest pose of no rig in the project is refused, naming its file.
-  auto stray = build(files, {(*exported)[1] + ":0"});
+  auto stray = build_at_30_fps(files, {(*exported)[1] + ":0"});
   ASSERT_FALSE(stray);
   EXPECT_NE(stray.error().message.find("of no rig in the project"), std::string::npos)
       << stray.error().message;
