@@ -24,7 +24,7 @@ target_compile_definitions(fatgraph_core_tests PRIVATE
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(fatgraph_core_tests DISCOVERY_TIMEOUT 60)
 
-# The file formats: readers, writer, import, character mapping.
+# The file formats: readers, writers, import, character mapping.
 add_executable(fatgraph_io_tests
   io/bvh_reader_test.cpp
   io/bvh_writer_test.cpp
@@ -38,11 +38,15 @@ add_executable(fatgraph_io_tests
   io/mirror_test.cpp
   io/root_bone_test.cpp
   io/scene_reader_test.cpp
+  io/gltf_writer_test.cpp
   blender_export.cpp
   test_paths.cpp
 )
 target_include_directories(fatgraph_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/io)
-target_link_libraries(fatgraph_io_tests PRIVATE fatgraph::io GTest::gtest GTest::gtest_main fatgraph_warnings)
+# nlohmann_json: the glTF writer's tests read the JSON it writes.
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(fatgraph_io_tests PRIVATE fatgraph::io nlohmann_json::nlohmann_json
+  GTest::gtest GTest::gtest_main fatgraph_warnings)
 target_compile_definitions(fatgraph_io_tests PRIVATE
   FATGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"

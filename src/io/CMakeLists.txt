@@ -1,4 +1,4 @@
-# The motion file formats: BVH and ASF/AMC readers, the BVH writer, import
+# The motion file formats: BVH and ASF/AMC readers, the BVH and glTF writers, import
 # (units, up axis, resampling) and character mapping. Offline and the tools
 # link it; the run time does not (it reads only its own .fg asset).
 add_library(fatgraph_io
@@ -35,5 +35,27 @@ else()
   message(STATUS "fatgraph: Assimp not found: FBX, glTF and Collada files will be refused")
   target_sources(fatgraph_io PRIVATE scene_reader_absent.cpp)
   set(FATGRAPH_IO_ASSIMP OFF PARENT_SCOPE)
+endif()
+
+# glTF is written through tinygltf (Debian libtinygltf-dev, which
+# scripts/setup installs), compiled into gltf_writer.cpp from its header
+# with nlohmann_json's: both are header-only, so the installed static
+# library needs neither (their targets are build-time only, and
+# TinyGLTF::TinyGLTF, Debian's shared build of it, is not linked). Without
+# them the library still builds, and saving a glTF says that this build
+# cannot.
+find_package(TinyGLTF CONFIG QUIET)
+find_package(nlohmann_json 3 QUIET)
+if(TinyGLTF_FOUND AND nlohmann_json_FOUND)
+  get_target_property(FATGRAPH_TINYGLTF_INCLUDE TinyGLTF::TinyGLTF INTERFACE_INCLUDE_DIRECTORIES)
+  target_sources(fatgraph_io PRIVATE gltf_writer.cpp)
+  # SYSTEM: our -Werror warnings are for our code, not tinygltf's.
+  target_include_directories(fatgraph_io SYSTEM PRIVATE $<BUILD_INTERFACE:${FATGRAPH_TINYGLTF_INCLUDE}>)
+  target_link_libraries(fatgraph_io PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  set(FATGRAPH_IO_TINYGLTF ON PARENT_SCOPE)
+else()
+  message(STATUS "fatgraph: tinygltf or nlohmann_json not found: writing glTF will be refused")
+  target_sources(fatgraph_io PRIVATE gltf_writer_absent.cpp)
+  set(FATGRAPH_IO_TINYGLTF OFF PARENT_SCOPE)
 endif()
 set_target_properties(fatgraph_io PROPERTIES OUTPUT_NAME fatgraph_io)
