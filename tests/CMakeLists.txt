@@ -107,11 +107,13 @@ gtest_discover_tests(fatgraph_runtime_tests DISCOVERY_TIMEOUT 60)
 find_package(nlohmann_json 3 REQUIRED)
 # The command line as a user runs it: exit codes and one-line errors.
 add_executable(fatgraph_cli_tests apps/cli_test.cpp apps/cli_runtime_test.cpp apps/cli_demo_test.cpp
-  apps/cli_performers_test.cpp apps/cli_quality_test.cpp apps/cli_hardening_test.cpp test_paths.cpp)
+  apps/cli_performers_test.cpp apps/cli_quality_test.cpp apps/cli_hardening_test.cpp apps/cli_gltf_test.cpp
+  test_paths.cpp)
 target_include_directories(fatgraph_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The runtime library crafts damaged assets (issue 20) as a hostile user would.
 target_link_libraries(fatgraph_cli_tests PRIVATE fatgraph::runtime nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main fatgraph_warnings)
 target_compile_definitions(fatgraph_cli_tests PRIVATE
+  FATGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   FATGRAPH_CLI="$<TARGET_FILE:fatgraph>"

@@ -1,6 +1,7 @@
 #include "cli_common.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -10,6 +11,8 @@
 #include <sstream>
 
 #include "fatgraph/core/output_guard.h"
+#include "fatgraph/io/bvh_writer.h"
+#include "fatgraph/io/gltf_writer.h"
 #include "fatgraph/offline/project.h"
 #include "fatgraph/offline/synthetic_walk.h"
 
@@ -182,6 +185,36 @@ Result<ImportOptions> to_import_options(const ImportArgs& args) {
   o.asf_path = args.asf;
   o.up = args.up == "z" ? UpAxis::kZ : UpAxis::kY;
   return o;
+}
+
+Result<MotionOutput> motion_output(const std::string& path, bool skin, const std::string& units) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  MotionOutput out;
+  out.path = path;
+  out.skin = skin;
+  if (ext == ".gltf" || ext == ".glb") {
+    out.gltf = true;
+    if (!units.empty() && units != "m")
+      return Error{path, 0, "glTF lengths are metres: --units " + units + " is for BVH output",
+                   ErrorCode::kInvalidArgument};
+    return out;
+  }
+  if (ext != ".bvh")
+    return Error{path, 0,
+                 "the output's extension picks the format: .bvh, .gltf or .glb, not '" +
+                     (ext.empty() ? std::string("no extension") : ext) + "'",
+                 ErrorCode::kInvalidArgument};
+  if (skin)
+    return Error{path, 0, "--skin adds a figure to glTF output (.gltf, .glb); BVH holds none",
+                 ErrorCode::kInvalidArgument};
+  out.unit_scale = units == "cm" ? 100.0 : units == "mm" ? 1000.0 : 1.0;
+  return out;
+}
+
+Status save_motion(const MotionOutput& out, const Motion& m) {
+  if (out.gltf) return save_gltf(out.path, m, {.skin = out.skin});
+  return save_bvh(out.path, m, {.unit_scale = out.unit_scale});
 }
 
 Result<ImportedMotion> load(const std::string& path, const ImportArgs& args) {

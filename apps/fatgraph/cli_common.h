@@ -98,6 +98,25 @@ Result<ImportOptions> to_import_options(const ImportArgs& args);
 // Loads a motion with the user's options (the common path of every command).
 Result<ImportedMotion> load(const std::string& path, const ImportArgs& args);
 
+// Where `convert` and `synth` write a motion: the writer is picked by the
+// output's extension (any letter case): .bvh, or .gltf / .glb for glTF 2.0.
+struct MotionOutput {
+  std::string path;
+  bool gltf = false;
+  bool skin = false;        // glTF only: the generated skinned figure
+  double unit_scale = 1.0;  // BVH only: written length per metre
+};
+
+// The output for `path` with the command's --skin and --units (`units`
+// empty when not given; "m", "cm" or "mm"). Checked before any work so that
+// nothing is computed for a file that cannot be written. Errors name the
+// file: an extension that picks no writer, --skin for a BVH, a unit other
+// than metres for glTF (which is metres by definition).
+Result<MotionOutput> motion_output(const std::string& path, bool skin, const std::string& units);
+
+// Writes `m` (metres, Y up) as `out` says, atomically.
+Status save_motion(const MotionOutput& out, const Motion& m);
+
 // A synthetic walking clip (offline/synthetic_walk.h) of about `seconds` at
 // `fps`, for the benchmarks on machines without ../shared/mocap.
 Motion synthetic_bench_clip(double seconds, double fps);

@@ -1,10 +1,10 @@
-// `fatgraph convert IN OUT.bvh`: any supported motion to BVH, in metres (or
-// another unit), optionally resampled and cut.
+// `fatgraph convert IN OUT`: any supported motion to BVH (in metres or
+// another unit) or glTF 2.0 (.gltf, .glb; optionally with a skinned figure),
+// picked by OUT's extension; optionally resampled and cut.
 #include <charconv>
 #include <iostream>
 
 #include "cli_common.h"
-#include "fatgraph/io/bvh_writer.h"
 
 namespace fg::cli {
 
@@ -41,26 +41,33 @@ bool parse_range(const std::string& text, int frames, int& first, int& last, std
 
 Command add_convert_command(CLI::App& root) {
   struct Args {
-    std::string in, out, frames, units = "m";
+    std::string in, out, frames, units;
+    bool skin = false;
     ImportArgs import;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* app = root.add_subcommand("convert", "Convert a motion file to BVH (metres, Y up)");
-  app->add_option("input", args->in, "Motion file (.bvh, .amc, .fbx, .gltf, .glb or .dae; FILE:TAKE for one take)")->required();
-  app->add_option("output", args->out, "BVH file to write")
+  CLI::App* app = root.add_subcommand(
+      "convert", "Convert a motion file to BVH or glTF (metres, Y up), by OUT's extension");
+  app->add_option("input", args->in,
+                  "Motion file (.bvh, .amc, .fbx, .gltf, .glb or .dae; FILE:TAKE for one take)")
+      ->required();
+  app->add_option("output", args->out, "File to write: .bvh, or .gltf / .glb (glTF 2.0)")
       ->required()
       ->check(CLI::Validator(
           [](std::string& out) { return out.empty() ? std::string("expected a file name") : ""; },
           "FILE"));
   add_import_options(*app, args->import);
   app->add_option("--frames", args->frames, "Keep frames A:B (after resampling; B exclusive)");
-  app->add_option("--units", args->units, "Unit of the written lengths")
-      ->check(CLI::IsMember({"m", "cm", "mm"}))
-      ->default_val("m");
+  app->add_option("--units", args->units, "Unit of the written lengths, BVH only (default m)")
+      ->check(CLI::IsMember({"m", "cm", "mm"}));
+  app->add_flag("--skin", args->skin,
+                "glTF only: add a skinned figure (a prism per bone) so any viewer shows a body");
   return {app, [args]() -> int {
             if (int refused =
                     refuse_output_over_inputs("output", args->out, {args->in, args->import.asf}))
               return refused;
+            auto output = motion_output(args->out, args->skin, args->units);
+            if (!output) return fail(output.error());
             auto loaded = load(args->in, args->import);
             if (!loaded) return fail(loaded.error());
             Motion m = std::move(loaded->motion);
@@ -70,9 +77,7 @@ Command add_convert_command(CLI::App& root) {
               if (!parse_range(args->frames, m.frame_count, first, last, why)) return fail(why);
               m = slice_frames(m, first, last);
             }
-            BvhWriteOptions w;
-            w.unit_scale = args->units == "cm" ? 100.0 : args->units == "mm" ? 1000.0 : 1.0;
-            if (auto s = save_bvh(args->out, m, w); !s) return fail(s.error());
+            if (auto s = save_motion(*output, m); !s) return fail(s.error());
             return 0;
           }};
 }

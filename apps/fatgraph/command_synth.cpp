@@ -1,5 +1,6 @@
-// `fatgraph synth NAME.fg -o OUT.bvh`: a character plays the asset (driven by
-// a script or by random weights) and the result is written as BVH.
+// `fatgraph synth NAME.fg -o OUT.bvh|OUT.glb|OUT.gltf`: a character plays the
+// asset (driven by a script or by random weights) and the result is written
+// as BVH or glTF, by the output's extension.
 // `fatgraph evaluate OUT.bvh --against SOURCE...`: quality measures of it.
 #include <cmath>
 #include <fstream>
@@ -9,7 +10,6 @@
 #include "cli_common.h"
 #include "command_runtime.h"
 #include "fatgraph/core/atomic_file.h"
-#include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/io/root_bone.h"
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/synthesize.h"
@@ -21,6 +21,7 @@ namespace {
 
 // The first frame that a BVH file cannot hold as our reader reads it (a
 // value that is not finite, or a position beyond the reader's 1e9), or -1.
+// glTF output is held to the same bound.
 // The asset's bounds should make this impossible; this last check keeps a
 // damaged asset from being written as a success (issue 20).
 int first_unwritable_frame(const Motion& m) {
@@ -64,11 +65,16 @@ Command add_synth_command(CLI::App& root) {
     bool json = false;
     bool no_foot_locking = false;
     std::string root_bone;
+    bool skin = false;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* app = root.add_subcommand("synth", "Play a compiled asset and write the motion as BVH");
+  CLI::App* app =
+      root.add_subcommand("synth", "Play a compiled asset and write the motion as BVH or glTF");
   app->add_option("asset", args->asset, "Compiled asset (.fg)")->required();
-  app->add_option("-o,--output", args->output, "BVH file to write")->required();
+  app->add_option("-o,--output", args->output, "File to write: .bvh, or .gltf / .glb (glTF 2.0)")
+      ->required();
+  app->add_flag("--skin", args->skin,
+                "glTF only: add a skinned figure (a prism per bone) so any viewer shows a body");
   app->add_option("--seconds", args->seconds, "Length (default 10)")
       ->check(number_in(0.001, 86400.0, "a length in seconds"));
   app->add_option("--script", args->script, "Event script (see docs/runtime.md)");
@@ -88,6 +94,8 @@ Command add_synth_command(CLI::App& root) {
         if (int refused =
                 refuse_output_over_inputs("-o", args->output, {args->asset, args->script}))
           return refused;
+        auto output = motion_output(args->output, args->skin, "");
+        if (!output) return fail(output.error());
         auto asset = rt::load_asset(args->asset);
         if (!asset) return fail(asset.error());
         std::vector<ScriptEvent> events;
@@ -108,7 +116,7 @@ Command add_synth_command(CLI::App& root) {
         if (const int bad = first_unwritable_frame(s->motion); bad >= 0)
           return fail(args->asset +
                       ": the motion played from it is not finite or leaves the "
-                      "range a BVH file holds at frame " +
+                      "range a motion file holds at frame " +
                       std::to_string(bad) + " (of " + std::to_string(s->motion.frame_count) +
                       "); nothing written to " + args->output);
         if (!args->root_bone.empty()) {
@@ -116,7 +124,7 @@ Command add_synth_command(CLI::App& root) {
           if (!rooted) return fail(rooted.error());
           s->motion = std::move(*rooted);
         }
-        if (Status saved = save_bvh(args->output, s->motion); !saved) return fail(saved.error());
+        if (Status saved = save_motion(*output, s->motion); !saved) return fail(saved.error());
         if (args->json) {
           nlohmann::json j;
           j["output"] = args->output;

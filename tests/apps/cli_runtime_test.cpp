@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli_run.h"
+#include "gltf_validator.h"
 
 namespace fg::test {
 namespace {
@@ -131,6 +132,65 @@ TEST_F(CliRuntime, SynthWritesRootMotionOntoARootBone) {
   EXPECT_EQ(taken.status, 1);
   EXPECT_NE(taken.err.find("already has a joint named 'Hips'"), std::string::npos) << taken.err;
   EXPECT_FALSE(fs::exists(none));
+}
+
+// synth -o X.glb / X.gltf (issue 19): the same play as the BVH, with and
+// without the figure, that the Khronos validator passes.
+TEST_F(CliRuntime, SynthWritesGltf) {
+  const std::string asset = path("gltf.fg");
+  ASSERT_EQ(
+      run_cli("compile " + shq(path("walk.fgproj")) + " -o " + shq(asset) + " --quiet").status, 0);
+  const std::string bvh = path("synth.bvh");
+  ASSERT_EQ(run_cli("synth " + shq(asset) + " --seconds 3 --seed 5 -o " + shq(bvh)).status, 0);
+  const std::vector<std::string> outputs{path("synth.glb"), path("synth_skin.glb"),
+                                         path("synth_skin.gltf")};
+  for (const std::string& out : outputs) {
+    const bool skin = out.find("skin") != std::string::npos;
+    const CliRun r = run_cli("synth " + shq(asset) + " --seconds 3 --seed 5 -o " + shq(out) +
+                             (skin ? " --skin" : ""));
+    if (says_no_gltf_writer(r)) GTEST_SKIP() << "built without tinygltf: " << r.err;
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  // Read back (when this build reads glTF): every joint where the BVH has it.
+  if (run_cli("info " + shq(outputs[0])).status == 0) {
+    for (const std::string& out : outputs)
+      for (const int frame : {0, 45, 90}) {
+        SCOPED_TRACE(out + " frame " + std::to_string(frame));
+        auto read = [&](const std::string& file) {
+          const CliRun p = run_cli("positions " + shq(file) + " --frame " + std::to_string(frame) +
+                                   " --scale 1 --json");
+          EXPECT_EQ(p.status, 0) << p.err;
+          std::map<std::string, nlohmann::json> by_name;
+          for (const auto& j : nlohmann::json::parse(p.out)["joints"]) by_name[j["name"]] = j;
+          return by_name;
+        };
+        const auto a = read(bvh), b = read(out);
+        for (const auto& [name, j] : a) {
+          ASSERT_TRUE(b.count(name)) << name;
+          for (int k = 0; k < 3; ++k)
+            EXPECT_NEAR(b.at(name)["position"][k].get<double>(), j["position"][k].get<double>(),
+                        1e-5);
+        }
+      }
+  }
+  // --skin is for glTF: refused for a BVH before playing anything.
+  const CliRun bad =
+      run_cli("synth " + shq(asset) + " --seconds 3 --skin -o " + shq(path("s.bvh")));
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_NE(bad.err.find("--skin adds a figure to glTF output"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(path("s.bvh")));
+
+  if (const std::string why = gltf_validator_missing(); !why.empty())
+    GTEST_SKIP() << "cannot run the Khronos glTF validator: " << why << ": skipping";
+  for (const std::string& out : outputs) {
+    const nlohmann::json report = validate_gltf(out);
+    ASSERT_FALSE(report.contains("failed")) << report.dump();
+    std::cout << fs::path(out).filename().string() << ": " << report["errors"] << " errors, "
+              << report["warnings"] << " warnings, " << report["infos"] << " infos, "
+              << report["hints"] << " hints\n";
+    EXPECT_EQ(report["errors"], 0) << report.dump(1);
+    EXPECT_EQ(report["warnings"], 0) << report.dump(1);
+  }
 }
 
 TEST_F(CliRuntime, BadAssetsAndScriptsAreOneLineErrors) {

@@ -492,7 +492,9 @@ TEST_F(Cli, EndlessStreamsFoldersAndFifosAreRefused) {
   expect_one_line_error(run_cli("info " + shq(fifo)), 1, "not a regular file");
   expect_one_line_error(run_cli("convert " + shq(tiny_) + " " + shq(fifo)), 1,
                         "not a regular file");
-  expect_one_line_error(run_cli("convert " + shq(tiny_) + " /dev/full"), 1, "not a regular file");
+  // A device is no motion file either: its name picks no writer.
+  expect_one_line_error(run_cli("convert " + shq(tiny_) + " /dev/full"), 1,
+                        "the output's extension picks the format");
 }
 
 TEST_F(Cli, ResamplingIsBounded) {
