@@ -52,7 +52,8 @@ std::map<std::string, std::array<double, 3>> positions(const std::string& file, 
   EXPECT_EQ(p.status, 0) << p.err;
   std::map<std::string, std::array<double, 3>> out;
   if (p.status != 0) return out;
-  for (const auto& j : nlohmann::json::parse(p.out)["joints"])
+  const nlohmann::json parsed = nlohmann::json::parse(p.out);
+  for (const auto& j : parsed["joints"])
     out[j["name"]] = {j["position"][0], j["position"][1], j["position"][2]};
   return out;
 }

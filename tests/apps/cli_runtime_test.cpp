@@ -161,7 +161,8 @@ TEST_F(CliRuntime, SynthWritesGltf) {
                                    " --scale 1 --json");
           EXPECT_EQ(p.status, 0) << p.err;
           std::map<std::string, nlohmann::json> by_name;
-          for (const auto& j : nlohmann::json::parse(p.out)["joints"]) by_name[j["name"]] = j;
+          const nlohmann::json parsed = nlohmann::json::parse(p.out);
+          for (const auto& j : parsed["joints"]) by_name[j["name"]] = j;
           return by_name;
         };
         const auto a = read(bvh), b = read(out);

@@ -423,6 +423,19 @@ TEST_F(GltfWriter, RefusesBadInputNamingTheFileAndLeavesNothing) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 
+// A build configured without tinygltf refuses every glTF, saying what to
+// install, and writes nothing (gltf_writer_absent.cpp).
+TEST_F(GltfWriter, ABuildWithoutTinygltfRefusesSayingSo) {
+  if (gltf_writing_supported()) GTEST_SKIP() << "this build writes glTF: nothing to refuse";
+  const std::string file = path("absent.glb");
+  const Status s = save_gltf(file, made_motion(3));
+  ASSERT_FALSE(s);
+  EXPECT_EQ(s.error().code, ErrorCode::kUnsupported);
+  EXPECT_EQ(s.error().file, file);
+  EXPECT_NE(s.error().message.find("configured without tinygltf"), std::string::npos);
+  EXPECT_FALSE(fs::exists(file));
+}
+
 // Blender's glTF importer (as users open our files) puts every joint where
 // our forward kinematics of the source does, within 1e-3 of the
 // character's height, with the figure (bones) and without (empties).
