@@ -24,7 +24,7 @@ target_compile_definitions(fatgraph_core_tests PRIVATE
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(fatgraph_core_tests DISCOVERY_TIMEOUT 60)
 
-# The file formats: readers, writer, import, character mapping.
+# The file formats: readers, writers, import, character mapping.
 add_executable(fatgraph_io_tests
   io/bvh_reader_test.cpp
   io/bvh_writer_test.cpp
@@ -39,11 +39,15 @@ add_executable(fatgraph_io_tests
   io/root_bone_test.cpp
   io/scene_reader_test.cpp
   io/retarget_test.cpp
+  io/gltf_writer_test.cpp
   blender_export.cpp
   test_paths.cpp
 )
 target_include_directories(fatgraph_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/io)
-target_link_libraries(fatgraph_io_tests PRIVATE fatgraph::io GTest::gtest GTest::gtest_main fatgraph_warnings)
+# nlohmann_json: the glTF writer's tests read the JSON it writes.
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(fatgraph_io_tests PRIVATE fatgraph::io nlohmann_json::nlohmann_json
+  GTest::gtest GTest::gtest_main fatgraph_warnings)
 target_compile_definitions(fatgraph_io_tests PRIVATE
   FATGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
@@ -106,11 +110,13 @@ gtest_discover_tests(fatgraph_runtime_tests DISCOVERY_TIMEOUT 60)
 find_package(nlohmann_json 3 REQUIRED)
 # The command line as a user runs it: exit codes and one-line errors.
 add_executable(fatgraph_cli_tests apps/cli_test.cpp apps/cli_runtime_test.cpp apps/cli_demo_test.cpp
-  apps/cli_performers_test.cpp apps/cli_quality_test.cpp apps/cli_hardening_test.cpp test_paths.cpp)
+  apps/cli_performers_test.cpp apps/cli_quality_test.cpp apps/cli_hardening_test.cpp apps/cli_gltf_test.cpp
+  test_paths.cpp)
 target_include_directories(fatgraph_cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The runtime library crafts damaged assets (issue 20) as a hostile user would.
 target_link_libraries(fatgraph_cli_tests PRIVATE fatgraph::runtime nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main fatgraph_warnings)
 target_compile_definitions(fatgraph_cli_tests PRIVATE
+  FATGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FATGRAPH_MOCAP_DIR="${FATGRAPH_MOCAP_DIR}"
   FATGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   FATGRAPH_CLI="$<TARGET_FILE:fatgraph>"
