@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "fatgraph/core/atomic_file.h"
+#include "fatgraph/io/rest_pose.h"
 
 // The implementation is compiled here and only here, without tinygltf's
 // image codecs: fatgraph writes no textures.
@@ -481,7 +482,13 @@ Result<Written> build_model(const std::string& path, const Motion& m,
 bool gltf_writing_supported() { return true; }
 
 Status save_gltf(const std::string& path, const Motion& motion, const GltfWriteOptions& options) {
-  auto built = build_model(path, motion, options);
+  // Nodes and the figure's bind matrices are written in the zero-rotation
+  // pose: a rig with a rest pose of its own (read from a glTF or FBX rig)
+  // makes that rest its zero pose first, so that the file reads back with
+  // the same rest (and binds its figure in it).
+  const bool rezero = !motion.skeleton.rest_rotations.empty() && validate_motion(motion).ok();
+  const Motion rezeroed = rezero ? with_rest_as_zero_pose(motion) : Motion{};
+  auto built = build_model(path, rezero ? rezeroed : motion, options);
   if (!built) return built.error();
   return write_file_atomically(path, [&](std::ostream& stream) -> Status {
     // tinygltf's JSON writer may throw (allocation): an error, never an escape.

@@ -14,6 +14,7 @@
 #include "fatgraph/io/bvh_reader.h"
 #include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/io/character_mapping.h"
+#include "fatgraph/io/gltf_writer.h"
 #include "fatgraph/io/rest_pose.h"
 #include "fatgraph/io/import.h"
 #include "fatgraph/io/scene_reader.h"
@@ -130,6 +131,17 @@ TEST(Retarget, ARigWrittenAsBvhHasItsRestPoseAsTheZeroPose) {
   ASSERT_TRUE(reread) << reread.error().to_string();
   EXPECT_LE(worst_distance(*reread, original), 1e-5 * imported->height_m);
   std::remove(path.c_str());
+  // save_gltf too: its nodes rest in the rig's rest pose.
+  if (!gltf_writing_supported() || !scene_files_supported()) return;
+  const std::string glb = ::testing::TempDir() + "fg_rezeroed.glb";
+  ASSERT_TRUE(save_gltf(glb, turned));
+  auto read = import_motion(glb);
+  ASSERT_TRUE(read) << read.error().to_string();
+  EXPECT_TRUE(read->motion.skeleton.rest_rotations.empty());
+  auto mapped = map_onto_character(read->motion, original.skeleton);
+  ASSERT_TRUE(mapped) << mapped.error().to_string();
+  EXPECT_LE(worst_distance(mapped->motion, original), 1e-4 * imported->height_m);
+  std::remove(glb.c_str());
 }
 
 TEST(Retarget, BvhOntoBvhStillCopiesEveryRotationExactly) {
