@@ -148,6 +148,30 @@ bool looks_like(const std::string& ext, std::string_view bytes) {
   return false;
 }
 
+// A binary glTF's container (glTF 2.0 §4.4): a 12-byte header whose length
+// is the file's, then chunks whose lengths fit in it. Assimp trusts the
+// lengths it reads there and allocates them (gigabytes for a few bytes
+// changed), so they are checked first; "" when they hold, else what is wrong.
+std::string glb_container_fault(std::string_view bytes) {
+  const auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (int k = 3; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(bytes[at + static_cast<std::size_t>(k)]);
+    return v;
+  };
+  if (bytes.size() < 20) return "shorter than a glTF header and one chunk";
+  if (u32(8) != bytes.size())
+    return "its header says " + std::to_string(u32(8)) + " bytes but the file has " +
+           std::to_string(bytes.size());
+  for (std::size_t at = 12; at < bytes.size();) {
+    if (bytes.size() - at < 8) return "a chunk header is cut short";
+    const std::uint64_t length = u32(at);
+    if (length > bytes.size() - at - 8)
+      return "a chunk says " + std::to_string(length) + " bytes, more than the file holds after it";
+    at += 8 + static_cast<std::size_t>(length);
+  }
+  return {};
+}
+
 // Parses the bytes of `path` (a .gltf from its path, when `from_path`: its
 // buffers may be files beside it).
 Status parse_scene(std::string_view bytes, const std::string& path, OpenScene& open,
@@ -163,6 +187,9 @@ Status parse_scene(std::string_view bytes, const std::string& path, OpenScene& o
     return Error{path, 0,
                  std::string("does not begin as ") + format_title(ext) +
                      " file does (its header or first element is missing)"};
+  if (ext == ".glb")
+    if (const std::string fault = glb_container_fault(bytes); !fault.empty())
+      return Error{path, 0, "not a whole binary glTF file: " + fault};
   try {
     // A .gltf names its buffers by file: only the file system finds them.
     if (from_path)

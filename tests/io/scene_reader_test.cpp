@@ -115,7 +115,7 @@ TEST(SceneReader, RefusesBrokenFilesNamingTheFileAndTheDefect) {
       {"uneven_scale.gltf", "scale it unevenly"},
       {"backwards_time.gltf", "not in time order"},
       {"nan_key.gltf", "not finite"},
-      {"truncated.glb", "not a glTF file Assimp can read"},
+      {"truncated.glb", "not a whole binary glTF file: its header says"},
       {"garbage.fbx", "not an FBX file Assimp can read"},
       {"empty.fbx", "is empty"},
       {"obj_named_fbx.fbx", "does not begin as an FBX file does"},
