@@ -84,6 +84,23 @@ Quat reflect(Quat q, Vec3 n) {
   return {q.w, axis.x, axis.y, axis.z};
 }
 
+// The turns whose products with any quaternion are exact in floating point:
+// the identity and the half turns about the axes, each component 0 or +-1.
+// With every B_j one of them, mirroring changes signs and swaps components
+// and nothing else, so mirroring twice gives the clip back bit for bit.
+constexpr Quat kExactTurns[] = {{1.0f, 0.0f, 0.0f, 0.0f},
+                                {0.0f, 1.0f, 0.0f, 0.0f},
+                                {0.0f, 0.0f, 1.0f, 0.0f},
+                                {0.0f, 0.0f, 0.0f, 1.0f}};
+
+bool is_exact_turn(Quat q) {
+  for (const Quat& e : kExactTurns)
+    if ((q.w == e.w && q.x == e.x && q.y == e.y && q.z == e.z) ||
+        (q.w == -e.w && q.x == -e.x && q.y == -e.y && q.z == -e.z))
+      return true;
+  return false;
+}
+
 // The partner's turn for a joint's turn B (mirror.h): R B^-1 R, with R the
 // reflection through x = 0. Mirroring twice then gives W R B_p R B_j = W:
 // the original.
@@ -92,7 +109,28 @@ Quat partner_turn(Quat b) { return reflect(conjugate(b), Vec3{1.0f, 0.0f, 0.0f})
 // A turn that is its own partner's, nearest B (the midpoint of B and its
 // partner's turn; the map is an involution, so the midpoint is fixed by it):
 // what a joint on the plane needs.
-Quat own_partner_turn(Quat b) { return normalize(slerp(b, partner_turn(b), 0.5f)); }
+Quat own_partner_turn(Quat b) {
+  const Quat p = partner_turn(b);
+  if (p.w == b.w && p.x == b.x && p.y == b.y && p.z == b.z) return b;  // keeps exact turns exact
+  return normalize(slerp(b, p, 0.5f));
+}
+
+// The exact turn (kExactTurns, either sign) nearest `b`; for a joint on the
+// plane only those that are their own partner's (not the half turn about X,
+// which no bone on the plane can need).
+Quat nearest_exact_turn(Quat b, bool on_plane) {
+  Quat best = quat_identity();
+  float best_dot = -1.0f;
+  for (const Quat& e : kExactTurns) {
+    if (on_plane && e.x != 0.0f) continue;
+    const float d = dot(b, e);
+    if (std::fabs(d) > best_dot) {
+      best_dot = std::fabs(d);
+      best = d < 0.0f ? -e : e;
+    }
+  }
+  return best;
+}
 
 Quat about(Vec3 unit_axis, float angle) {
   const float s = std::sin(0.5f * angle);
@@ -158,6 +196,7 @@ Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file
   if (Status st = validate_skeleton(s); !st) return st.error();
   const int joints = s.joint_count();
   const double tolerance = kMirrorTolerance * std::max(skeleton_size(s), 1e-6);
+  const double exact_tolerance = kMirrorExactTolerance * std::max(skeleton_size(s), 1e-6);
   auto name = [&](int j) { return "'" + s.names[static_cast<std::size_t>(j)] + "'"; };
   auto fail = [&](std::string message) -> Result<MirrorPairs> {
     return Error{file, 0, "cannot mirror: " + std::move(message), ErrorCode::kInvalidInput,
@@ -253,6 +292,8 @@ Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file
   for (int c = 1; c < joints; ++c) {
     child_joints[static_cast<std::size_t>(parent(c))].push_back(c);
   }
+  std::vector<Quat> exact_turn(static_cast<std::size_t>(joints));
+  bool all_exact = true;
   for (int j = 0; j < joints; ++j) {
     const int k = partner[static_cast<std::size_t>(j)];
     std::vector<Vec3> from, to;
@@ -273,7 +314,7 @@ Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file
         to.push_back(reflect(sites_k[i], n));
       }
     Vec3 free_axis;
-    const Quat b = turn_onto(from, to, free_axis);
+    Quat b = turn_onto(from, to, free_axis);
     for (std::size_t i = 0; i < from.size(); ++i)
       if (const double off = length(rotate(b, from[i]) - to[i]); off > tolerance)
         return fail("the bones below " + name(j) + " are not the mirror image of those below " +
@@ -283,6 +324,23 @@ Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file
     // Only where the two sides' rest axes differ is the turn about a lone
     // bone a guess; on a rig symmetric at rest the identity is the answer.
     out.twist_axis[static_cast<std::size_t>(j)] = is_identity(b) ? Vec3{} : free_axis;
+    exact_turn[static_cast<std::size_t>(j)] = nearest_exact_turn(b, k == j);
+    for (std::size_t i = 0; i < from.size(); ++i)
+      all_exact = all_exact && length(rotate(exact_turn[static_cast<std::size_t>(j)], from[i]) -
+                                      to[i]) <= exact_tolerance;
+  }
+  // A rig symmetric at rest but for the capture's millimetres (CMU's, SNU's
+  // tennis player's) takes the exact turns: mirrored local rotations are
+  // then the partner's with signs changed, which is what a mirrored pose
+  // means on such a rig, and mirroring twice is exact. Its bones then miss
+  // their partners' reflections by the rig's own asymmetry, within
+  // kMirrorExactTolerance. A rig with one joint beyond that keeps every
+  // fitted turn: SNU's walks and kicks, whose sides have their own rest axes
+  // (their feet would miss by 4%), and HDM05's (clavicles 0.8%, neck 0.9%).
+  if (all_exact) {
+    out.turn = exact_turn;
+    for (std::size_t j = 0; j < out.turn.size(); ++j)
+      if (is_identity(out.turn[j])) out.twist_axis[j] = Vec3{};
   }
   // One turn per pair, the other its partner's (the two sides' bones differ
   // a little, so two fits would not undo each other).
@@ -296,6 +354,9 @@ Result<MirrorPairs> find_mirror_pairs(const Skeleton& s, const std::string& file
       out.twist_axis[static_cast<std::size_t>(k)] = Vec3{};
     }
   }
+  out.exact = std::all_of(out.turn.begin(), out.turn.end(), is_exact_turn) &&
+              std::all_of(out.twist_axis.begin(), out.twist_axis.end(),
+                          [](Vec3 v) { return length(v) == 0.0f; });
   return out;
 }
 
@@ -341,28 +402,24 @@ Motion mirror_motion(const Motion& motion, const MirrorPairs& pairs) {
   const auto J = static_cast<std::size_t>(joints);
   const auto F = static_cast<std::size_t>(std::max(motion.frame_count, 0));
   if (F == 0) return out;
-  // World transforms of every frame, then the mirrored ones joint by joint
-  // (parents first: a lone bone's roll is fitted against its parent's).
-  std::vector<Transform> world(F * J), frame(J);
-  for (std::size_t f = 0; f < F; ++f) {
-    forward_kinematics(motion, static_cast<int>(f), frame);
-    std::copy(frame.begin(), frame.end(), world.begin() + static_cast<std::ptrdiff_t>(f * J));
-  }
-  // The plane (mirror.h): x = the root's x at the first frame. A plane that
-  // depends on nothing but that point gives the original back when mirrored
-  // twice (the hips' line would move with the two sides' unequal bones).
-  const Vec3 n{1.0f, 0.0f, 0.0f};
-  const Vec3 centre{world[0].translation.x, 0.0f, world[0].translation.z};
-  std::vector<Transform> mirrored(F * J);
-  std::vector<Quat> reflected(F), relative(F), original(F), turns(J);
+  // Joint j's mirrored world rotation is R W_k R B_j (k its partner, R the
+  // reflection through x = 0, mirror.h). Its local rotation is then
+  // B_p^-1 (R q_k R) B_j with p its parent, and R q R = (w, x, -y, -z): the
+  // partner's local rotation with two signs changed, turned by fixed
+  // quaternions. Working on local rotations, not world transforms, keeps
+  // every step exact when the turns are (MirrorPairs::exact). Parents come
+  // first: a lone bone's roll is fitted against its parent's turn.
+  auto mirror_rotation = [](Quat q) { return Quat{q.w, q.x, -q.y, -q.z}; };
+  auto mirror_point = [](Vec3 v) { return Vec3{-v.x, v.y, v.z}; };
+  std::vector<Quat> relative(F), original(F), turns(J);
   for (std::size_t j = 0; j < J; ++j) {
     const auto k = static_cast<std::size_t>(pairs.partner[j]);
     const int p = motion.skeleton.parents[j];
+    const Quat parent_undo =
+        p < 0 ? quat_identity() : conjugate(turns[static_cast<std::size_t>(p)]);
     for (std::size_t f = 0; f < F; ++f) {
-      reflected[f] = reflect(world[f * J + k].rotation, n);
-      relative[f] =
-          p < 0 ? reflected[f]
-                : conjugate(mirrored[f * J + static_cast<std::size_t>(p)].rotation) * reflected[f];
+      const Quat reflected = mirror_rotation(motion.frame_rotations(static_cast<int>(f))[k]);
+      relative[f] = p < 0 ? reflected : parent_undo * reflected;
       original[f] = motion.frame_rotations(static_cast<int>(f))[j];
     }
     Quat b = pairs.turn[j];
@@ -375,21 +432,14 @@ Motion mirror_motion(const Motion& motion, const MirrorPairs& pairs) {
       if (k == j) b = own_partner_turn(b);
     }
     turns[j] = b;
+    const bool moves = motion.skeleton.has_position_channels[j];
     for (std::size_t f = 0; f < F; ++f) {
-      Transform& m = mirrored[f * J + j];
-      m.rotation = normalize(reflected[f] * b);
-      m.translation = centre + reflect(world[f * J + k].translation - centre, n);
-      auto rot = out.frame_rotations(static_cast<int>(f));
-      auto tr = out.frame_translations(static_cast<int>(f));
-      if (p < 0) {
-        rot[j] = m.rotation;
-        if (motion.skeleton.has_position_channels[j]) tr[j] = m.translation;
-        continue;
-      }
-      const Transform& up = mirrored[f * J + static_cast<std::size_t>(p)];
-      rot[j] = normalize(conjugate(up.rotation) * m.rotation);
-      if (motion.skeleton.has_position_channels[j])
-        tr[j] = rotate(conjugate(up.rotation), m.translation - up.translation);
+      out.frame_rotations(static_cast<int>(f))[j] = relative[f] * b;
+      if (!moves) continue;
+      // The root's position reflected; a lower joint's offset from its
+      // parent reflected and taken into the parent's turned frame.
+      const Vec3 t = mirror_point(motion.frame_translations(static_cast<int>(f))[k]);
+      out.frame_translations(static_cast<int>(f))[j] = p < 0 ? t : rotate(parent_undo, t);
     }
   }
   return out;

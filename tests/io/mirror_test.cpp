@@ -25,15 +25,24 @@ Vec3 reflect(Vec3 v, Vec3 n) { return v - n * (2.0f * dot(v, n)); }
 
 std::vector<Vec3> positions(const Motion& m, int f) { return test::frame_positions(m, f); }
 
-// The plane mirror.h promises: vertical, normal +X, through the root at
-// the first frame.
-struct Plane {
-  Vec3 centre, normal;
-  Vec3 image(Vec3 p) const { return centre + reflect(p - centre, normal); }
-};
-Plane plane_of(const Motion& m, const MirrorPairs&) {
-  const std::vector<Vec3> p = positions(m, 0);
-  return {{p[0].x, 0.0f, p[0].z}, {1.0f, 0.0f, 0.0f}};
+// The plane mirror.h promises: x = 0.
+Vec3 image(Vec3 p) { return reflect(p, Vec3{1.0f, 0.0f, 0.0f}); }
+
+// Frames whose every rotation and translation component equals the
+// other's (== on floats: bit for bit but for the sign of a zero).
+int frames_not_bit_exact(const Motion& a, const Motion& b) {
+  int differ = 0;
+  for (int f = 0; f < a.frame_count; ++f) {
+    bool same = true;
+    for (std::size_t j = 0; j < static_cast<std::size_t>(a.joint_count()); ++j) {
+      const Quat p = a.frame_rotations(f)[j], q = b.frame_rotations(f)[j];
+      const Vec3 s = a.frame_translations(f)[j], t = b.frame_translations(f)[j];
+      same = same && p.w == q.w && p.x == q.x && p.y == q.y && p.z == q.z && s.x == t.x &&
+             s.y == t.y && s.z == t.z;
+    }
+    differ += same ? 0 : 1;
+  }
+  return differ;
 }
 
 // A symmetric body facing +Z with its left along +X, whose two shoulders
@@ -83,13 +92,14 @@ TEST(Mirror, ForwardKinematicsOfTheMirrorIsTheReflectionAndTwiceIsTheOriginal) {
   EXPECT_EQ(mirrored.frame_count, m.frame_count);
   EXPECT_EQ(mirrored.skeleton.names, m.skeleton.names);
   const Motion back = mirror_motion(mirrored, *pairs);
-  const Plane plane = plane_of(m, *pairs);
+  EXPECT_TRUE(pairs->exact);
+  EXPECT_EQ(frames_not_bit_exact(back, m), 0) << "mirrored twice";
   double worst = 0.0, worst_back = 0.0;
   for (int f = 0; f < m.frame_count; ++f) {
     const std::vector<Vec3> p = positions(m, f), q = positions(mirrored, f), r = positions(back, f);
     for (std::size_t j = 0; j < p.size(); ++j) {
       const auto k = static_cast<std::size_t>(pairs->partner[j]);
-      worst = std::max(worst, double(length(q[j] - plane.image(p[k]))));
+      worst = std::max(worst, double(length(q[j] - image(p[k]))));
       worst_back = std::max(worst_back, double(length(r[j] - p[j])));
     }
   }
@@ -141,12 +151,15 @@ double turn_over_clip(const Motion& m, int left_hip, int right_hip) {
 
 // Every shared corpus: the first take of each folder mirrors (its rig is
 // symmetric to kMirrorTolerance), forward kinematics of the mirror lies
-// within 2% of a 1.7 m height of the reflection at every 10th frame (captured
-// bones differ a little side to side), and it turns the other way by the
-// same angle within 1 degree.
+// within 2.5% of a 1.7 m height of the reflection at every 10th frame
+// (captured bones differ a little side to side; exact turns copy the
+// partner's angles onto them, 3.7 cm off on 124_07's toes, fitted ones 2.6),
+// it turns the other way by the same angle within 1 degree, and mirrored
+// twice it is the take again: bit for bit with exact turns, to float
+// rounding with fitted ones.
 TEST(Mirror, EverySharedCorpusMirrorsAndTurnsTheOtherWay) {
   FG_REQUIRE_MOCAP();
-  int corpora = 0;
+  int corpora = 0, exact_corpora = 0;
   for (const std::string kind : {"walk", "sneak", "batting", "kicks"}) {
     for (const auto& entry : std::filesystem::directory_iterator(test::mocap_dir() + "/" + kind)) {
       if (!entry.is_directory()) continue;
@@ -163,16 +176,15 @@ TEST(Mirror, EverySharedCorpusMirrorsAndTurnsTheOtherWay) {
       ASSERT_TRUE(pairs) << pairs.error().to_string();
       EXPECT_GE(pairs->pairs, 6);  // hips to toes on both legs at least
       const Motion mirrored = mirror_motion(m, *pairs);
-      const Plane plane = plane_of(m, *pairs);
       double worst = 0.0;
       for (int f = 0; f < m.frame_count; f += 10) {
         const std::vector<Vec3> p = positions(m, f), q = positions(mirrored, f);
         for (std::size_t j = 0; j < p.size(); ++j) {
           const auto k = static_cast<std::size_t>(pairs->partner[j]);
-          worst = std::max(worst, double(length(q[j] - plane.image(p[k]))));
+          worst = std::max(worst, double(length(q[j] - image(p[k]))));
         }
       }
-      EXPECT_LT(worst, 0.02 * 1.7) << "largest distance from the reflection, metres";
+      EXPECT_LT(worst, 0.025 * 1.7) << "largest distance from the reflection, metres";
       const int left = pairs->left_hip, right = pairs->right_hip;
       ASSERT_GE(left, 0);
       const std::string& left_name = m.skeleton.names[static_cast<std::size_t>(left)];
@@ -197,12 +209,24 @@ TEST(Mirror, EverySharedCorpusMirrorsAndTurnsTheOtherWay) {
           back_distance = std::max(back_distance, double(length(r[j] - p[j])));
         }
       }
-      EXPECT_LT(back_angle, 1e-3) << "mirrored twice, radians";
-      EXPECT_LT(back_distance, 1e-3) << "mirrored twice, metres";
+      const int inexact = frames_not_bit_exact(back, m);
+      std::printf("  mirrored twice: %s turns, %d of %d frames not bit-exact, %.2g rad, %.2g m\n",
+                  pairs->exact ? "exact" : "fitted", inexact, m.frame_count, back_angle,
+                  back_distance);
+      if (pairs->exact) {
+        EXPECT_EQ(inexact, 0) << "mirrored twice";
+        ++exact_corpora;
+      }
+      EXPECT_LT(back_angle, 1e-5) << "mirrored twice, radians";
+      EXPECT_LT(back_distance, 1e-5) << "mirrored twice, metres";
       ++corpora;
     }
   }
   EXPECT_GE(corpora, 9);
+  // CMU's and SNU's tennis rigs are symmetric at rest to kMirrorExactTolerance
+  // and mirror exactly; SNU's walks and kicks and HDM05's rig keep fitted
+  // turns.
+  EXPECT_GE(exact_corpora, 4);
 }
 
 // SNU's rigs give each side's bones their own rest axes, so the bones'

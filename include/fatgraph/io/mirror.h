@@ -3,12 +3,10 @@
 // and its mirror image hold twice the motion, and a fat edge built from
 // turns one way gains the other half of its parameter space.
 //
-// The mirror plane is vertical (it holds +Y, the up axis after import), with
-// normal +X, through the root's position at the first frame: the mirrored
-// clip starts on the same spot of the floor. Any vertical plane gives the
-// same motion up to a turn about +Y and a move on the floor, which the
-// graph does not see; this one depends on that spot alone, so mirroring
-// twice gives the original back on every rig.
+// The mirror plane is x = 0: vertical (it holds +Y, the up axis after
+// import), with normal +X. Any vertical plane gives the same motion up to a
+// turn about +Y and a move on the floor, which the graph does not see; this
+// one changes the sign of x and nothing else, so it is exact.
 //
 // Partners. A joint's mirror partner is found by name first: "Left" and
 // "Right" anywhere in the name (also "left"/"right", "LEFT"/"RIGHT"), a
@@ -20,17 +18,20 @@
 // partner of its parent with a bone of the same length. Every other joint
 // lies on the plane (the spine, the head) and is its own partner.
 //
-// Rigs with other rest poses. Mirroring is done on world transforms, so it
-// does not need the rest pose to be symmetric: SNU's files, whose bones
-// point along their own local X, mirror like CMU's T-pose. With R the
-// reflection through the plane, joint j gets the world rotation
-// R W_p R B_j (W_p its partner's, R W R a proper rotation: the axis
-// reflected and negated) and the world position R P_p. B_j is fixed per
-// joint: the rotation taking j's child offsets (and end sites) onto the
-// reflections of its partner's, so that every bone lands on the reflection
-// of its partner bone. Local rotations and the root's translation follow
-// from those. Bones keep their own rest offsets (the mirrored motion plays
-// on the same skeleton), so partner bones must be as long as each other.
+// Rigs with other rest poses. The mirror does not need the rest pose to be
+// symmetric: SNU's files, whose bones point along their own local X, mirror
+// like CMU's T-pose. With R the reflection through the plane, joint j gets
+// the world rotation R W_p R B_j (W_p its partner's, R W R a proper
+// rotation: the axis reflected and negated) and the world position R P_p.
+// B_j is fixed per joint: the rotation taking j's child offsets (and end
+// sites) onto the reflections of its partner's, so that every bone lands on
+// the reflection of its partner bone. On a rig where the identity or a half
+// turn about an axis does that for every joint to kMirrorExactTolerance
+// (symmetric at rest), B_j is that turn. Local
+// rotations follow as B_parent^-1 (R q_p R) B_j, computed on the local
+// rotations directly. Bones keep their own rest offsets (the mirrored
+// motion plays on the same skeleton), so partner bones must be as long as
+// each other.
 #pragma once
 
 #include <string>
@@ -52,6 +53,16 @@ namespace fg {
 // millimetres; a rig whose sides differ more is refused.
 inline constexpr double kMirrorTolerance = 0.01;
 
+// Largest miss, as a fraction of skeleton_size(), of a joint's child bones
+// from their partners' reflections under an exact turn (the identity or a
+// half turn about an axis) for the rig to take exact turns; one joint
+// beyond it and every turn is fitted. CMU's rigs miss by at most 0.5%:
+// their mirror copies each partner's local rotation
+// with signs changed, as a mirrored pose is on a symmetric rig, and is its
+// own inverse bit for bit. A fitted turn puts every bone on its partner's
+// reflection, and mirroring twice then comes back to float rounding.
+inline constexpr double kMirrorExactTolerance = 0.005;
+
 struct MirrorPairs {
   // Per joint, its mirror partner (itself for a joint on the plane).
   std::vector<int> partner;
@@ -68,6 +79,10 @@ struct MirrorPairs {
   // The partners nearest the root that stand apart at rest (the hips):
   // the pair that says which side is which.
   int left_hip = -1, right_hip = -1;
+  // Whether every turn is the identity or a half turn about an axis with
+  // no roll left to fit: mirror_motion() then only changes signs and swaps
+  // components, and mirroring twice gives the clip back bit for bit.
+  bool exact = false;
   int pairs = 0;  // joints with another joint as partner, counted once per pair
 };
 
@@ -82,8 +97,7 @@ struct MirrorPairs {
 // map, joint_map.h): a rig whose names say no side ("thigh_01", "J12") is
 // paired through a map to names that do ("LeftUpLeg").
 [[nodiscard]] Result<MirrorPairs> find_mirror_pairs(const Skeleton& skeleton,
-                                                    const std::string& file,
-                                                    const JointMap& names);
+                                                    const std::string& file, const JointMap& names);
 
 // The mirror image of `motion` (same skeleton, frames and rate); `source`
 // is the original's with "~m" appended. Precondition: `pairs` came from
