@@ -38,6 +38,7 @@ add_executable(fatgraph_io_tests
   io/mirror_test.cpp
   io/root_bone_test.cpp
   io/scene_reader_test.cpp
+  io/scene_container_test.cpp
   io/retarget_test.cpp
   io/gltf_writer_test.cpp
   blender_export.cpp

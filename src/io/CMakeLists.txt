@@ -17,6 +17,7 @@ add_library(fatgraph_io
   mirror.cpp
   root_bone.cpp
   rest_pose.cpp
+  scene_container.cpp
 )
 add_library(fatgraph::io ALIAS fatgraph_io)
 target_include_directories(fatgraph_io PUBLIC

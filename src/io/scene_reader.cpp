@@ -1,6 +1,11 @@
 #include "fatgraph/io/scene_reader.h"
 
+#include <assimp/config.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
 #include <algorithm>
+#include <assimp/Importer.hpp>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -9,13 +14,9 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include <assimp/Importer.hpp>
-#include <assimp/config.h>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
-
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/io/import.h"
+#include "scene_container.h"
 
 namespace fg {
 
@@ -63,12 +64,18 @@ std::optional<double> metadata_number(const aiScene& scene, std::string_view key
     if (std::string_view(md->mKeys[i].C_Str()) != key || !md->mValues[i].mData) continue;
     const void* d = md->mValues[i].mData;
     switch (md->mValues[i].mType) {
-      case AI_BOOL: return *static_cast<const bool*>(d) ? 1.0 : 0.0;
-      case AI_INT32: return *static_cast<const std::int32_t*>(d);
-      case AI_UINT64: return static_cast<double>(*static_cast<const std::uint64_t*>(d));
-      case AI_FLOAT: return *static_cast<const float*>(d);
-      case AI_DOUBLE: return *static_cast<const double*>(d);
-      default: return std::nullopt;
+      case AI_BOOL:
+        return *static_cast<const bool*>(d) ? 1.0 : 0.0;
+      case AI_INT32:
+        return *static_cast<const std::int32_t*>(d);
+      case AI_UINT64:
+        return static_cast<double>(*static_cast<const std::uint64_t*>(d));
+      case AI_FLOAT:
+        return *static_cast<const float*>(d);
+      case AI_DOUBLE:
+        return *static_cast<const double*>(d);
+      default:
+        return std::nullopt;
     }
   }
   return std::nullopt;
@@ -148,30 +155,6 @@ bool looks_like(const std::string& ext, std::string_view bytes) {
   return false;
 }
 
-// A binary glTF's container (glTF 2.0 §4.4): a 12-byte header whose length
-// is the file's, then chunks whose lengths fit in it. Assimp trusts the
-// lengths it reads there and allocates them (gigabytes for a few bytes
-// changed), so they are checked first; "" when they hold, else what is wrong.
-std::string glb_container_fault(std::string_view bytes) {
-  const auto u32 = [&](std::size_t at) {
-    std::uint32_t v = 0;
-    for (int k = 3; k >= 0; --k) v = (v << 8) | static_cast<unsigned char>(bytes[at + static_cast<std::size_t>(k)]);
-    return v;
-  };
-  if (bytes.size() < 20) return "shorter than a glTF header and one chunk";
-  if (u32(8) != bytes.size())
-    return "its header says " + std::to_string(u32(8)) + " bytes but the file has " +
-           std::to_string(bytes.size());
-  for (std::size_t at = 12; at < bytes.size();) {
-    if (bytes.size() - at < 8) return "a chunk header is cut short";
-    const std::uint64_t length = u32(at);
-    if (length > bytes.size() - at - 8)
-      return "a chunk says " + std::to_string(length) + " bytes, more than the file holds after it";
-    at += 8 + static_cast<std::size_t>(length);
-  }
-  return {};
-}
-
 // Parses the bytes of `path` (a .gltf from its path, when `from_path`: its
 // buffers may be files beside it).
 Status parse_scene(std::string_view bytes, const std::string& path, OpenScene& open,
@@ -187,9 +170,8 @@ Status parse_scene(std::string_view bytes, const std::string& path, OpenScene& o
     return Error{path, 0,
                  std::string("does not begin as ") + format_title(ext) +
                      " file does (its header or first element is missing)"};
-  if (ext == ".glb")
-    if (const std::string fault = glb_container_fault(bytes); !fault.empty())
-      return Error{path, 0, "not a whole binary glTF file: " + fault};
+  if (const std::string fault = scene_container_fault(ext, bytes); !fault.empty())
+    return Error{path, 0, std::string("is refused as ") + format_title(ext) + " file: " + fault};
   try {
     // A .gltf names its buffers by file: only the file system finds them.
     if (from_path)
@@ -206,7 +188,8 @@ Status parse_scene(std::string_view bytes, const std::string& path, OpenScene& o
     const std::string magic = "$$$___magic___$$$" + ext;
     for (std::size_t at; (at = why.find(magic)) != std::string::npos;)
       why.replace(at, magic.size(), std::filesystem::path(path).filename().string());
-    return Error{path, 0, std::string("not ") + format_title(ext) + " file Assimp can read: " + why};
+    return Error{path, 0,
+                 std::string("not ") + format_title(ext) + " file Assimp can read: " + why};
   }
   if (open.scene->mNumAnimations == 0 || !open.scene->mRootNode)
     return Error{path, 0,
@@ -232,8 +215,8 @@ Value sample_keys(const Key* keys, unsigned n, double time, Value rest, Blend bl
   if (n == 0) return rest;
   if (time <= keys[0].mTime) return keys[0].mValue;
   if (time >= keys[n - 1].mTime) return keys[n - 1].mValue;
-  const Key* b = std::upper_bound(keys, keys + n, time,
-                                  [](double t, const Key& k) { return t < k.mTime; });
+  const Key* b =
+      std::upper_bound(keys, keys + n, time, [](double t, const Key& k) { return t < k.mTime; });
   const Key* a = b - 1;
   const double span = b->mTime - a->mTime;
   const double u = span > 0 ? (time - a->mTime) / span : 0.0;
@@ -275,7 +258,8 @@ bool channel_usable(const aiNodeAnim& c) {
     const double n = double(q.w) * q.w + double(q.x) * q.x + double(q.y) * q.y + double(q.z) * q.z;
     return std::isfinite(n) && n > 1e-12;
   };
-  return (c.mNumPositionKeys == 0 || c.mPositionKeys) && (c.mNumRotationKeys == 0 || c.mRotationKeys) &&
+  return (c.mNumPositionKeys == 0 || c.mPositionKeys) &&
+         (c.mNumRotationKeys == 0 || c.mRotationKeys) &&
          (c.mNumScalingKeys == 0 || c.mScalingKeys) &&
          keys_usable(c.mPositionKeys, c.mNumPositionKeys, finite3) &&
          keys_usable(c.mScalingKeys, c.mNumScalingKeys, finite3) &&
@@ -301,8 +285,8 @@ bool same_local(const Local& a, const Local& b) {
   const auto norm = [](const aiQuaternion& q) {
     return std::sqrt(double(q.w) * q.w + double(q.x) * q.x + double(q.y) * q.y + double(q.z) * q.z);
   };
-  const double d = std::fabs(double(a.r.w) * b.r.w + double(a.r.x) * b.r.x +
-                             double(a.r.y) * b.r.y + double(a.r.z) * b.r.z) /
+  const double d = std::fabs(double(a.r.w) * b.r.w + double(a.r.x) * b.r.x + double(a.r.y) * b.r.y +
+                             double(a.r.z) * b.r.z) /
                    (norm(a.r) * norm(b.r));
   return close(a.t, b.t) && close(a.s, b.s) && d >= 1.0 - 1e-10;
 }
@@ -326,9 +310,12 @@ TakeTiming take_timing(const aiAnimation& anim, double ticks_per_second) {
   };
   for (unsigned c = 0; c < anim.mNumChannels; ++c) {
     const aiNodeAnim& ch = *anim.mChannels[c];
-    if (ch.mNumPositionKeys) extend(ch.mPositionKeys[0].mTime, ch.mPositionKeys[ch.mNumPositionKeys - 1].mTime);
-    if (ch.mNumRotationKeys) extend(ch.mRotationKeys[0].mTime, ch.mRotationKeys[ch.mNumRotationKeys - 1].mTime);
-    if (ch.mNumScalingKeys) extend(ch.mScalingKeys[0].mTime, ch.mScalingKeys[ch.mNumScalingKeys - 1].mTime);
+    if (ch.mNumPositionKeys)
+      extend(ch.mPositionKeys[0].mTime, ch.mPositionKeys[ch.mNumPositionKeys - 1].mTime);
+    if (ch.mNumRotationKeys)
+      extend(ch.mRotationKeys[0].mTime, ch.mRotationKeys[ch.mNumRotationKeys - 1].mTime);
+    if (ch.mNumScalingKeys)
+      extend(ch.mScalingKeys[0].mTime, ch.mScalingKeys[ch.mNumScalingKeys - 1].mTime);
     if (ch.mNumRotationKeys > busiest_keys) {
       busiest = &ch;
       busiest_keys = ch.mNumRotationKeys;
@@ -346,7 +333,8 @@ TakeTiming take_timing(const aiAnimation& anim, double ticks_per_second) {
   // The busiest channel's span over whole intervals is exact where one gap
   // is not (glTF stores each key time as a float); other channels may start
   // or end elsewhere (Collada's scale keys at 0), so they do not count here.
-  const double own = busiest->mRotationKeys[busiest_keys - 1].mTime - busiest->mRotationKeys[0].mTime;
+  const double own =
+      busiest->mRotationKeys[busiest_keys - 1].mTime - busiest->mRotationKeys[0].mTime;
   const double intervals = std::max(1.0, std::round(own / gaps[gaps.size() / 2]));
   double fps = intervals * ticks_per_second / own;
   if (std::fabs(fps - std::round(fps)) <= 2e-4 * fps) fps = std::round(fps);
@@ -492,9 +480,9 @@ Result<SceneMotion> motion_of_take(const aiScene& scene, const std::string& path
       const auto [n, parent] = stack.back();
       stack.pop_back();
       if (tracks.size() >= static_cast<std::size_t>(kMaxSceneJoints))
-        return Error{path, 0,
-                     where + ": the skeleton has more than " + std::to_string(kMaxSceneJoints) +
-                         " joints"};
+        return Error{
+            path, 0,
+            where + ": the skeleton has more than " + std::to_string(kMaxSceneJoints) + " joints"};
       const int index = static_cast<int>(tracks.size());
       tracks.push_back(track_of(n));
       parents.push_back(parent);
@@ -503,9 +491,9 @@ Result<SceneMotion> motion_of_take(const aiScene& scene, const std::string& path
     }
   }
   if (tracks.size() < 2)
-    return Error{path, 0,
-                 where + " animates one node ('" + one_line(top->mName.C_Str()) +
-                     "'), not a skeleton"};
+    return Error{
+        path, 0,
+        where + " animates one node ('" + one_line(top->mName.C_Str()) + "'), not a skeleton"};
   const int joints = static_cast<int>(tracks.size());
   if (frame_estimate > kMaxResampledFrames || frame_estimate * joints > kMaxResampledSamples)
     return Error{path, 0,
@@ -520,8 +508,7 @@ Result<SceneMotion> motion_of_take(const aiScene& scene, const std::string& path
   above.Decompose(above_s, above_r, above_t);
   const float above_scale = uniform_scale(above_s);
   if (above.Determinant() <= 0 || above_scale <= 0)
-    return Error{path, 0,
-                 where + ": the nodes above the skeleton scale it unevenly or mirror it",
+    return Error{path, 0, where + ": the nodes above the skeleton scale it unevenly or mirror it",
                  ErrorCode::kUnsupported};
 
   SceneMotion out;
@@ -598,7 +585,8 @@ Result<SceneMotion> motion_of_take(const aiScene& scene, const std::string& path
       const auto u = static_cast<std::size_t>(j);
       const int p = parents[u];
       const Quat own = to_quat(tracks[u].rest_r);
-      Quat w = p < 0 ? normalize(to_quat(above_r) * own) : normalize(world_rest[static_cast<std::size_t>(p)] * own);
+      Quat w = p < 0 ? normalize(to_quat(above_r) * own)
+                     : normalize(world_rest[static_cast<std::size_t>(p)] * own);
       if (const auto it = bind.find(tracks[u].node); it != bind.end()) {
         aiVector3D bs, bt;
         aiQuaternion br;
@@ -622,8 +610,7 @@ Result<SceneMotion> motion_of_take(const aiScene& scene, const std::string& path
               1e-6f * (1.0f + length(first));
     m.skeleton.has_position_channels[j] = moves;
   }
-  if (Status s = validate_motion(m); !s)
-    return Error{path, 0, where + ": " + s.error().message};
+  if (Status s = validate_motion(m); !s) return Error{path, 0, where + ": " + s.error().message};
 
   const std::string ext = lower_extension(path);
   if (ext == ".fbx") {

@@ -27,9 +27,9 @@ std::string scene_file(const std::string& name) {
   return (fs::path(test::test_data_dir()) / "scene" / name).string();
 }
 
-#define FG_REQUIRE_ASSIMP()                                                         \
-  do {                                                                              \
-    if (!::fg::scene_files_supported())                                             \
+#define FG_REQUIRE_ASSIMP()                                                       \
+  do {                                                                            \
+    if (!::fg::scene_files_supported())                                           \
       GTEST_SKIP() << "built without Assimp (scene files are refused): skipping"; \
   } while (0)
 
@@ -74,7 +74,8 @@ TEST(SceneReader, EveryTakeIsAClipNamedFileColonTake) {
   EXPECT_EQ(*takes, (std::vector<std::string>{"walk", "run"}));
 
   // A file of several takes is one input per take.
-  EXPECT_EQ(expand_motion_inputs({file}), (std::vector<std::string>{file + ":walk", file + ":run"}));
+  EXPECT_EQ(expand_motion_inputs({file}),
+            (std::vector<std::string>{file + ":walk", file + ":run"}));
   EXPECT_EQ(motion_input_name(file + ":run"), "two_takes:run");
   const MotionInput in = split_motion_input(file + ":run");
   EXPECT_EQ(in.file, file);
@@ -115,8 +116,8 @@ TEST(SceneReader, RefusesBrokenFilesNamingTheFileAndTheDefect) {
       {"uneven_scale.gltf", "scale it unevenly"},
       {"backwards_time.gltf", "not in time order"},
       {"nan_key.gltf", "not finite"},
-      {"truncated.glb", "not a whole binary glTF file: its header says"},
-      {"garbage.fbx", "not an FBX file Assimp can read"},
+      {"truncated.glb", "is refused as a glTF file: its header says"},
+      {"garbage.fbx", "is refused as an FBX file: a record at byte 27 says it ends"},
       {"empty.fbx", "is empty"},
       {"obj_named_fbx.fbx", "does not begin as an FBX file does"},
       {"missing.glb", "does not exist"},
@@ -184,7 +185,7 @@ void expect_same_positions(const std::string& bvh, const std::vector<std::string
     EXPECT_LE(worst, 1e-3 * source->height_m)
         << "worst joint " << worst << " m, height " << source->height_m << " m";
     ::testing::Test::RecordProperty("worst_over_height_" + fs::path(file).filename().string(),
-                   std::to_string(worst / source->height_m));
+                                    std::to_string(worst / source->height_m));
   }
 }
 
