@@ -39,6 +39,8 @@ add_executable(fatgraph_io_tests
   io/root_bone_test.cpp
   io/scene_reader_test.cpp
   io/scene_container_test.cpp
+  io/fbx_writer_test.cpp
+  written_motion.cpp
   io/retarget_test.cpp
   io/gltf_writer_test.cpp
   blender_export.cpp

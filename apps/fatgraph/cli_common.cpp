@@ -12,6 +12,7 @@
 
 #include "fatgraph/core/output_guard.h"
 #include "fatgraph/io/bvh_writer.h"
+#include "fatgraph/io/fbx_writer.h"
 #include "fatgraph/io/gltf_writer.h"
 #include "fatgraph/offline/project.h"
 #include "fatgraph/offline/synthetic_walk.h"
@@ -200,9 +201,21 @@ Result<MotionOutput> motion_output(const std::string& path, bool skin, const std
                    ErrorCode::kInvalidArgument};
     return out;
   }
+  if (ext == ".fbx") {
+    out.fbx = true;
+    if (skin)
+      return Error{path, 0, "--skin adds a figure to glTF output (.gltf, .glb), not to FBX",
+                   ErrorCode::kInvalidArgument};
+    if (!units.empty() && units != "cm")
+      return Error{path, 0,
+                   "FBX lengths are written in centimetres, FBX's unit: --units " + units +
+                       " is for BVH output",
+                   ErrorCode::kInvalidArgument};
+    return out;
+  }
   if (ext != ".bvh")
     return Error{path, 0,
-                 "the output's extension picks the format: .bvh, .gltf or .glb, not '" +
+                 "the output's extension picks the format: .bvh, .fbx, .gltf or .glb, not '" +
                      (ext.empty() ? std::string("no extension") : ext) + "'",
                  ErrorCode::kInvalidArgument};
   if (skin)
@@ -214,6 +227,7 @@ Result<MotionOutput> motion_output(const std::string& path, bool skin, const std
 
 Status save_motion(const MotionOutput& out, const Motion& m) {
   if (out.gltf) return save_gltf(out.path, m, {.skin = out.skin});
+  if (out.fbx) return save_fbx(out.path, m);
   return save_bvh(out.path, m, {.unit_scale = out.unit_scale});
 }
 

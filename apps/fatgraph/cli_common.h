@@ -99,10 +99,12 @@ Result<ImportOptions> to_import_options(const ImportArgs& args);
 Result<ImportedMotion> load(const std::string& path, const ImportArgs& args);
 
 // Where `convert` and `synth` write a motion: the writer is picked by the
-// output's extension (any letter case): .bvh, or .gltf / .glb for glTF 2.0.
+// output's extension (any letter case): .bvh, .fbx (through Assimp), or
+// .gltf / .glb for glTF 2.0.
 struct MotionOutput {
   std::string path;
   bool gltf = false;
+  bool fbx = false;
   bool skin = false;        // glTF only: the generated skinned figure
   double unit_scale = 1.0;  // BVH only: written length per metre
 };
@@ -110,8 +112,9 @@ struct MotionOutput {
 // The output for `path` with the command's --skin and --units (`units`
 // empty when not given; "m", "cm" or "mm"). Checked before any work so that
 // nothing is computed for a file that cannot be written. Errors name the
-// file: an extension that picks no writer, --skin for a BVH, a unit other
-// than metres for glTF (which is metres by definition).
+// file: an extension that picks no writer, --skin for a BVH or FBX, a unit
+// other than metres for glTF (which is metres by definition) or other than
+// centimetres for FBX (which the writer always uses and declares).
 Result<MotionOutput> motion_output(const std::string& path, bool skin, const std::string& units);
 
 // Writes `m` (metres, Y up) as `out` says, atomically.

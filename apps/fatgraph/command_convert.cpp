@@ -51,7 +51,7 @@ Command add_convert_command(CLI::App& root) {
   app->add_option("input", args->in,
                   "Motion file (.bvh, .amc, .fbx, .gltf, .glb or .dae; FILE:TAKE for one take)")
       ->required();
-  app->add_option("output", args->out, "File to write: .bvh, or .gltf / .glb (glTF 2.0)")
+  app->add_option("output", args->out, "File to write: .bvh, .fbx, or .gltf / .glb (glTF 2.0)")
       ->required()
       ->check(CLI::Validator(
           [](std::string& out) { return out.empty() ? std::string("expected a file name") : ""; },

@@ -71,7 +71,8 @@ Command add_synth_command(CLI::App& root) {
   CLI::App* app =
       root.add_subcommand("synth", "Play a compiled asset and write the motion as BVH or glTF");
   app->add_option("asset", args->asset, "Compiled asset (.fg)")->required();
-  app->add_option("-o,--output", args->output, "File to write: .bvh, or .gltf / .glb (glTF 2.0)")
+  app->add_option("-o,--output", args->output,
+                  "File to write: .bvh, .fbx, or .gltf / .glb (glTF 2.0)")
       ->required();
   app->add_flag("--skin", args->skin,
                 "glTF only: add a skinned figure (a prism per bone) so any viewer shows a body");

@@ -30,12 +30,12 @@ target_link_libraries(fatgraph_io PUBLIC fatgraph::core PRIVATE $<BUILD_INTERFAC
 # such a file says that this build cannot.
 find_package(assimp CONFIG QUIET)
 if(assimp_FOUND)
-  target_sources(fatgraph_io PRIVATE scene_reader.cpp)
+  target_sources(fatgraph_io PRIVATE scene_reader.cpp fbx_writer.cpp)
   target_link_libraries(fatgraph_io PRIVATE assimp::assimp)
   set(FATGRAPH_IO_ASSIMP ON PARENT_SCOPE)
 else()
   message(STATUS "fatgraph: Assimp not found: FBX, glTF and Collada files will be refused")
-  target_sources(fatgraph_io PRIVATE scene_reader_absent.cpp)
+  target_sources(fatgraph_io PRIVATE scene_reader_absent.cpp fbx_writer_absent.cpp)
   set(FATGRAPH_IO_ASSIMP OFF PARENT_SCOPE)
 endif()
 

@@ -91,6 +91,26 @@ TEST_F(CliGltf, ConvertWritesGltfThatReadsBackWhereTheBvhWas) {
   }
 }
 
+// FBX through Assimp's exporter (ASCII FBX, centimetres): read back, every
+// joint is where the BVH put it.
+TEST_F(CliGltf, ConvertWritesFbxThatReadsBackWhereTheBvhWas) {
+  if (!scene_reading()) GTEST_SKIP() << "built without Assimp, which writes FBX: skipping";
+  const CliRun r = run_cli("convert " + shq(*walk_) + " " + shq(path("walk.fbx")));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const int frames = nlohmann::json::parse(run_cli("info --json " + shq(*walk_)).out)["frames"];
+  const CliRun info = run_cli("info --json " + shq(path("walk.fbx")));
+  ASSERT_EQ(info.status, 0) << info.err;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["frames"], frames);
+  EXPECT_EQ(nlohmann::json::parse(info.out)["format"], "fbx");
+  for (const int frame : {0, frames / 2, frames - 1}) {
+    const auto a = positions(*walk_, frame), b = positions(path("walk.fbx"), frame);
+    for (const auto& [joint, p] : a) {
+      ASSERT_TRUE(b.count(joint)) << joint;
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(b.at(joint)[k], p[k], 2e-5) << joint;
+    }
+  }
+}
+
 TEST_F(CliGltf, TheKhronosValidatorFindsNoErrors) {
   FG_REQUIRE_GLTF_VALIDATOR();
   for (const char* name : {"v.glb", "v_skin.glb", "v.gltf", "v_skin.gltf"}) {
@@ -123,7 +143,10 @@ TEST_F(CliGltf, WhatCannotBeWrittenIsRefusedBeforeAnyWork) {
     std::string args, says;
   } cases[] = {
       {shq(path("x.txt")),
-       "the output's extension picks the format: .bvh, .gltf or .glb, not '.txt'"},
+       "the output's extension picks the format: .bvh, .fbx, .gltf or .glb, not '.txt'"},
+      {shq(path("x.fbx")) + " --skin",
+       "--skin adds a figure to glTF output (.gltf, .glb), not to FBX"},
+      {shq(path("x.fbx")) + " --units mm", "FBX lengths are written in centimetres"},
       {shq(path("noext")), "not 'no extension'"},
       {shq(path("x.bvh")) + " --skin", "--skin adds a figure to glTF output"},
       {shq(path("x.glb")) + " --units cm", "glTF lengths are metres"},
@@ -135,7 +158,7 @@ TEST_F(CliGltf, WhatCannotBeWrittenIsRefusedBeforeAnyWork) {
     EXPECT_NE(r.err.find(c.says), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
   }
-  for (const char* name : {"x.txt", "noext", "x.bvh", "x.glb"})
+  for (const char* name : {"x.txt", "noext", "x.bvh", "x.glb", "x.fbx"})
     EXPECT_FALSE(fs::exists(path(name)));
   // BVH keeps its units; metres are fine for glTF.
   EXPECT_EQ(run_cli("convert " + shq(*walk_) + " " + shq(path("cm.bvh")) + " --units cm").status,

@@ -25,12 +25,15 @@
 #include "fatgraph/io/scene_reader.h"
 #include "test_paths.h"
 #include "test_positions.h"
+#include "written_motion.h"
 
 namespace fg {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::made_motion;
+using test::worst_position_error;
 
 #define FG_REQUIRE_GLTF_ROUND_TRIP()                                                \
   do {                                                                              \
@@ -56,36 +59,6 @@ class GltfWriter : public ::testing::Test {
   static fs::path* dir_;
 };
 fs::path* GltfWriter::dir_ = nullptr;
-
-// Four joints, two end sites, a moving root and a second joint with
-// position channels; rotations about every axis that cross the quaternion
-// hemisphere between frames.
-Motion made_motion(int frames = 40) {
-  Motion m;
-  m.source = "/somewhere/made_take.bvh";
-  m.skeleton.add_joint("Hips", -1, {0, 0.9f, 0}, RotationOrder::kZXY, true);
-  m.skeleton.add_joint("Spine", 0, {0, 0.2f, 0.01f}, RotationOrder::kXYZ);
-  m.skeleton.add_joint("Head", 1, {0, 0.4f, 0.05f}, RotationOrder::kYZX, true);
-  m.skeleton.add_joint("Leg", 0, {0.1f, -0.1f, 0}, RotationOrder::kZYX);
-  m.skeleton.end_sites.push_back({2, {0, 0.15f, 0}});
-  m.skeleton.end_sites.push_back({3, {0, -0.8f, 0.02f}});
-  m.frame_time = 1.0 / 30.0;
-  m.resize(frames);
-  for (int f = 0; f < frames; ++f) {
-    auto r = m.frame_rotations(f);
-    const float t = static_cast<float>(f);
-    for (int j = 0; j < 4; ++j) {
-      const float k = static_cast<float>(j);
-      r[j] =
-          euler_to_quat({10.0f * k + 7 * t, -9.0f * t, 3.0f * k * t - 40.0f}, RotationOrder::kXYZ);
-      // Every other frame stored as -q: the same rotation.
-      if (f % 2) r[j] = {-r[j].w, -r[j].x, -r[j].y, -r[j].z};
-    }
-    m.frame_translations(f)[0] = {0.05f * t, 0.9f + 0.01f * std::sin(t), -0.02f * t};
-    m.frame_translations(f)[2] = {0.01f * std::cos(t), 0.4f, 0.05f};
-  }
-  return m;
-}
 
 std::string file_bytes(const std::string& p) {
   std::ifstream in(p, std::ios::binary);
@@ -142,43 +115,6 @@ std::vector<float> accessor_floats(const json& g, int a) {
   std::vector<float> v(acc["count"].get<std::size_t>() * width.at(acc["type"]));
   std::memcpy(v.data(), data.data() + offset, v.size() * sizeof(float));
   return v;
-}
-
-// World positions of `source`'s joints and end sites against the joints of
-// the same name (an end site's is "<joint>_end") in `back`, every frame.
-// Returns the largest distance in metres.
-double worst_position_error(const Motion& source, const Motion& back) {
-  const Skeleton& s = source.skeleton;
-  std::vector<int> joint_in_back;
-  for (const std::string& name : s.names) {
-    const auto j = back.skeleton.find(name);
-    EXPECT_TRUE(j) << "joint " << name << " is not read back";
-    joint_in_back.push_back(j ? *j : -1);
-  }
-  std::vector<int> end_in_back;
-  for (const EndSite& e : s.end_sites) {
-    const auto j = back.skeleton.find(s.names[static_cast<std::size_t>(e.joint)] + "_end");
-    EXPECT_TRUE(j) << "end site of " << s.names[static_cast<std::size_t>(e.joint)];
-    end_in_back.push_back(j ? *j : -1);
-  }
-  double worst = 0;
-  std::vector<Transform> g(static_cast<std::size_t>(source.joint_count()));
-  std::vector<Vec3> ends(s.end_sites.size());
-  for (int f = 0; f < std::min(source.frame_count, back.frame_count); ++f) {
-    forward_kinematics(source, f, g);
-    end_site_positions(s, g, ends);
-    const std::vector<Vec3> b = test::frame_positions(back, f);
-    for (std::size_t j = 0; j < joint_in_back.size(); ++j)
-      if (joint_in_back[j] >= 0)
-        worst = std::max(
-            worst, static_cast<double>(
-                       length(g[j].translation - b[static_cast<std::size_t>(joint_in_back[j])])));
-    for (std::size_t e = 0; e < end_in_back.size(); ++e)
-      if (end_in_back[e] >= 0)
-        worst = std::max(worst, static_cast<double>(
-                                    length(ends[e] - b[static_cast<std::size_t>(end_in_back[e])])));
-  }
-  return worst;
 }
 
 // Writes `m` as .glb and .gltf, with and without the figure, reads each back
