@@ -1,6 +1,7 @@
 // `fatgraph convert IN OUT`: any supported motion to BVH (in metres or
-// another unit) or glTF 2.0 (.gltf, .glb; optionally with a skinned figure),
-// picked by OUT's extension; optionally resampled and cut.
+// another unit), FBX (ASCII, through Assimp) or glTF 2.0 (.gltf, .glb;
+// optionally with a skinned figure), picked by OUT's extension; optionally
+// resampled and cut.
 #include <charconv>
 #include <iostream>
 
@@ -47,7 +48,7 @@ Command add_convert_command(CLI::App& root) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = root.add_subcommand(
-      "convert", "Convert a motion file to BVH or glTF (metres, Y up), by OUT's extension");
+      "convert", "Convert a motion file to BVH, FBX or glTF (metres, Y up), by OUT's extension");
   app->add_option("input", args->in,
                   "Motion file (.bvh, .amc, .fbx, .gltf, .glb or .dae; FILE:TAKE for one take)")
       ->required();
