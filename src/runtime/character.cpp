@@ -946,6 +946,13 @@ void Character::lock_feet(float dt) {
     }
     const Vec3 velocity = dt > 0.0f ? (blend - foot.last) / dt : Vec3{};
     foot.last = blend;
+    // A foot the blend moves along the floor faster than a touch-down's
+    // glide can absorb is not standing, whatever its label says (a hub
+    // between a swing's end and a stance's start labels a foot planted
+    // while the inertialized pose still carries it forward): holding it
+    // would bend the knee against the blend until the lock tears.
+    const float floor_speed = std::hypot(velocity.x, velocity.z);
+    const bool sliding = floor_speed > kMostGlide * a.height() * y_plant;
     // The offset decays on a critically damped spring (exact step, as
     // decay_offsets()): the glide's while planted, the release's while free.
     const float y = foot.planted ? y_plant : y_free;
@@ -960,18 +967,18 @@ void Character::lock_feet(float dt) {
       // blend lands it, instead of being held in the air and torn.
       foot.lock.y = blend.y;
       const bool stretched = length(blend - foot.lock) > unlock;
-      if (!wants || stretched) {
+      if (!wants || stretched || sliding) {
         // Let go from where the foot is shown, at its velocity: the offset
         // starts at the shown point and cancels the blend's velocity. A
         // foot torn from its lock waits for the next touch-down (its label
         // falling and rising again): re-locking at once would lock and tear
         // every frame where the blend drags a planted foot along.
         foot.planted = false;
-        foot.armed = !stretched;
+        foot.armed = !stretched && !sliding;
         foot.offset = foot.lock + foot.offset - blend;
         foot.offset_velocity = foot.offset_velocity - velocity;
       }
-    } else if (wants && foot.armed) {
+    } else if (wants && foot.armed && !sliding) {
       // Touch down without a jump in position or velocity: the shown foot
       // (blend + offset) glides on from its velocity and comes to rest
       // exponentially at the lock, which lies that glide ahead: with

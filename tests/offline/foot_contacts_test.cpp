@@ -9,6 +9,9 @@
 
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/forward_kinematics.h"
+#include "fatgraph/io/motion_files.h"
+#include "fatgraph/offline/build.h"
+#include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/synthesize.h"
 #include "runtime_fixtures.h"
@@ -126,6 +129,45 @@ TEST(FootContacts, RealWalkWithLockingPlantsFeetWithoutKneePops) {
   EXPECT_LE(q_on.foot_skating, 0.6 * q_off.foot_skating);
   EXPECT_LE(on_max, take_p999);
   EXPECT_LE(q_on.max_rotation_step, take.max_rotation_step);
+}
+
+// HDM05's sneaking, built as `bench quality` builds it (pose threshold
+// 0.11): its hubs join poses far apart, so for a few frames after a hub the
+// inertialized pose carries forward, at up to 3 m/s, a foot that the new
+// members label planted. Held there, the knee bent 0.43 rad in one frame
+// (1.8 times its largest step without locking, 2.6 times the takes'
+// p99.9) and the feet skated more with locking than without (2.1 and 1.7
+// times the takes). A foot the blend moves along the floor faster than a
+// touch-down glide can absorb is now not held (Character::lock_feet).
+TEST(FootContacts, FeetCarriedAcrossAHubAreNotHeldAgainstTheBlend) {
+  FG_REQUIRE_MOCAP();
+  BuildRequest request;
+  request.files = expand_motion_inputs({test::mocap_dir() + "/sneak/hdm05"});
+  ASSERT_GE(request.files.size(), 10u);
+  request.import.fps = 30.0;
+  request.pose_threshold = 0.11;
+  auto built = build_project(request);
+  ASSERT_TRUE(built) << built.error().to_string();
+  auto asset = compile_project(built->project, built->clips, built->features);
+  ASSERT_TRUE(asset) << asset.error().to_string();
+  ASSERT_EQ(asset->legs().size(), 2u);
+  SynthesisOptions o;
+  o.seconds = 60.0;
+  o.seed = 1;
+  auto on = synthesize(*asset, {}, o);
+  o.character.foot_locking = false;
+  auto off = synthesize(*asset, {}, o);
+  ASSERT_TRUE(on && off);
+  const std::vector<double> knee_on = knee_angle_steps(on->motion),
+                            knee_off = knee_angle_steps(off->motion);
+  const double on_max = quantile(knee_on, 1.0), off_max = quantile(knee_off, 1.0);
+  const double skate_on = measure_quality(on->motion).foot_skating,
+               skate_off = measure_quality(off->motion).foot_skating;
+  std::printf("sneaking: knee step max %.3f with locking, %.3f without; skating %.4f with, %.4f "
+              "without (heights/s)\n",
+              on_max, off_max, skate_on, skate_off);
+  EXPECT_LE(on_max, 1.25 * off_max);
+  EXPECT_LE(skate_on, 0.8 * skate_off);
 }
 
 }  // namespace

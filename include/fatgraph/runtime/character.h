@@ -78,6 +78,12 @@ struct CharacterOptions {
   // foot_unlock_distance (times the asset's height) away from the lock (it
   // then waits for the next touch-down), and a critically damped offset of
   // half-life foot_release_halflife (seconds) returns the foot to the blend.
+  // A foot the blend moves along the floor faster than a touch-down glide
+  // can absorb (3% of the height times the plant spring's rate,
+  // 2 ln 2 / foot_plant_halflife: 1.8 m/s on a 1.7 m body) is not planted,
+  // or is let go as at a lift-off, whatever its label: after a hub between
+  // unlike poses the inertialized pose carries such a foot, and holding it
+  // bends the knee against the blend.
   // A touch-down glides to a stop on a spring of half-life
   // foot_plant_halflife, so neither end jumps in position or velocity.
   // docs/foot_locking.md has the measured trade-off (a quicker release
