@@ -9,7 +9,6 @@
 
 #include "fatgraph/core/euler.h"
 #include "fatgraph/core/forward_kinematics.h"
-#include "test_positions.h"
 
 namespace fg::test {
 
@@ -42,34 +41,51 @@ Motion made_motion(int frames) {
 
 double worst_position_error(const Motion& source, const Motion& back) {
   const Skeleton& s = source.skeleton;
+  const Skeleton& r = back.skeleton;
+  // The same skeleton: every joint by name, every end site under the joint
+  // of the same name (the k-th of a joint against its k-th).
+  EXPECT_EQ(r.joint_count(), s.joint_count()) << "joints read back";
+  EXPECT_EQ(r.end_sites.size(), s.end_sites.size()) << "end sites read back";
   std::vector<int> joint_in_back;
   for (const std::string& name : s.names) {
-    const auto j = back.skeleton.find(name);
+    const auto j = r.find(name);
     EXPECT_TRUE(j) << "joint " << name << " is not read back";
     joint_in_back.push_back(j ? *j : -1);
   }
+  auto nth_end_site = [](const Skeleton& k, std::size_t e) {
+    int n = 0;
+    for (std::size_t i = 0; i < e; ++i) n += k.end_sites[i].joint == k.end_sites[e].joint ? 1 : 0;
+    return n;
+  };
   std::vector<int> end_in_back;
-  for (const EndSite& e : s.end_sites) {
-    const auto j = back.skeleton.find(s.names[static_cast<std::size_t>(e.joint)] + "_end");
-    EXPECT_TRUE(j) << "end site of " << s.names[static_cast<std::size_t>(e.joint)];
-    end_in_back.push_back(j ? *j : -1);
+  for (std::size_t e = 0; e < s.end_sites.size(); ++e) {
+    const std::string& parent = s.names[static_cast<std::size_t>(s.end_sites[e].joint)];
+    int found = -1;
+    for (std::size_t i = 0; i < r.end_sites.size() && found < 0; ++i)
+      if (r.names[static_cast<std::size_t>(r.end_sites[i].joint)] == parent &&
+          nth_end_site(r, i) == nth_end_site(s, e))
+        found = static_cast<int>(i);
+    EXPECT_GE(found, 0) << "end site of " << parent << " is not read back";
+    end_in_back.push_back(found);
   }
   double worst = 0;
-  std::vector<Transform> g(static_cast<std::size_t>(source.joint_count()));
-  std::vector<Vec3> ends(s.end_sites.size());
+  std::vector<Transform> g(static_cast<std::size_t>(source.joint_count())),
+      h(static_cast<std::size_t>(back.joint_count()));
+  std::vector<Vec3> ends(s.end_sites.size()), back_ends(r.end_sites.size());
   for (int f = 0; f < std::min(source.frame_count, back.frame_count); ++f) {
     forward_kinematics(source, f, g);
+    forward_kinematics(back, f, h);
     end_site_positions(s, g, ends);
-    const std::vector<Vec3> b = frame_positions(back, f);
+    end_site_positions(r, h, back_ends);
     for (std::size_t j = 0; j < joint_in_back.size(); ++j)
       if (joint_in_back[j] >= 0)
-        worst = std::max(
-            worst, static_cast<double>(
-                       length(g[j].translation - b[static_cast<std::size_t>(joint_in_back[j])])));
+        worst = std::max(worst, static_cast<double>(length(
+                                    g[j].translation -
+                                    h[static_cast<std::size_t>(joint_in_back[j])].translation)));
     for (std::size_t e = 0; e < end_in_back.size(); ++e)
       if (end_in_back[e] >= 0)
-        worst = std::max(worst, static_cast<double>(
-                                    length(ends[e] - b[static_cast<std::size_t>(end_in_back[e])])));
+        worst = std::max(worst, static_cast<double>(length(
+                                    ends[e] - back_ends[static_cast<std::size_t>(end_in_back[e])])));
   }
   return worst;
 }

@@ -12,10 +12,11 @@ namespace fg::test {
 // hemisphere between frames. 30 fps, source "/somewhere/made_take.bvh".
 Motion made_motion(int frames = 40);
 
-// World positions of `source`'s joints and end sites against the joints of
-// the same name (an end site's is "<joint>_end") in `back`, every frame
-// both have. Returns the largest distance in metres; a joint `back` lacks
-// fails the current test.
+// World positions of `source`'s joints and end sites against `back`'s: a
+// joint against the joint of the same name, an end site against the end
+// site of the same-named joint (the k-th against the k-th), every frame
+// both have. Returns the largest distance in metres; a skeleton read back
+// with other joints or end sites fails the current test.
 double worst_position_error(const Motion& source, const Motion& back);
 
 }  // namespace fg::test

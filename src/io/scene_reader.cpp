@@ -197,6 +197,55 @@ Status parse_scene(std::string_view bytes, const std::string& path, OpenScene& o
   return Ok{};
 }
 
+// Whether `name` is `parent` + "_end", or that + "_" and a number.
+bool is_end_site_name(std::string_view name, std::string_view parent) {
+  const std::string_view tail = "_end";
+  if (!name.starts_with(parent)) return false;
+  std::string_view rest = name.substr(parent.size());
+  if (!rest.starts_with(tail)) return false;
+  rest.remove_prefix(tail.size());
+  if (rest.empty()) return true;
+  if (rest.size() < 2 || rest.front() != '_') return false;
+  return rest.substr(1).find_first_not_of("0123456789") == std::string_view::npos;
+}
+
+// `m` without the joints `tip` marks (leaves), each an end site of its
+// parent at its offset instead.
+Motion with_tips_as_end_sites(const Motion& m, const std::vector<char>& tip) {
+  const Skeleton& s = m.skeleton;
+  const int joints = s.joint_count();
+  Motion out;
+  out.source = m.source;
+  out.frame_time = m.frame_time;
+  std::vector<int> index(static_cast<std::size_t>(joints), -1);
+  std::vector<Quat> rest;
+  for (int j = 0; j < joints; ++j) {
+    const auto u = static_cast<std::size_t>(j);
+    if (tip[u]) continue;
+    const int p = s.parents[u];
+    index[u] = out.skeleton.add_joint(s.names[u], p < 0 ? -1 : index[static_cast<std::size_t>(p)],
+                                      s.offsets[u], s.rotation_orders[u], s.has_position_channels[u]);
+    if (!s.rest_rotations.empty()) rest.push_back(s.rest_rotations[u]);
+  }
+  out.skeleton.rest_rotations = std::move(rest);
+  for (int j = 0; j < joints; ++j)
+    if (tip[static_cast<std::size_t>(j)])
+      out.skeleton.end_sites.push_back(
+          {index[static_cast<std::size_t>(s.parents[static_cast<std::size_t>(j)])],
+           s.offsets[static_cast<std::size_t>(j)]});
+  for (const EndSite& e : s.end_sites)
+    out.skeleton.end_sites.push_back({index[static_cast<std::size_t>(e.joint)], e.offset});
+  out.resize(m.frame_count);
+  for (int f = 0; f < m.frame_count; ++f)
+    for (int j = 0; j < joints; ++j)
+      if (const int k = index[static_cast<std::size_t>(j)]; k >= 0) {
+        out.frame_rotations(f)[static_cast<std::size_t>(k)] = m.frame_rotations(f)[static_cast<std::size_t>(j)];
+        out.frame_translations(f)[static_cast<std::size_t>(k)] =
+            m.frame_translations(f)[static_cast<std::size_t>(j)];
+      }
+  return out;
+}
+
 // Sampling one node's local transform from its channel (or its rest).
 struct Track {
   const aiNode* node = nullptr;
@@ -609,6 +658,26 @@ Result<SceneMotion> motion_of_take(const aiScene& scene, const std::string& path
       moves = length(m.translations[static_cast<std::size_t>(f) * joints + j] - first) >
               1e-6f * (1.0f + length(first));
     m.skeleton.has_position_channels[j] = moves;
+  }
+  // Tips of chains: leaves that nothing keys, at a fixed offset, named as
+  // their parent with "_end" (then "_2", "_3"... where taken). That is how
+  // our writers and Blender's FBX export write a BVH's End Sites; they
+  // become end sites again, so that a BVH written as glTF or FBX reads back
+  // with its own skeleton (and height). Other static leaves are a rig's own
+  // bones (a finger's tip) and stay joints, names and all.
+  {
+    std::vector<char> tip(static_cast<std::size_t>(joints), 0), has_child(tip.size(), 0);
+    for (int j = 1; j < joints; ++j) has_child[static_cast<std::size_t>(parents[j])] = 1;
+    int kept = 0;
+    for (int j = 0; j < joints; ++j) {
+      const auto u = static_cast<std::size_t>(j);
+      tip[u] = j > 0 && !has_child[u] && !tracks[u].channel &&
+               !m.skeleton.has_position_channels[u] &&
+               is_end_site_name(m.skeleton.names[u],
+                                m.skeleton.names[static_cast<std::size_t>(parents[j])]);
+      kept += tip[u] ? 0 : 1;
+    }
+    if (kept >= 2 && kept < joints) m = with_tips_as_end_sites(m, tip);
   }
   if (Status s = validate_motion(m); !s) return Error{path, 0, where + ": " + s.error().message};
 

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "fatgraph/core/body_scale.h"
 #include "fatgraph/io/import.h"
 #include "fatgraph/io/scene_reader.h"
 #include "test_paths.h"
@@ -66,6 +67,8 @@ double round_trip(const Motion& m, const std::string& file) {
   EXPECT_TRUE(back) << back.error().to_string();
   if (!back) return INFINITY;
   EXPECT_EQ(back->format, "fbx");
+  // End sites read back as end sites: the height measured is the source's.
+  EXPECT_NEAR(back->height_m, measure_height(m), 1e-4 * measure_height(m));
   EXPECT_EQ(back->motion.frame_count, m.frame_count);
   if (m.frame_count > 1) {
     EXPECT_NEAR(back->motion.fps(), m.fps(), 1e-6 * m.fps());

@@ -21,6 +21,7 @@
 
 #include "blender_export.h"
 #include "fatgraph/core/forward_kinematics.h"
+#include "fatgraph/core/body_scale.h"
 #include "fatgraph/io/import.h"
 #include "fatgraph/io/scene_reader.h"
 #include "test_paths.h"
@@ -133,6 +134,8 @@ double round_trip(const Motion& m, const std::string& stem, const std::string& d
       EXPECT_TRUE(back) << back.error().to_string();
       if (!back) continue;
       EXPECT_EQ(back->format, "gltf");
+      // End sites read back as end sites: the height measured is the source's.
+      EXPECT_NEAR(back->height_m, measure_height(m), 1e-4 * measure_height(m));
       EXPECT_EQ(back->motion.frame_count, m.frame_count);
       EXPECT_NEAR(back->motion.fps(), m.fps(), 1e-6 * m.fps());
       const double e = worst_position_error(m, back->motion);

@@ -7,7 +7,11 @@
 // node a take animates and every bone a skinned mesh names. Nodes above it,
 // and constant nodes at its top with one child (an armature object, a static
 // scene root), are folded into the root's world transform, so that a Blender
-// export starts at its hips as the BVH it came from does.
+// export starts at its hips as the BVH it came from does. Mesh-less nodes
+// below are joints too (unkeyed fingers), except the tips of chains: an
+// unkeyed leaf at a fixed offset named as its parent with "_end" (then
+// "_2", "_3"...), which is how our writers and Blender's FBX export write a
+// BVH's End Site, is an end site of its parent.
 //
 // What comes out is a Motion like the BVH reader's: per frame, each joint's
 // local rotation (the node's whole rotation, rest included: the skeleton's
