@@ -79,13 +79,15 @@ double worst_position_error(const Motion& source, const Motion& back) {
     end_site_positions(r, h, back_ends);
     for (std::size_t j = 0; j < joint_in_back.size(); ++j)
       if (joint_in_back[j] >= 0)
-        worst = std::max(worst, static_cast<double>(length(
-                                    g[j].translation -
-                                    h[static_cast<std::size_t>(joint_in_back[j])].translation)));
+        worst = std::max(
+            worst,
+            static_cast<double>(length(g[j].translation -
+                                       h[static_cast<std::size_t>(joint_in_back[j])].translation)));
     for (std::size_t e = 0; e < end_in_back.size(); ++e)
       if (end_in_back[e] >= 0)
-        worst = std::max(worst, static_cast<double>(length(
-                                    ends[e] - back_ends[static_cast<std::size_t>(end_in_back[e])])));
+        worst = std::max(
+            worst, static_cast<double>(
+                       length(ends[e] - back_ends[static_cast<std::size_t>(end_in_back[e])])));
   }
   return worst;
 }

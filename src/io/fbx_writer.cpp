@@ -135,6 +135,17 @@ bool fbx_writing_supported() { return true; }
 Status save_fbx(const std::string& path, const Motion& motion) {
   if (lower_extension(path) != ".fbx")
     return Error{path, 0, "an FBX file's name ends in .fbx", ErrorCode::kInvalidArgument};
+  // Assimp builds the whole file in memory before it is written: refused
+  // before any work past what a 32-bit file offset and a sane buffer hold.
+  const double joint_frames =
+      static_cast<double>(motion.frame_count) * static_cast<double>(motion.joint_count());
+  if (joint_frames > static_cast<double>(kMaxFbxJointFrames))
+    return Error{path, 0,
+                 "the motion has " + std::to_string(static_cast<long long>(joint_frames)) +
+                     " joint-frames, more than FBX output takes (" +
+                     std::to_string(kMaxFbxJointFrames) +
+                     ", about 2 GB of FBX text): write fewer frames, or glTF",
+                 ErrorCode::kUnsupported};
   if (Status valid = validate_motion(motion); !valid)
     return Error{path, 0, "cannot write this motion: " + valid.error().message,
                  ErrorCode::kInvalidArgument};

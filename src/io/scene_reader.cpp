@@ -223,8 +223,9 @@ Motion with_tips_as_end_sites(const Motion& m, const std::vector<char>& tip) {
     const auto u = static_cast<std::size_t>(j);
     if (tip[u]) continue;
     const int p = s.parents[u];
-    index[u] = out.skeleton.add_joint(s.names[u], p < 0 ? -1 : index[static_cast<std::size_t>(p)],
-                                      s.offsets[u], s.rotation_orders[u], s.has_position_channels[u]);
+    index[u] =
+        out.skeleton.add_joint(s.names[u], p < 0 ? -1 : index[static_cast<std::size_t>(p)],
+                               s.offsets[u], s.rotation_orders[u], s.has_position_channels[u]);
     if (!s.rest_rotations.empty()) rest.push_back(s.rest_rotations[u]);
   }
   out.skeleton.rest_rotations = std::move(rest);
@@ -239,7 +240,8 @@ Motion with_tips_as_end_sites(const Motion& m, const std::vector<char>& tip) {
   for (int f = 0; f < m.frame_count; ++f)
     for (int j = 0; j < joints; ++j)
       if (const int k = index[static_cast<std::size_t>(j)]; k >= 0) {
-        out.frame_rotations(f)[static_cast<std::size_t>(k)] = m.frame_rotations(f)[static_cast<std::size_t>(j)];
+        out.frame_rotations(f)[static_cast<std::size_t>(k)] =
+            m.frame_rotations(f)[static_cast<std::size_t>(j)];
         out.frame_translations(f)[static_cast<std::size_t>(k)] =
             m.frame_translations(f)[static_cast<std::size_t>(j)];
       }

@@ -163,6 +163,12 @@ TEST_F(FbxWriter, RefusesBadInputNamingTheFileAndLeavesNothing) {
   none.resize(0);
   refused(path("none.fbx"), none, "no frames");
   EXPECT_EQ(refused(path("missing/out.fbx"), good, "").code, ErrorCode::kIo);
+  // Past the joint-frames Assimp would hold in memory: refused before any
+  // work (the frames need not even be valid).
+  Motion huge = good;
+  huge.resize(static_cast<int>(kMaxFbxJointFrames / good.joint_count() + 1));
+  EXPECT_EQ(refused(path("huge.fbx"), huge, "more than FBX output takes").code,
+            ErrorCode::kUnsupported);
   // A failed save keeps the file it would have replaced, and no temporary
   // file beside it.
   const std::string kept = path("kept.fbx");

@@ -163,9 +163,10 @@ TEST(FootContacts, FeetCarriedAcrossAHubAreNotHeldAgainstTheBlend) {
   const double on_max = quantile(knee_on, 1.0), off_max = quantile(knee_off, 1.0);
   const double skate_on = measure_quality(on->motion).foot_skating,
                skate_off = measure_quality(off->motion).foot_skating;
-  std::printf("sneaking: knee step max %.3f with locking, %.3f without; skating %.4f with, %.4f "
-              "without (heights/s)\n",
-              on_max, off_max, skate_on, skate_off);
+  std::printf(
+      "sneaking: knee step max %.3f with locking, %.3f without; skating %.4f with, %.4f "
+      "without (heights/s)\n",
+      on_max, off_max, skate_on, skate_off);
   EXPECT_LE(on_max, 1.25 * off_max);
   EXPECT_LE(skate_on, 0.8 * skate_off);
 }

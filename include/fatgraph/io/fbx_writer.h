@@ -37,12 +37,18 @@ namespace fg {
 // Without it save_fbx() refuses every file, saying so.
 bool fbx_writing_supported();
 
+// Most frames times joints save_fbx() writes: each joint-frame takes about
+// 163 bytes of FBX text, which Assimp holds in memory whole before it is
+// written (31 joints at 120 fps: 53 minutes).
+inline constexpr long long kMaxFbxJointFrames = 12'000'000;
+
 // Writes `motion` (metres, Y up) to `path` (extension ".fbx", any letter
 // case; anything else is kInvalidArgument). The file is written
 // atomically (core/atomic_file.h): on any failure the target is left as it
 // was and no partial file remains. Errors name `path`: an invalid motion
-// (validate_motion()'s reason), a motion of no frames, a build without
-// Assimp (kUnsupported), Assimp's own refusal, and the file system's (kIo).
+// (validate_motion()'s reason), a motion of no frames, more than
+// kMaxFbxJointFrames (kUnsupported), a build without Assimp (kUnsupported),
+// Assimp's own refusal, and the file system's (kIo).
 Status save_fbx(const std::string& path, const Motion& motion);
 
 }  // namespace fg
