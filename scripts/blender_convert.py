@@ -42,8 +42,10 @@ source, scale, outputs = argv[0], float(argv[1]), argv[2:]
 
 bpy.ops.wm.read_factory_settings(use_empty=True)
 # Every frame keyed: Blender's default FBX export drops keys that its curve
-# simplification deems redundant, which moves joints by millimetres.
-fbx_keys = dict(bake_anim=True, bake_anim_simplify_factor=0.0, add_leaf_bones=False)
+# simplification deems redundant, which moves joints by millimetres. Leaf
+# bones ("<bone>_end" at each chain's tip) carry the BVH's End Sites, which
+# fatgraph reads back as end sites.
+fbx_keys = dict(bake_anim=True, bake_anim_simplify_factor=0.0, add_leaf_bones=True)
 bpy.ops.import_anim.bvh(filepath=source, global_scale=scale, update_scene_fps=True,
                         update_scene_duration=True)
 armature = next(o for o in bpy.context.scene.objects if o.type == "ARMATURE")

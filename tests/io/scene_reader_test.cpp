@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "blender_export.h"
+#include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/io/import.h"
 #include "fatgraph/io/motion_files.h"
 #include "test_paths.h"
@@ -168,7 +169,7 @@ void expect_same_positions(const std::string& bvh, const std::vector<std::string
     const Motion& b = read->motion;
     EXPECT_EQ(b.frame_count, a.frame_count);
     EXPECT_NEAR(b.fps(), a.fps(), 1e-6 * a.fps());
-    // Blender keeps every joint, by name (End Sites become bone tails).
+    // Blender keeps every joint, by name.
     EXPECT_EQ(b.joint_count(), a.joint_count());
     std::vector<int> to_a(b.joint_count(), -1);
     for (int j = 0; j < b.joint_count(); ++j) {
@@ -176,11 +177,38 @@ void expect_same_positions(const std::string& bvh, const std::vector<std::string
       ASSERT_TRUE(k) << "joint " << b.skeleton.names[j] << " is not in the BVH";
       to_a[j] = *k;
     }
+    // Its FBX export writes each End Site as a leaf bone "<joint>_end",
+    // which reads back as an end site (its glTF export writes none).
+    const bool ends = fs::path(file).extension() == ".fbx";
+    std::vector<std::size_t> end_in_a;  // per end site of b, a's under the same joint
+    if (ends) {
+      ASSERT_EQ(b.skeleton.end_sites.size(), a.skeleton.end_sites.size());
+      for (const EndSite& e : b.skeleton.end_sites) {
+        const std::string& joint = b.skeleton.names[static_cast<std::size_t>(e.joint)];
+        std::size_t k = 0;
+        while (k < a.skeleton.end_sites.size() &&
+               a.skeleton.names[static_cast<std::size_t>(a.skeleton.end_sites[k].joint)] != joint)
+          ++k;
+        ASSERT_LT(k, a.skeleton.end_sites.size()) << "no end site under " << joint << " in the BVH";
+        end_in_a.push_back(k);
+      }
+      EXPECT_NEAR(read->height_m, source->height_m, 1e-3 * source->height_m);
+    }
     double worst = 0.0;
+    std::vector<Transform> ga(static_cast<std::size_t>(a.joint_count())),
+        gb(static_cast<std::size_t>(b.joint_count()));
+    std::vector<Vec3> ea(a.skeleton.end_sites.size()), eb(b.skeleton.end_sites.size());
     for (int f = 0; f < std::min(a.frame_count, b.frame_count); f += 10) {
-      const std::vector<Vec3> pa = test::frame_positions(a, f), pb = test::frame_positions(b, f);
+      forward_kinematics(a, f, ga);
+      forward_kinematics(b, f, gb);
       for (int j = 0; j < b.joint_count(); ++j)
-        worst = std::max(worst, double(length(pb[j] - pa[to_a[j]])));
+        worst = std::max(worst, double(length(gb[static_cast<std::size_t>(j)].translation -
+                                              ga[static_cast<std::size_t>(to_a[j])].translation)));
+      if (!ends) continue;
+      end_site_positions(a.skeleton, ga, ea);
+      end_site_positions(b.skeleton, gb, eb);
+      for (std::size_t e = 0; e < eb.size(); ++e)
+        worst = std::max(worst, double(length(eb[e] - ea[end_in_a[e]])));
     }
     EXPECT_LE(worst, 1e-3 * source->height_m)
         << "worst joint " << worst << " m, height " << source->height_m << " m";
