@@ -7,10 +7,10 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
-#include <unordered_set>
 
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/io/rest_pose.h"
+#include "unique_names.h"
 
 namespace fg {
 
@@ -27,24 +27,7 @@ aiVector3D centimetres(Vec3 v) {
           static_cast<ai_real>(v.z * kCentimetresPerMetre)};
 }
 
-aiQuaternion to_ai(Quat q) {
-  const Quat u = normalize(q);
-  return {u.w, u.x, u.y, u.z};
-}
-
-// Names unique across the file's nodes: readers key joints by name.
-class UniqueNames {
- public:
-  std::string take(const std::string& wanted) {
-    std::string name = wanted;
-    for (int k = 2; used_.count(name); ++k) name = wanted + "_" + std::to_string(k);
-    used_.insert(name);
-    return name;
-  }
-
- private:
-  std::unordered_set<std::string> used_;
-};
+aiQuaternion to_ai(Quat q) { return {q.w, q.x, q.y, q.z}; }
 
 // Gives `children` to `node` (which then owns them, as aiScene's
 // destructor expects).

@@ -12,11 +12,11 @@
 #include <filesystem>
 #include <limits>
 #include <string_view>
-#include <unordered_set>
 #include <vector>
 
 #include "fatgraph/core/atomic_file.h"
 #include "fatgraph/io/rest_pose.h"
+#include "unique_names.h"
 
 // The implementation is compiled here and only here, without tinygltf's
 // image codecs: fatgraph writes no textures.
@@ -83,21 +83,6 @@ std::string utf8_text(std::string_view s) {
   }
   return out;
 }
-
-// Names that are unique across the file's nodes, so that readers keying
-// joints by name (ours, Blender's) find each one.
-class NodeNames {
- public:
-  std::string take(const std::string& wanted) {
-    std::string name = wanted;
-    for (int k = 2; used_.count(name); ++k) name = wanted + "_" + std::to_string(k);
-    used_.insert(name);
-    return name;
-  }
-
- private:
-  std::unordered_set<std::string> used_;
-};
 
 // Appends typed arrays to the model's one buffer: a buffer view each
 // (§3.6.2.4: offsets aligned to the component size; 4 bytes keeps every
@@ -331,7 +316,7 @@ Result<Written> build_model(const std::string& path, const Motion& m,
   model.asset.version = "2.0";
   model.asset.generator = "fatgraph";
   BufferWriter buffer(model);
-  NodeNames names;
+  UniqueNames names;
 
   // Nodes 0..n-1 are the joints (same indices), then the end sites.
   model.nodes.resize(un);

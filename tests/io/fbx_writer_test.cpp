@@ -4,18 +4,16 @@
 #include "fatgraph/io/fbx_writer.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <random>
-#include <sstream>
 #include <string>
 
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/io/import.h"
 #include "fatgraph/io/scene_reader.h"
+#include "suite_folder.h"
 #include "test_paths.h"
 #include "written_motion.h"
 
@@ -32,28 +30,12 @@ using test::worst_position_error;
       GTEST_SKIP() << "built without Assimp (FBX writing is refused): skipping"; \
   } while (0)
 
-class FbxWriter : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("fatgraph_fbx_test_" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
-  static fs::path* dir_;
+class FbxWriter : public test::SuiteFolder<FbxWriter> {
+ public:
+  static constexpr const char* kFolderPrefix = "fatgraph_fbx_test_";
 };
-fs::path* FbxWriter::dir_ = nullptr;
 
-std::string file_bytes(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::file_bytes;
 
 // Writes `m`, reads it back through import_motion() and checks the format,
 // frames, rate and every joint's and end site's place. Returns the worst
@@ -176,7 +158,7 @@ TEST_F(FbxWriter, RefusesBadInputNamingTheFileAndLeavesNothing) {
   const std::string before = file_bytes(kept);
   EXPECT_FALSE(save_fbx(kept, nan));
   EXPECT_EQ(file_bytes(kept), before);
-  for (const auto& e : fs::directory_iterator(*dir_))
+  for (const auto& e : fs::directory_iterator(dir()))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 

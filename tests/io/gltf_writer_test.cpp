@@ -5,7 +5,6 @@
 #include "fatgraph/io/gltf_writer.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,17 +12,16 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "blender_export.h"
-#include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/core/body_scale.h"
+#include "fatgraph/core/forward_kinematics.h"
 #include "fatgraph/io/import.h"
 #include "fatgraph/io/scene_reader.h"
+#include "suite_folder.h"
 #include "test_paths.h"
 #include "test_positions.h"
 #include "written_motion.h"
@@ -44,29 +42,12 @@ using test::worst_position_error;
       GTEST_SKIP() << "built without Assimp (glTF cannot be read back): skipping";  \
   } while (0)
 
-// A folder of this test process, removed at the end of the suite.
-class GltfWriter : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() /
-                        ("fatgraph_gltf_test_" + std::to_string(::getpid())));
-    fs::create_directories(*dir_);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
-  static fs::path* dir_;
+class GltfWriter : public test::SuiteFolder<GltfWriter> {
+ public:
+  static constexpr const char* kFolderPrefix = "fatgraph_gltf_test_";
 };
-fs::path* GltfWriter::dir_ = nullptr;
 
-std::string file_bytes(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using test::file_bytes;
 
 // The JSON of a .gltf, or of a .glb's first chunk (§4.4.3.1).
 json gltf_json(const std::string& p) {
@@ -147,10 +128,10 @@ double round_trip(const Motion& m, const std::string& stem, const std::string& d
 
 TEST_F(GltfWriter, RoundTripsAMadeMotionThroughOurReader) {
   FG_REQUIRE_GLTF_ROUND_TRIP();
-  const double worst = round_trip(made_motion(), "made", dir_->string());
+  const double worst = round_trip(made_motion(), "made", dir().string());
   std::cout << "made motion: worst joint error " << worst << " m\n";
   // One frame is a clip too.
-  EXPECT_LT(round_trip(made_motion(1), "one", dir_->string()), 1e-5);
+  EXPECT_LT(round_trip(made_motion(1), "one", dir().string()), 1e-5);
 }
 
 TEST_F(GltfWriter, RoundTripsTheTestScenes) {
@@ -159,7 +140,7 @@ TEST_F(GltfWriter, RoundTripsTheTestScenes) {
     SCOPED_TRACE(name);
     auto m = import_motion((fs::path(test::test_data_dir()) / "scene" / name).string());
     ASSERT_TRUE(m) << m.error().to_string();
-    EXPECT_LT(round_trip(m->motion, "scene", dir_->string()), 1e-5);
+    EXPECT_LT(round_trip(m->motion, "scene", dir().string()), 1e-5);
   }
 }
 
@@ -184,7 +165,7 @@ TEST_F(GltfWriter, RoundTripsTheSharedMocap) {
                       ? m->motion
                       : slice_frames(m->motion, 0, std::min(1000, m->motion.frame_count));
     clip.source = file;
-    const double worst = round_trip(clip, fs::path(file).stem().string(), dir_->string());
+    const double worst = round_trip(clip, fs::path(file).stem().string(), dir().string());
     std::cout << fs::path(file).filename().string() << ": " << clip.frame_count << " frames, "
               << clip.joint_count() << " joints, worst joint error " << worst << " m\n";
   }
@@ -358,7 +339,7 @@ TEST_F(GltfWriter, RefusesBadInputNamingTheFileAndLeavesNothing) {
   const std::string before = file_bytes(kept);
   EXPECT_FALSE(save_gltf(kept, nan));
   EXPECT_EQ(file_bytes(kept), before);
-  for (const auto& e : fs::directory_iterator(*dir_))
+  for (const auto& e : fs::directory_iterator(dir()))
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 

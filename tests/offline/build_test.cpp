@@ -12,16 +12,16 @@
 #include <string>
 #include <vector>
 
+#include "blender_export.h"
 #include "fatgraph/io/bvh_reader.h"
 #include "fatgraph/io/bvh_writer.h"
-#include "fatgraph/offline/compile.h"
-#include "fatgraph/offline/synthetic_walk.h"
-#include "blender_export.h"
 #include "fatgraph/io/import.h"
 #include "fatgraph/io/scene_reader.h"
+#include "fatgraph/offline/compile.h"
+#include "fatgraph/offline/synthetic_walk.h"
 #include "root_bone_take.h"
-#include "test_positions.h"
 #include "test_paths.h"
+#include "test_positions.h"
 
 namespace fg {
 namespace {
@@ -260,13 +260,21 @@ TEST(BuildRootBone, ATakeOnARootBoneBuildsAsTheFolderWithoutIt) {
   expect_same_graph(alone->project.graph, with_root->project.graph);
 }
 
-TEST(BuildSceneFiles, ACorpusOfBvhFbxAndGlbTakesBuildsAsTheBvhFolder) {
-  FG_REQUIRE_MOCAP();
-  FG_REQUIRE_BLENDER();
-  if (!scene_files_supported()) GTEST_SKIP() << "built without Assimp";
-  const std::string folder = test::mocap_dir() + "/walk/cmu16_snu_retarget";
-  const std::vector<std::string> files = test::files_with_extension(folder, ".bvh");
-  ASSERT_EQ(files.size(), 5u);
+// CMU 16's five walks beside Blender's exports of some of them (which needs
+// the mocap, Blender and Assimp; each test skips without them).
+class BuildSceneFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    FG_REQUIRE_MOCAP();
+    FG_REQUIRE_BLENDER();
+    if (!scene_files_supported()) GTEST_SKIP() << "built without Assimp";
+    files = test::files_with_extension(test::mocap_dir() + "/walk/cmu16_snu_retarget", ".bvh");
+    ASSERT_EQ(files.size(), 5u);
+  }
+  std::vector<std::string> files;
+};
+
+TEST_F(BuildSceneFiles, ACorpusOfBvhFbxAndGlbTakesBuildsAsTheBvhFolder) {
   // Two of the five takes as Blender writes them: an FBX (centimetres, its
   // own bone axes) and a glb. Their joints land where the BVH's do within
   // float noise, and mapping onto the character (the first take's BVH
@@ -276,7 +284,8 @@ TEST(BuildSceneFiles, ACorpusOfBvhFbxAndGlbTakesBuildsAsTheBvhFolder) {
     auto take = import_motion(files[k]);
     ASSERT_TRUE(take) << take.error().to_string();
     const std::string stem = fs::path(files[k]).stem().string();
-    auto exported = test::blender_export(files[k], take->scale, {stem + (k == 1 ? ".fbx" : ".glb")});
+    auto exported =
+        test::blender_export(files[k], take->scale, {stem + (k == 1 ? ".fbx" : ".glb")});
     ASSERT_TRUE(exported) << exported.error().to_string();
     mixed[k] = exported->front();
   }
@@ -290,19 +299,14 @@ TEST(BuildSceneFiles, ACorpusOfBvhFbxAndGlbTakesBuildsAsTheBvhFolder) {
   EXPECT_FALSE(with_scenes->mapping[1].identical);
 }
 
-TEST(BuildSceneFiles, AnFbxWithoutABindPoseTakesItsRestFromARestPoseFrame) {
-  FG_REQUIRE_MOCAP();
-  FG_REQUIRE_BLENDER();
-  if (!scene_files_supported()) GTEST_SKIP() << "built without Assimp";
-  const std::string folder = test::mocap_dir() + "/walk/cmu16_snu_retarget";
-  const std::vector<std::string> files = test::files_with_extension(folder, ".bvh");
-  ASSERT_EQ(files.size(), 5u);
+TEST_F(BuildSceneFiles, AnFbxWithoutABindPoseTakesItsRestFromARestPoseFrame) {
   auto take = import_motion(files[2]);
   ASSERT_TRUE(take) << take.error().to_string();
   // An FBX of the armature alone: its nodes hold the first frame's pose, not
   // the rest; a second file of the rig holds the rest pose.
   const std::string stem = fs::path(files[2]).stem().string();
-  auto exported = test::blender_export(files[2], take->scale, {stem + "-bare.fbx", stem + "-rest.fbx"});
+  auto exported =
+      test::blender_export(files[2], take->scale, {stem + "-bare.fbx", stem + "-rest.fbx"});
   ASSERT_TRUE(exported) << exported.error().to_string();
   std::vector<std::string> mixed = files;
   mixed[2] = (*exported)[0];
