@@ -64,6 +64,7 @@ Command add_synth_command(CLI::App& root) {
     float halflife = rt::CharacterOptions{}.inertialization_halflife;
     bool json = false;
     bool no_foot_locking = false;
+    bool no_look_ahead = false;
     std::string root_bone;
     bool skin = false;
   };
@@ -86,6 +87,9 @@ Command add_synth_command(CLI::App& root) {
       ->check(number_in(0.0, 10.0, "a half-life in seconds"));
   app->add_flag("--no-foot-locking", args->no_foot_locking,
                 "Leave the blend's feet as they are (planted feet are locked by default)");
+  app->add_flag("--no-look-ahead", args->no_look_ahead,
+                "Aim each scripted target alone (by default a target is aimed knowing the next, "
+                "so that a path of targets keeps its heading)");
   app->add_option("--root-bone", args->root_bone,
                   "Write the path and heading onto a root bone of this name on the floor, the "
                   "hips below it (root motion as engines take it)");
@@ -112,6 +116,7 @@ Command add_synth_command(CLI::App& root) {
         o.seed = args->seed;
         o.character.inertialization_halflife = args->halflife;
         o.character.foot_locking = !args->no_foot_locking;
+        o.look_ahead = !args->no_look_ahead;
         auto s = synthesize(*asset, events, o, args->script);
         if (!s) return fail(s.error());
         if (const int bad = first_unwritable_frame(s->motion); bad >= 0)

@@ -11,6 +11,7 @@
 #include "fatgraph/io/bvh_writer.h"
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/synthesize.h"
+#include "fatgraph/runtime/parameter_space.h"
 
 namespace fg {
 
@@ -81,14 +82,21 @@ TakeRanges measure_takes(const rt::Asset& asset, const std::vector<Motion>& take
   return r;
 }
 
+// Whether the fat edge's parameter space puts the root at the edge's end.
+bool is_locomotion_space(const rt::Asset& asset, int fat_edge) {
+  const rt::ParameterSpace* s = rt::find_parameter_space(asset, fat_edge);
+  if (!s) return false;
+  const int last = asset.reference_segment(fat_edge).frame_count - 1;
+  return s->joint == 0 && std::fabs(s->time - static_cast<float>(last)) <= 0.5f;
+}
+
 // The largest fat edge whose parameter space is locomotion (the root at
 // the edge's last reference frame), or -1.
 int locomotion_edge(const rt::Asset& asset) {
   int best = -1;
   for (const rt::ParameterSpace& s : asset.parameter_spaces()) {
     const int e = s.fat_edge;
-    const int last = asset.reference_segment(e).frame_count - 1;
-    if (s.joint != 0 || std::fabs(s.time - static_cast<float>(last)) > 0.5f) continue;
+    if (!is_locomotion_space(asset, e)) continue;
     if (best < 0 || asset.fat_edges()[static_cast<std::size_t>(e)].member_count >
                         asset.fat_edges()[static_cast<std::size_t>(best)].member_count)
       best = e;
@@ -182,7 +190,9 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
   const double h = asset.height();
   for (std::size_t k = 0; k + 1 < played->edges.size(); ++k) {
     const PlayedEdge& e = played->edges[k];
-    if (!e.has_target || !e.has_expected || e.fat_edge != edge) continue;
+    // Every aimed step on a locomotion space: with mirrored hubs a step
+    // and its mirror image alternate.
+    if (!e.has_target || !e.has_expected || !is_locomotion_space(asset, e.fat_edge)) continue;
     const Vec3 end = root_at_time(m, played->edges[k + 1].start);
     to_target.push_back(std::hypot(end.x - e.target.x, end.z - e.target.z) / h);
     to_prediction.push_back(std::hypot(end.x - e.expected.x, end.z - e.expected.z) / h);

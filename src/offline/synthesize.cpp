@@ -194,7 +194,11 @@ Result<Synthesis> synthesize(const rt::Asset& asset, const std::vector<ScriptEve
     // very start, later ones wait for the edge after the one playing.
     if (next_target < targets.size() && !ch.has_pending_target()) {
       const bool at_start = f == 0 && rt::find_parameter_space(asset, ch.fat_edge()) != nullptr;
-      (void)ch.set_target(targets[next_target++], at_start);  // finite by the parser
+      const Vec3 target = targets[next_target++];
+      if (options.look_ahead && next_target < targets.size())
+        (void)ch.set_target(target, targets[next_target], at_start);  // finite by the parser
+      else
+        (void)ch.set_target(target, at_start);
       if (at_start) ch.update(0.0f);
     }
     if (ch.edges_started() != seen) {

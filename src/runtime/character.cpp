@@ -107,6 +107,12 @@ PlanePoint floor_to_plane(const ParameterSpace& space, Vec3 position, PlanePoint
   return {(dx * v.z - v.x * dz) / det, (u.x * dz - dx * u.z) / det};
 }
 
+// Whether the space's joint of interest is the root at the edge's end.
+bool is_locomotion_space(const Asset& asset, const ParameterSpace& space) {
+  const int last = asset.reference_segment(space.fat_edge).frame_count - 1;
+  return space.joint == 0 && std::fabs(space.time - static_cast<float>(last)) <= 0.5f;
+}
+
 // Plays of the root's path a target resolution may take to correct its aim
 // (each costs the edge's reference frames times its non-zero members).
 constexpr int kTargetRefinements = 6;
@@ -192,6 +198,7 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.control_goal_.assign(members, 0.0f);
   c.weight_speed_.assign(members, 0.0f);
   c.aim_weights_.assign(members, 0.0f);
+  c.member_turn_.assign(members, 0.0f);
   c.feet_.resize(asset.legs().size());
   for (const Leg& leg : asset.legs()) {
     // Root first, then down each leg: the path from the root to the contact
@@ -317,13 +324,16 @@ Status Character::set_control(float u, float v) {
 }
 
 TargetReport Character::resolve_target(int fat_edge, Vec3 world, Vec3 frame_position,
-                                       float frame_heading) {
+                                       float frame_heading, const Vec3* then) {
   // World to the edge's start frame: undo the position, then the heading
   // (the inverse of the turn advance_root applies).
   const ParameterSpace& space = *spaces_[static_cast<std::size_t>(fat_edge)];
   const float c = std::cos(frame_heading), s = std::sin(frame_heading);
-  const Vec3 d = world - frame_position;
-  const Vec3 local{c * d.x - s * d.z, d.y, s * d.x + c * d.z};
+  auto to_local = [&](Vec3 w) {
+    const Vec3 d = w - frame_position;
+    return Vec3{c * d.x - s * d.z, d.y, s * d.x + c * d.z};
+  };
+  const Vec3 local = to_local(world);
   auto to_world = [&](Vec3 e) {
     return frame_position + Vec3{c * e.x + s * e.z, e.y, -s * e.x + c * e.z};
   };
@@ -336,78 +346,166 @@ TargetReport Character::resolve_target(int fat_edge, Vec3 world, Vec3 frame_posi
   PlanePoint q;
   aim(*asset_, space, p, r.u, r.v, q, r.outside);
   const FatEdge& e = asset_->fat_edges()[static_cast<std::size_t>(fat_edge)];
-  const int last = asset_->reference_segment(fat_edge).frame_count - 1;
-  if (space.joint != 0 || std::fabs(space.time - static_cast<float>(last)) > 0.5f) {
+  if (!is_locomotion_space(*asset_, space)) {
     r.expected = to_world(plane_to_position(space, q));
+    r.expected_heading = frame_heading;  // not steered: see TargetReport
     return r;
   }
   // A locomotion space (the root at the edge's end): the grid's weights
   // land near, not on, their plane point (blending is not linear in the
   // weights), so the aim is corrected by playing the root's path: from the
   // grid's aim, fixed-point steps move the aimed point by the landing's
-  // error from the target's plane point (p, not its clamp q: a control the
+  // error from the goal's plane point (p, not its clamp q: a control the
   // grid marks unreachable may still land nearer), and the control that
   // lands nearest is kept. `expected` is where that control's blend lands,
   // which is where the played root ends.
   // Root positions are compared on the floor: a target's height (often 0)
   // and the plane's slight tilt must not move its plane point.
-  const PlanePoint goal = floor_to_plane(space, local, p);
   const std::span<float> w(aim_weights_.data(), static_cast<std::size_t>(e.member_count));
-  PlanePoint aimed = q;
-  float best_error = INFINITY;
-  Vec3 best_landing{};
-  float best_u = r.u, best_v = r.v;
-  for (int step = 0; step < kTargetRefinements; ++step) {
-    float u = 0.0f, v = 0.0f;
-    if (step == 0) {
-      u = r.u;
-      v = r.v;
-    } else {
-      plane_to_control(space, aimed, u, v);
-      u = std::clamp(u, -1.0f, 1.0f);
-      v = std::clamp(v, -1.0f, 1.0f);
+  struct Landing {
+    float u = 0.0f, v = 0.0f, error = INFINITY, heading = 0.0f;
+    Vec3 at{};
+  };
+  auto land_on = [&](PlanePoint goal, float u0, float v0) {
+    Landing best;
+    PlanePoint aimed{};
+    for (int step = 0; step < kTargetRefinements; ++step) {
+      float u = u0, v = v0;
+      if (step > 0) {
+        plane_to_control(space, aimed, u, v);
+        u = std::clamp(u, -1.0f, 1.0f);
+        v = std::clamp(v, -1.0f, 1.0f);
+      }
+      control_weights(*asset_, space, u, v, w);
+      float heading = 0.0f;
+      const Vec3 landing = edge_root_landing(fat_edge, w, &heading);
+      const PlanePoint l = floor_to_plane(space, landing, position_to_plane(space, landing));
+      const float ea = goal.a - l.a, eb = goal.b - l.b;
+      const float error = std::sqrt(ea * ea + eb * eb);
+      if (error < best.error) best = {u, v, error, heading, landing};
+      if (error < 1e-3f * asset_->height()) break;
+      // From the control actually used (a clamped one does not wander off).
+      const PlanePoint used = control_to_plane(space, u, v);
+      aimed = {used.a + ea, used.b + eb};
     }
-    control_weights(*asset_, space, u, v, w);
-    const Vec3 landing = edge_root_landing(fat_edge, w);
-    const PlanePoint l = floor_to_plane(space, landing, position_to_plane(space, landing));
-    const float ea = goal.a - l.a, eb = goal.b - l.b;
-    const float error = std::sqrt(ea * ea + eb * eb);
-    if (error < best_error) {
-      best_error = error;
-      best_landing = landing;
-      best_u = u;
-      best_v = v;
+    return best;
+  };
+  const PlanePoint goal = floor_to_plane(space, local, p);
+  Landing best = land_on(goal, r.u, r.v);
+  r.outside = best.error;
+  // With the target after this one (`then`): a landing that misses this
+  // target a little but faces so that the next edge reaches the next one
+  // may be worth more than a landing on it from which the next is out of
+  // reach (a circle walked step by step otherwise zigzags its heading and
+  // drifts off; docs/parameterization.md, "Targets ahead"). The cost of a landing is
+  // its squared floor distance from the target plus the squared distance
+  // by which the next target lies outside the next edge's sample hull, seen
+  // from the landing; the grid's reachable points are the candidates, and
+  // the best is landed on exactly as above.
+  // Only from one locomotion space to another: the next target is a root
+  // position there too.
+  const ParameterSpace* next_space =
+      then ? spaces_[static_cast<std::size_t>(edge_after(fat_edge))] : nullptr;
+  if (next_space && !is_locomotion_space(*asset_, *next_space)) next_space = nullptr;
+  if (next_space) {
+    const Vec3 next = to_local(*then);
+    const Vec3 target_floor{local.x, 0.0f, local.z};
+    auto cost = [&](Vec3 landing, float heading) {
+      const float dx = landing.x - target_floor.x, dz = landing.z - target_floor.z;
+      const float ch = std::cos(heading), sh = std::sin(heading);
+      const float nx = next.x - landing.x, nz = next.z - landing.z;
+      const Vec3 seen{ch * nx - sh * nz, next_space->origin.y, sh * nx + ch * nz};
+      const PlanePoint np = floor_to_plane(*next_space, seen, position_to_plane(*next_space, seen));
+      // The samples' hull, not the grid's reachable cells: the landing's
+      // refinement reaches well past those (measured on CMU 144's circle,
+      // docs/parameterization.md), and a miss counted there trades for nothing.
+      float beyond = 0.0f;
+      (void)nearest_hull_point(*asset_, *next_space, np, beyond);
+      return dx * dx + dz * dz + beyond * beyond;
+    };
+    // Each member's turn over the whole edge: a grid point's blend turns by
+    // their weighted sum (turns blend linearly, piece by piece).
+    // (A member's time map runs from its first frame to its last.)
+    for (int i = 0; i < e.member_count; ++i) {
+      const Segment& seg = asset_->segments()[static_cast<std::size_t>(
+          asset_->members()[static_cast<std::size_t>(e.first_member + i)].segment)];
+      member_turn_[static_cast<std::size_t>(i)] =
+          asset_->roots()[static_cast<std::size_t>(seg.first_frame + seg.frame_count - 1)].heading -
+          asset_->roots()[static_cast<std::size_t>(seg.first_frame)].heading;
     }
-    if (error < 1e-3f * asset_->height()) break;
-    // From the control actually used (a clamped one does not wander off).
-    const PlanePoint used = control_to_plane(space, u, v);
-    aimed = {used.a + ea, used.b + eb};
+    const float on_target = cost(best.at, best.heading);
+    float cheapest = on_target;
+    PlanePoint chosen{};
+    const GridPoint* points = asset_->grid_points().data() + space.first_point;
+    const GridEntry* entries = asset_->grid_entries().data();
+    for (int k = 0; k < space.grid * space.grid; ++k) {
+      const GridPoint& g = points[k];
+      if (g.kind == 1) continue;
+      float heading = 0.0f;
+      for (int x = g.first; x < g.first + g.count; ++x)
+        heading += entries[x].weight * member_turn_[static_cast<std::size_t>(entries[x].member)];
+      const Vec3 at = plane_to_position(space, g.reached);
+      // The distance from the target alone already costs more: skipped
+      // before the next edge's miss is looked up.
+      const float ax = at.x - target_floor.x, az = at.z - target_floor.z;
+      if (ax * ax + az * az >= cheapest) continue;
+      const float cg = cost({at.x, 0.0f, at.z}, heading);
+      if (cg < cheapest) {
+        cheapest = cg;
+        chosen = g.reached;
+      }
+    }
+    if (cheapest < on_target) {
+      float u, v;
+      plane_to_control(space, chosen, u, v);
+      const Vec3 at = plane_to_position(space, chosen);
+      const Landing ahead = land_on(floor_to_plane(space, at, chosen), std::clamp(u, -1.0f, 1.0f),
+                                    std::clamp(v, -1.0f, 1.0f));
+      if (cost(ahead.at, ahead.heading) < on_target) {
+        best = ahead;
+        const PlanePoint l = floor_to_plane(space, best.at, position_to_plane(space, best.at));
+        r.outside = std::hypot(goal.a - l.a, goal.b - l.b);
+      }
+    }
   }
-  r.outside = best_error;
-  r.u = best_u;
-  r.v = best_v;
+  r.u = best.u;
+  r.v = best.v;
   // The landing's height is the plane's at that point (the root's height at
   // the edge's end is not steered).
-  const PlanePoint lp = floor_to_plane(space, best_landing, position_to_plane(space, best_landing));
+  const PlanePoint lp = floor_to_plane(space, best.at, position_to_plane(space, best.at));
   const Vec3 on_plane = plane_to_position(space, lp);
-  r.expected = to_world({best_landing.x, on_plane.y, best_landing.z});
+  r.expected = to_world({best.at.x, on_plane.y, best.at.z});
+  r.expected_heading = frame_heading + best.heading;
   return r;
 }
 
 Result<TargetReport> Character::set_target(Vec3 world_point, bool now) {
+  return aim_at(world_point, nullptr, now);
+}
+
+Result<TargetReport> Character::set_target(Vec3 world_point, Vec3 then_point, bool now) {
+  if (!is_finite(then_point))
+    return Error{"", 0, "the target after the target must be finite", ErrorCode::kInvalidArgument};
+  return aim_at(world_point, &then_point, now);
+}
+
+Result<TargetReport> Character::aim_at(Vec3 world_point, const Vec3* then, bool now) {
   if (!is_finite(world_point))
     return Error{"", 0, "the target must be finite", ErrorCode::kInvalidArgument};
   if (now) {
     if (!spaces_[static_cast<std::size_t>(edge_)])
       return Error{"", 0, "fat edge " + std::to_string(edge_) + " has no parameter space to aim",
                    ErrorCode::kInvalidArgument};
-    target_report_ = resolve_target(edge_, world_point, edge_start_position_, edge_start_heading_);
+    target_report_ =
+        resolve_target(edge_, world_point, edge_start_position_, edge_start_heading_, then);
     apply_control(target_report_.u, target_report_.v);
     rebuild_active();
     return target_report_;
   }
   target_pending_ = true;
   target_ = world_point;
+  target_has_then_ = then != nullptr;
+  if (then) target_then_ = *then;
   // A prediction: the next edge as if it started where this one should end.
   const int next = next_edge();
   TargetReport r;
@@ -417,10 +515,18 @@ Result<TargetReport> Character::set_target(Vec3 world_point, bool now) {
     Vec3 end;
     float heading;
     predicted_edge_end(end, heading);
-    r = resolve_target(next, world_point, end, heading);
+    r = resolve_target(next, world_point, end, heading, then);
     r.resolved = false;
   }
   return r;
+}
+
+int Character::edge_after(int fat_edge) const {
+  const int to = asset_->fat_edges()[static_cast<std::size_t>(fat_edge)].to_hub;
+  if (queued_ >= 0 && queued_ != fat_edge &&
+      asset_->fat_edges()[static_cast<std::size_t>(queued_)].from_hub == to)
+    return queued_;
+  return default_action_[static_cast<std::size_t>(to)];
 }
 
 void Character::predicted_edge_end(Vec3& position, float& heading) const {
@@ -485,7 +591,8 @@ void Character::start_edge(int fat_edge, bool transition) {
   float clamped_by = 0.0f;
   if (target_pending_ && space) {
     target_pending_ = false;
-    target_report_ = resolve_target(edge_, target_, edge_start_position_, edge_start_heading_);
+    target_report_ = resolve_target(edge_, target_, edge_start_position_, edge_start_heading_,
+                                    target_has_then_ ? &target_then_ : nullptr);
     apply_control(target_report_.u, target_report_.v);
     resolved = true;
   } else if (control_on_) {
@@ -647,7 +754,7 @@ void Character::root_delta(float t0, float t1, float& dx, float& dz, float& dh) 
   }
 }
 
-Vec3 Character::edge_root_landing(int fat_edge, std::span<const float> weights) const {
+Vec3 Character::edge_root_landing(int fat_edge, std::span<const float> weights, float* turn) const {
   // Integrated as update() integrates: reference piece by piece, each
   // piece's blended displacement turned by the heading reached so far.
   const FatEdge& e = asset_->fat_edges()[static_cast<std::size_t>(fat_edge)];
@@ -670,6 +777,7 @@ Vec3 Character::edge_root_landing(int fat_edge, std::span<const float> weights) 
     z += -s * dx + c * dz;
     heading += dh;
   }
+  if (turn) *turn = heading;
   return {x, 0.0f, z};
 }
 

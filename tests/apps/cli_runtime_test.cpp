@@ -327,6 +327,19 @@ TEST_F(CliRuntime, ParamDrawsSavesAndEvaluatesAndSynthAimsTargets) {
     aimed = aimed || (seg.contains("target") && seg.contains("expected"));
   }
   EXPECT_TRUE(aimed);
+  // Two targets: aimed ahead by default, alone with --no-look-ahead; both
+  // aim the first step at the first target.
+  std::ofstream(path("path.txt")) << "at 0 target 0.1 0 1.2\nat 0 target 0.3 0 2.4\n";
+  for (const char* flag : {"", " --no-look-ahead"}) {
+    const CliRun walked =
+        run_cli("synth " + shq(path("param.fg")) + " --seconds 4 --script " +
+                shq(path("path.txt")) + " -o " + shq(path("path.bvh")) + " --json" + flag);
+    ASSERT_EQ(walked.status, 0) << flag << walked.err;
+    int targets = 0;
+    const auto played = nlohmann::json::parse(walked.out);
+    for (const auto& seg : played["segments"]) targets += seg.contains("target") ? 1 : 0;
+    EXPECT_EQ(targets, 2) << flag;
+  }
 
   // Errors: an edge that does not exist, a bad control line.
   const CliRun bad = run_cli("evaluate-param " + shq(path("param.fg")) + " --edge nosuch");

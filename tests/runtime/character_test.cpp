@@ -333,6 +333,23 @@ TEST(Character, FootLockingSwitchesOffSmoothlyAndOnAgain) {
   EXPECT_GT(planted, 30);
 }
 
+// The reachable grid cell nearest the middle of the space's box.
+PlanePoint reachable_point_nearest_the_middle(const Asset& a, const ParameterSpace& space) {
+  PlanePoint p{};
+  float best = INFINITY;
+  for (int j = 0; j < 20; ++j)
+    for (int i = 0; i < 20; ++i) {
+      const float u = -0.95f + 0.1f * static_cast<float>(i),
+                  v = -0.95f + 0.1f * static_cast<float>(j);
+      const PlanePoint q = control_to_plane(space, u, v);
+      if (is_reachable(a, space, q) && u * u + v * v < best) {
+        best = u * u + v * v;
+        p = q;
+      }
+    }
+  return p;
+}
+
 TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {
   const Asset& a = walk().asset;
   const ParameterSpace* space = find_parameter_space(a, 0);
@@ -348,7 +365,9 @@ TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {
     const float t = 0.01f * static_cast<float>(f);
     if (!ch->set_control(std::sin(t), std::cos(0.7f * t))) break;
     if (f % 40 == 0) {
-      auto r = ch->set_target(ch->root().translation + Vec3{0.2f, 0.0f, 0.8f});
+      const Vec3 at = ch->root().translation + Vec3{0.2f, 0.0f, 0.8f};
+      // Every other target knows the one after it (the look-ahead's search).
+      auto r = f % 80 == 0 ? ch->set_target(at) : ch->set_target(at, at + Vec3{0.8f, 0.0f, 0.6f});
       if (!r) break;
     }
     ch->update(1.0f / 30.0f);
@@ -361,19 +380,7 @@ TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {
   // target itself, and the step ends there.
   auto fresh = Character::create(a);
   ASSERT_TRUE(fresh);
-  // The reachable grid cell nearest the middle of the box.
-  PlanePoint p{};
-  float best = INFINITY;
-  for (int j = 0; j < 20; ++j)
-    for (int i = 0; i < 20; ++i) {
-      const float u = -0.95f + 0.1f * static_cast<float>(i),
-                  v = -0.95f + 0.1f * static_cast<float>(j);
-      const PlanePoint q = control_to_plane(*space, u, v);
-      if (is_reachable(a, *space, q) && u * u + v * v < best) {
-        best = u * u + v * v;
-        p = q;
-      }
-    }
+  const PlanePoint p = reachable_point_nearest_the_middle(a, *space);
   ASSERT_TRUE(is_reachable(a, *space, p));
   const Vec3 target = plane_to_position(*space, p);
   auto report = fresh->set_target(target, true);
@@ -398,6 +405,81 @@ TEST(Character, ControlAndTargetsAllocateNothingAndAimWhereTheyReport) {
   EXPECT_LT(
       length(fresh->edge_start_position() - Vec3{report->expected.x, 0.0f, report->expected.z}),
       1e-3f * a.height());
+}
+
+// A target aimed knowing the one after it (set_target with then_point):
+// when the next one is in reach from the plain landing nothing changes;
+// when it is not (a sharp turn after the step), the landing trades a
+// little distance from this target for a heading from which the next edge
+// gets nearer the next one, and its cost (squared distance from the target
+// plus the next edge's squared miss) is below the plain landing's.
+TEST(Character, ATargetAimedWithTheNextInMindKeepsTheNextInReach) {
+  const Asset& a = walk().asset;
+  const ParameterSpace* space = find_parameter_space(a, 0);
+  ASSERT_NE(space, nullptr);
+  ASSERT_EQ(a.fat_edges()[0].to_hub, a.fat_edges()[0].from_hub) << "the walk loops on edge 0";
+  const Vec3 target = plane_to_position(*space, reachable_point_nearest_the_middle(a, *space));
+  // How far the next edge (edge 0 again) misses `then`, seen from where
+  // and with the heading the report expects the step to end.
+  auto next_miss = [&](const TargetReport& r, Vec3 then) {
+    const float c = std::cos(r.expected_heading), s = std::sin(r.expected_heading);
+    const Vec3 d = then - r.expected;
+    const Vec3 seen{c * d.x - s * d.z, space->origin.y, s * d.x + c * d.z};
+    const PlanePoint q = position_to_plane(*space, seen);
+    if (is_reachable(a, *space, q)) return 0.0f;
+    float u, v, miss;
+    PlanePoint landing;
+    aim(a, *space, q, u, v, landing, miss);
+    return miss;
+  };
+  auto floor_distance = [](Vec3 x, Vec3 y) { return std::hypot(x.x - y.x, x.z - y.z); };
+  // The same step again from the landing: in reach.
+  auto plain_character = Character::create(a);
+  ASSERT_TRUE(plain_character);
+  auto plain = plain_character->set_target(target, true);
+  ASSERT_TRUE(plain);
+  auto from_landing = [&](float turn, Vec3 step) {
+    const float h = plain->expected_heading + turn;
+    return plain->expected + Vec3{std::cos(h) * step.x + std::sin(h) * step.z, 0.0f,
+                                  -std::sin(h) * step.x + std::cos(h) * step.z};
+  };
+  const Vec3 again = from_landing(0.0f, {target.x, 0.0f, target.z});
+  ASSERT_EQ(next_miss(*plain, again), 0.0f);
+  auto ahead_character = Character::create(a);
+  ASSERT_TRUE(ahead_character);
+  auto same = ahead_character->set_target(target, again, true);
+  ASSERT_TRUE(same);
+  EXPECT_EQ(same->u, plain->u);
+  EXPECT_EQ(same->v, plain->v);
+  EXPECT_FALSE(ahead_character->set_target(target, {0.0f, NAN, 0.0f}, true));
+  // A sharp turn to the left after the step: out of the next edge's reach.
+  const Vec3 sharp = from_landing(1.4f, {0.0f, 0.0f, 0.8f * std::hypot(target.x, target.z)});
+  const float plain_miss = next_miss(*plain, sharp);
+  ASSERT_GT(plain_miss, 0.05f * a.height()) << "the turn is out of reach";
+  auto turned_character = Character::create(a);
+  ASSERT_TRUE(turned_character);
+  auto turned = turned_character->set_target(target, sharp, true);
+  ASSERT_TRUE(turned);
+  const float plain_cost =
+      std::pow(floor_distance(plain->expected, target), 2.0f) + plain_miss * plain_miss;
+  const float turned_miss = next_miss(*turned, sharp);
+  const float turned_cost =
+      std::pow(floor_distance(turned->expected, target), 2.0f) + turned_miss * turned_miss;
+  std::printf(
+      "next target %.3f m out of reach: plain landing %.3f m from the target, next "
+      "miss %.3f m; aimed ahead %.3f m, next miss %.3f m, heading %+.1f deg more\n",
+      plain_miss, floor_distance(plain->expected, target), plain_miss,
+      floor_distance(turned->expected, target), turned_miss,
+      (turned->expected_heading - plain->expected_heading) * 57.2958f);
+  EXPECT_LT(turned_miss, plain_miss);
+  EXPECT_LT(turned_cost, 0.9f * plain_cost);
+  EXPECT_GT(turned->expected_heading, plain->expected_heading) << "it turns toward the next";
+  // Played: the step ends where the report said, heading included.
+  for (int f = 0; f < 1000 && turned_character->edges_started() == 1; ++f)
+    turned_character->update(1.0f / 30.0f);
+  EXPECT_LT(floor_distance(turned_character->edge_start_position(), turned->expected),
+            1e-3f * a.height());
+  EXPECT_NEAR(turned_character->edge_start_heading(), turned->expected_heading, 1e-3f);
 }
 
 TEST(Character, NegativeWeightsOnlyWhenAllowedAndTimeStillMoves) {

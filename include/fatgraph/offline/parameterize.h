@@ -27,9 +27,10 @@ namespace fg {
 
 // An edge is locomotion-like when, on average over its members, it moves
 // the root by more than this fraction of the character's height or turns
-// it by more than kLocomotionTurn radians. Half a height, not the whole:
-// a walking cycle of two steps covers about 0.8 heights (1.4 m for 1.7 m).
-inline constexpr double kLocomotionTravel = 0.5;
+// it by more than kLocomotionTurn radians. A walking cycle of two steps
+// covers about 0.8 heights (1.4 m for 1.7 m), one step 0.43-0.48 (CMU 16's
+// walks, HDM05's sneaking); the shared kicks and tennis move under 0.4.
+inline constexpr double kLocomotionTravel = 0.4;
 inline constexpr double kLocomotionTurn = 0.5;  // about 29 degrees
 
 // Most Gauss-Newton rounds a grid point's correction may take

@@ -49,6 +49,11 @@ struct SynthesisOptions {
   // Without any event in the script: a new random mix for every fat edge at
   // every hub (the next edge starts with fresh weights).
   bool random_weights_at_hubs = true;
+  // Each scripted target is aimed knowing the one after it, when that one
+  // has arrived (Character::set_target with `then_point`): a path of
+  // targets is followed without the heading drifting off. False aims each
+  // target alone.
+  bool look_ahead = true;
   rt::CharacterOptions character;
 };
 

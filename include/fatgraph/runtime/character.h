@@ -110,6 +110,9 @@ struct TargetReport {
   float off_plane = 0.0f;  // metres from the target to the edge's plane (signed)
   Vec3 target{};           // world
   Vec3 expected{};         // world position the joint is expected to reach
+  // World heading (radians about +Y) the root is expected to have at the
+  // edge's end on a locomotion space; the start heading on any other.
+  float expected_heading = 0.0f;
   // Character::edges_started() of the edge it was resolved for.
   std::uint64_t edge_serial = 0;
 };
@@ -229,6 +232,17 @@ class Character {
   // a point not finite; `now` on an edge without a parameter space. A
   // pending target waits for the next edge that has a parameter space.
   [[nodiscard]] Result<TargetReport> set_target(Vec3 world_point, bool now = false);
+  // The same, knowing the target that will follow it (`then_point`, world
+  // metres): on a locomotion space (the root at the edge's end) the landing
+  // may then trade distance from `world_point` for a heading from which the
+  // next edge reaches `then_point` (the squared distance from the target
+  // plus the squared distance by which `then_point` falls outside the next
+  // edge's sample hull, least over the grid's reachable points). A path
+  // given point by point is followed without the heading drifting off.
+  // Costs O(grid^2) more per target. Errors as set_target's, and a
+  // `then_point` not finite.
+  [[nodiscard]] Result<TargetReport> set_target(Vec3 world_point, Vec3 then_point,
+                                                bool now = false);
   bool has_pending_target() const { return target_pending_; }
   const TargetReport& target_report() const { return target_report_; }
 
@@ -330,10 +344,18 @@ class Character {
   bool apply_control(float u, float v);
   // Resolves a target for `fat_edge` starting at the given floor position
   // and heading; uses aim_weights_ as scratch.
-  TargetReport resolve_target(int fat_edge, Vec3 world, Vec3 frame_position, float frame_heading);
+  // Both set_target()s; `then` may be null.
+  Result<TargetReport> aim_at(Vec3 world_point, const Vec3* then, bool now);
+  // The edge that plays after `fat_edge` ends, as things stand: the queued
+  // action when it leaves that hub, else the hub's default.
+  int edge_after(int fat_edge) const;
+  // `then`: the target after it, or null (set_target).
+  TargetReport resolve_target(int fat_edge, Vec3 world, Vec3 frame_position, float frame_heading,
+                              const Vec3* then);
   // Where the root lands (start-frame floor position) when `fat_edge` plays
-  // from its start to its end with `weights` (its members' count).
-  Vec3 edge_root_landing(int fat_edge, std::span<const float> weights) const;
+  // from its start to its end with `weights` (its members' count); `turn`
+  // (may be null) receives the heading change by then.
+  Vec3 edge_root_landing(int fat_edge, std::span<const float> weights, float* turn = nullptr) const;
   // The blend of the current edge at reference frame t; `start` (may alias
   // `out`) seeds the power iteration.
   // Buffers are structures of arrays like one frame of Asset::rotations.
@@ -412,8 +434,11 @@ class Character {
   std::vector<float> control_goal_;            // the control's weights for the current edge
   std::vector<float> weight_speed_;            // the weights' spring velocities
   std::vector<float> aim_weights_;             // scratch of resolve_target
+  std::vector<float> member_turn_;             // scratch of resolve_target
   bool target_pending_ = false;
   Vec3 target_{};
+  bool target_has_then_ = false;
+  Vec3 target_then_{};
   TargetReport target_report_;
   Vec3 edge_start_position_{};
   float edge_start_heading_ = 0.0f;
