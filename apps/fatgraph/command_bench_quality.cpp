@@ -144,8 +144,9 @@ nlohmann::json result_json(const CorpusResult& r) {
       {"foot_skating_locking_switched", s.foot_skating_other},
       {"knee_step_max", s.knee_step_max},
       {"knee_step_max_locking_switched", s.knee_step_max_other}};
-  for (const auto& [key, f] : {std::pair<const char*, const TargetFollowing&>{"targets", q.targets},
-                               std::pair<const char*, const TargetFollowing&>{"targets_right", q.targets_right}}) {
+  for (const auto& [key, f] :
+       {std::pair<const char*, const TargetFollowing&>{"targets", q.targets},
+        std::pair<const char*, const TargetFollowing&>{"targets_right", q.targets_right}}) {
     j[key] = {{"measured", f.measured}};
     if (f.measured)
       j[key].update({{"count", f.targets},
@@ -183,7 +184,8 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
                "longest/shortest | segments in bounds | root speed / takes' mean, / fastest | "
                "rotation step: synth vs takes' p99.9, max (rad) | hub ang. acc. / takes' p99 | "
                "skating / takes': as run, locking switched | knee step: synth vs takes' p99.9 "
-               "(rad) | targets, circle left / right: mean, p95 (% height) | prediction: mean, p95 (left / right) | cost / "
+               "(rad) | targets, circle left / right: mean, p95 (% height) | prediction: mean, p95 "
+               "(left / right) | cost / "
                "copy+FK (vs first row) |\n"
                "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const CorpusResult& r : results) {
@@ -251,6 +253,7 @@ Command add_bench_quality_command(CLI::App& bench) {
     std::string timing = "durations";
     bool no_foot_locking = false;
     bool mirror = false;
+    bool mirror_hubs = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* app = bench.add_subcommand(
@@ -278,6 +281,9 @@ Command add_bench_quality_command(CLI::App& bench) {
                 "on)");
   app->add_flag("--mirror", args->mirror,
                 "Build every corpus with the mirror image of each take added (build --mirror)");
+  app->add_flag("--mirror-hubs", args->mirror_hubs,
+                "With --mirror: every hub with its mirror image (build --mirror-hubs)")
+      ->needs("--mirror");
   add_threads_option(*app, args->threads);
   app->add_flag("--json", args->json, "Print JSON");
   app->add_flag("--quiet", args->quiet, "No progress lines");
@@ -336,7 +342,8 @@ Command add_bench_quality_command(CLI::App& bench) {
           if (row.profile != "general" || mirror)
             r.name += " (" + std::string(row.profile != "general" ? row.profile : "") +
                       (row.profile != "general" && mirror ? ", " : "") +
-                      (mirror ? "mirrored" : "") + ")";
+                      (mirror ? (args->mirror_hubs ? "mirrored, mirrored hubs" : "mirrored") : "") +
+                      ")";
           say(r.name + ": building");
           const auto t0 = std::chrono::steady_clock::now();
           BuildArgs request;
@@ -346,9 +353,11 @@ Command add_bench_quality_command(CLI::App& bench) {
           request.pose_threshold = row.pose_threshold;
           request.edge_threshold = row.edge_threshold;
           request.mirror = mirror;
+          request.mirror_hubs = mirror && args->mirror_hubs;
           request.pool = &pool;
           auto run = [&]() -> Status {
-            if (request.files.empty()) return Error{row.folder, 0, "no motion files (.bvh, .amc, .fbx, .gltf, .glb, .dae)"};
+            if (request.files.empty())
+              return Error{row.folder, 0, "no motion files (.bvh, .amc, .fbx, .gltf, .glb, .dae)"};
             StageReporter reporter(args->quiet || args->json);
             auto built = run_build(request, reporter);
             if (!built) return built.error();

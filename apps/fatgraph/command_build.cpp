@@ -142,6 +142,7 @@ Result<BuiltProject> run_build(const BuildArgs& args, StageReporter& reporter) {
   request.joint_map = args.joint_map;
   request.rest_poses = args.rest_poses;
   request.mirror = args.mirror;
+  request.mirror_hubs = args.mirror_hubs;
   reporter.update(kStageLoad, 0.0, static_cast<double>(args.files.size()), "files");
   request.stage_progress = reporter.stages();
   auto built = build_project(request);
@@ -159,7 +160,9 @@ Command add_build_command(CLI::App& root) {
   args->import.fps = 30.0;
   CLI::App* app = root.add_subcommand(
       "build", "Find hubs, edges and fat edges of a corpus and save the project");
-  app->add_option("inputs", args->files, "Motion files (.bvh, .amc, .fbx, .gltf, .glb, .dae; FILE:TAKE for one take) or folders of them")
+  app->add_option("inputs", args->files,
+                  "Motion files (.bvh, .amc, .fbx, .gltf, .glb, .dae; FILE:TAKE for one take) or "
+                  "folders of them")
       ->required();
   app->add_option("-o,--output", args->output, "Project file to write (.fgproj)");
   add_import_options(*app, args->import);
@@ -203,6 +206,10 @@ Command add_build_command(CLI::App& root) {
   app->add_flag("--mirror", args->mirror,
                 "Add the mirror image of every file as a clip of its own (NAME~m): left turns "
                 "give right turns");
+  app->add_flag("--mirror-hubs", args->mirror_hubs,
+                "With --mirror: every hub comes with its mirror image, so that the graph is its "
+                "own mirror image (a walk's edges are then steps, not cycles)")
+      ->needs("--mirror");
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress bar");
   add_threads_option(*app, args->threads);

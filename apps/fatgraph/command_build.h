@@ -29,12 +29,13 @@ struct BuildArgs {
   std::optional<int> min_matches;
   double min_gap_s = kDefaultMinGapSeconds;
   WorkerPool* pool = nullptr;
-  std::vector<std::string> bases;   // CLIP:FRAME texts (--base)
-  std::string profile = "general";  // build_profile.h
-  std::string skeleton;             // character skeleton file; empty = the first clip's
-  std::string joint_map;            // joint map file; may be empty
+  std::vector<std::string> bases;       // CLIP:FRAME texts (--base)
+  std::string profile = "general";      // build_profile.h
+  std::string skeleton;                 // character skeleton file; empty = the first clip's
+  std::string joint_map;                // joint map file; may be empty
   std::vector<std::string> rest_poses;  // "FILE:FRAME" rest poses for retargeting
-  bool mirror = false;              // add every file's mirror image (--mirror)
+  bool mirror = false;                  // add every file's mirror image (--mirror)
+  bool mirror_hubs = false;             // every hub with its mirror image (--mirror-hubs)
 };
 
 // build_project() (offline/build.h) on the parsed arguments, its stages

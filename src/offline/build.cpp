@@ -71,6 +71,9 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
   if (files.empty())
     return Error{"", 0, "a build needs at least one motion file", ErrorCode::kInvalidArgument,
                  "files"};
+  if (request.mirror_hubs && !request.mirror)
+    return Error{"", 0, "mirrored hubs need the mirrored clips: add --mirror",
+                 ErrorCode::kInvalidArgument, "mirror_hubs"};
   const auto progress = [&](std::string_view stage, double fraction) {
     if (request.stage_progress) request.stage_progress(stage, fraction);
   };
@@ -153,6 +156,7 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
                    ErrorCode::kInvalidArgument, "base"};
     built.options.base_frames.push_back(*g);
   }
+  if (request.mirror_hubs) built.options.mirror_clip = mirror_clips(refs);
   auto graph = build_fat_graph(built.features, built.options);
   if (!graph) return graph.error();
 
@@ -171,6 +175,7 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
   p.hubs = built.options.hubs;
   p.min_matches = built.options.min_matches;
   p.min_gap_s = built.options.min_gap_s;
+  p.mirror_hubs = request.mirror_hubs;
   p.graph = std::move(*graph);
   if (std::string w = thin_loop_warning(p.graph, built.features.frame_count()); !w.empty())
     built.warnings.push_back(std::move(w));

@@ -132,6 +132,7 @@ class TakenFrames {
     for (int t = lo; t < hi; ++t) taken_[static_cast<std::size_t>(t)] = 1;
   }
   bool operator()(int t) const { return taken_[static_cast<std::size_t>(t)] != 0; }
+  bool free(int t) const { return !(*this)(t); }
   void clear() { std::fill(taken_.begin(), taken_.end(), 0); }
 
  private:
@@ -167,6 +168,22 @@ int find_root(std::vector<int>& parent, int x) {
 }
 
 bool positive_finite(double x) { return std::isfinite(x) && x > 0.0; }
+
+// The global frame that shows `frame`'s pose mirrored (GraphBuildOptions::
+// mirror_clip), or -1.
+int mirror_frame(const PoseFeatures& f, const std::vector<int>& mirror_clip, int frame) {
+  if (mirror_clip.empty()) return -1;
+  const int clip = f.clip_of(frame);
+  const int partner = mirror_clip[static_cast<std::size_t>(clip)];
+  if (partner < 0) return -1;
+  return f.clip_first(partner) + (frame - f.clip_first(clip));
+}
+
+// With mirrored clips, the share of a hub's matches whose mirror frames lie
+// within the gap of its own matches above which the hub counts as its own
+// mirror image (no mirrored partner). Measured (docs/graph.md, "Mirrored
+// hubs"): 0-15% on the walks, 63-93% on the tennis, sneaking and kicks.
+constexpr double kMirrorHubSelfShare = 0.5;
 
 // The share of the motion above which the largest strongly connected part is
 // the loop the automatic hub search protects (see build_fat_graph).
@@ -491,6 +508,22 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
     return refuse("the minimum match count must be between " + std::to_string(kMinMatchesLeast) +
                       " and " + std::to_string(kMaxMinMatches),
                   "min_matches");
+  if (!o.mirror_clip.empty()) {
+    if (o.mirror_clip.size() != static_cast<std::size_t>(f.clip_count()))
+      return refuse("the mirror clips name " + std::to_string(o.mirror_clip.size()) +
+                        " clips, the corpus has " + std::to_string(f.clip_count()),
+                    "mirror_clip");
+    for (int c = 0; c < f.clip_count(); ++c) {
+      const int p = o.mirror_clip[static_cast<std::size_t>(c)];
+      if (p < 0) continue;
+      auto frames = [&](int x) { return f.clip_first(x + 1) - f.clip_first(x); };
+      if (p >= f.clip_count() || p == c || o.mirror_clip[static_cast<std::size_t>(p)] != c ||
+          frames(p) != frames(c))
+        return refuse("clip " + std::to_string(c) + "'s mirror clip " + std::to_string(p) +
+                          " is not a clip of the same length that names it back",
+                      "mirror_clip");
+    }
+  }
   const double pose_threshold = o.pose_threshold;
   const double edge_threshold = o.edge_threshold;
   const int min_matches = o.min_matches.value_or(kDefaultMinMatches);
@@ -515,22 +548,64 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
   // Frames inside a blendable fat edge's segment (filled by the automatic
   // search below): an automatic hub after the first does not match there.
   std::vector<char> covered(static_cast<std::size_t>(f.frame_count()), 0);
-  auto add_hub = [&](int base, bool user) {
-    Hub h;
-    h.base = base;
-    h.user_base = user;
-    for (int m : scan.matches[static_cast<std::size_t>(base)])
-      if (m == base || (!taken(m) && (user || !covered[static_cast<std::size_t>(m)])))
-        h.matches.push_back(m);
+  // Whether a frame may join a new hub's match set.
+  auto free_for = [&](bool user) {
+    return
+        [&, user](int m) { return !taken(m) && (user || !covered[static_cast<std::size_t>(m)]); };
+  };
+  auto push_hub = [&](Hub h) {
     if (previous)
       for (const Hub& p : previous->hubs)
-        if (p.base == base) {
+        if (p.base == h.base) {
           h.matches = apply_hand_edits(std::move(h.matches), p);
           h.added = p.added;
           h.removed = p.removed;
         }
     for (int m : h.matches) taken.take(m);
     g.hubs.push_back(std::move(h));
+  };
+  auto add_hub = [&](int base, bool user) {
+    Hub h;
+    h.base = base;
+    h.user_base = user;
+    const auto free = free_for(user);
+    for (int m : scan.matches[static_cast<std::size_t>(base)])
+      if (m == base || free(m)) h.matches.push_back(m);
+    push_hub(std::move(h));
+  };
+  // An automatic hub and its mirror image, with match sets that are each
+  // other's mirror images frame for frame: a match stays when its mirror
+  // frame is free too and is not within the gap of one of the hub's own
+  // matches (such a frame is a pose between the two). Every edge then has
+  // its mirror image. A pose whose mirror image it matches as often as not
+  // (a sparring stance the fighter switches) is its own mirror image: false,
+  // and no hub is added.
+  auto add_mirrored_hubs = [&](int base, int mirror_base) {
+    Hub h, m;
+    h.base = base;
+    m.base = mirror_base;
+    TakenFrames own(f, gap);
+    const auto free = free_for(false);
+    std::vector<int> candidates;
+    for (int x : scan.matches[static_cast<std::size_t>(base)])
+      if (x == base || free(x)) candidates.push_back(x);
+    for (int x : candidates) own.take(x);
+    std::size_t between = 0;
+    for (int x : candidates) {
+      const int y = mirror_frame(f, o.mirror_clip, x);
+      if (x != base && y >= 0 && (own(y) || !free(y))) {
+        ++between;
+        continue;
+      }
+      h.matches.push_back(x);
+      if (y >= 0) m.matches.push_back(y);
+    }
+    if (static_cast<double>(between) > kMirrorHubSelfShare * static_cast<double>(candidates.size()))
+      return false;
+    std::sort(m.matches.begin(), m.matches.end());
+    push_hub(std::move(h));
+    push_hub(std::move(m));
+    return true;
   };
   for (int b : o.base_frames) add_hub(b, true);
 
@@ -571,7 +646,16 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
       }
     }
     if (best < 0 || static_cast<int>(best_count) < min_count) break;
-    add_hub(best, false);
+    const std::size_t hubs_before = g.hubs.size();
+    // With mirror_clip, the hub's mirror image comes with it (the same frame
+    // of the mirrored clip) unless the pose is its own mirror image; the
+    // pair counts twice towards the hubs asked for.
+    const int mirror = mirror_frame(f, o.mirror_clip, best);
+    const bool paired =
+        mirror >= 0 && taken.free(mirror) && !covered[static_cast<std::size_t>(mirror)] &&
+        g.hubs.size() + 2 <= o.base_frames.size() + static_cast<std::size_t>(automatic_limit) &&
+        add_mirrored_hubs(best, mirror);
+    if (!paired) add_hub(best, false);
     // Left to itself, the search keeps a later hub only if it joins the
     // largest strongly connected part, once that part holds most of the
     // motion: a hub the character can reach but never leave (or never
@@ -579,15 +663,19 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
     // no part holds most of the motion (short takes that rarely close a
     // cycle) there is no such loop to protect, and the hub stays. A dropped
     // hub's frames are not tried again.
-    if (automatic && g.hubs.size() > 1 && main_share >= kMainPartShare) {
+    if (automatic && hubs_before > 0 && main_share >= kMainPartShare) {
       FatGraph trial = g;
       // The DTW decisions are the cached ones (links), so this costs little.
       if (auto s = group_edges(f, trial, edge_threshold, {}, {}, links); !s) return s.error();
       const std::vector<GraphPart> parts = strongly_connected_parts(trial, f.frame_count());
-      const int added = static_cast<int>(g.hubs.size()) - 1;
-      if (parts.empty() || !std::binary_search(parts[0].hubs.begin(), parts[0].hubs.end(), added)) {
-        for (int m : g.hubs.back().matches) rejected.take(m);
-        g.hubs.pop_back();
+      bool joins = !parts.empty();
+      for (std::size_t added = hubs_before; added < g.hubs.size() && joins; ++added)
+        joins =
+            std::binary_search(parts[0].hubs.begin(), parts[0].hubs.end(), static_cast<int>(added));
+      if (!joins) {
+        for (std::size_t added = hubs_before; added < g.hubs.size(); ++added)
+          for (int m : g.hubs[added].matches) rejected.take(m);
+        g.hubs.resize(hubs_before);
         taken.clear();
         for (const Hub& h : g.hubs)
           for (int m : h.matches) taken.take(m);
@@ -602,7 +690,7 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
     }
     // Without an explicit --min-matches, a later hub must be worth a fifth
     // of the first: a handful of clip starts is not a hub.
-    if (automatic && !o.min_matches && g.hubs.size() == 1)
+    if (automatic && !o.min_matches && hubs_before == 0)
       min_count =
           std::max(min_count, static_cast<int>(std::ceil(
                                   kLaterHubShare * static_cast<double>(g.hubs[0].matches.size()))));

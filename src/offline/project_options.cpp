@@ -94,7 +94,8 @@ Result<RestPoseRef> parse_rest_pose(const std::string& text) {
     return bad("expected FILE:FRAME (a frame of the file at its own rate)");
   int frame = 0;
   const std::string digits = text.substr(colon + 1);
-  if (digits.size() > 9 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+  if (digits.size() > 9 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
     return bad("the frame after the last ':' must be a whole number");
   frame = std::stoi(digits);
   const MotionInput in = split_motion_input(text.substr(0, colon));
@@ -133,7 +134,8 @@ Result<std::vector<MappingReport>> map_project_clips(const Project& project,
       if (!pose) return pose.error();
       if (r.frame >= pose->motion.frame_count)
         return Error{r.path, 0,
-                     "rest pose frame " + std::to_string(r.frame) + " is out of range (the file has " +
+                     "rest pose frame " + std::to_string(r.frame) +
+                         " is out of range (the file has " +
                          std::to_string(pose->motion.frame_count) + " frames)",
                      ErrorCode::kInvalidArgument, "rest_pose"};
       poses.push_back(std::move(pose->motion));
@@ -180,6 +182,22 @@ Result<PoseFeatures> build_project_features(const Project& project,
   return PoseFeatures::build(ptrs, feature_options(project));
 }
 
+std::vector<int> mirror_clips(const Project& project) {
+  std::vector<int> partner(project.clips.size(), -1);
+  bool any = false;
+  for (std::size_t a = 0; a < project.clips.size(); ++a)
+    for (std::size_t b = 0; b < project.clips.size(); ++b) {
+      const ProjectClip& x = project.clips[a];
+      const ProjectClip& y = project.clips[b];
+      if (x.mirrored != y.mirrored && x.path == y.path && x.take == y.take) {
+        partner[a] = static_cast<int>(b);
+        any = true;
+      }
+    }
+  if (!any) partner.clear();
+  return partner;
+}
+
 GraphBuildOptions graph_build_options(const Project& project) {
   GraphBuildOptions o;
   o.pose_threshold = project.pose_threshold;
@@ -189,6 +207,7 @@ GraphBuildOptions graph_build_options(const Project& project) {
   o.min_gap_s = project.min_gap_s;
   for (const Hub& h : project.graph.hubs)
     if (h.user_base) o.base_frames.push_back(h.base);
+  if (project.mirror_hubs) o.mirror_clip = mirror_clips(project);
   return o;
 }
 

@@ -225,7 +225,8 @@ class ProjectReader {
 
   Status read_clip(const json& j, const std::string& where, ProjectClip& c) const {
     auto r = ObjectReader::open(
-        j, where, {"path", "take", "frames", "scale", "source_fps", "asf", "root_scale", "mirrored"});
+        j, where,
+        {"path", "take", "frames", "scale", "source_fps", "asf", "root_scale", "mirrored"});
     if (!r) return r.error();
     std::string path;
     if (Status s = r->string("path", path); !s) return s;
@@ -290,12 +291,14 @@ class ProjectReader {
         RestPoseRef pose;
         std::string path;
         if (Status s = e->string("path", path); !s) return s;
-        if (Status s = existing_file(path, e->path("path"), "rest pose file", pose.path); !s) return s;
+        if (Status s = existing_file(path, e->path("path"), "rest pose file", pose.path); !s)
+          return s;
         pose.path_absolute = fs::path(path).is_absolute();
         if (e->has("take"))
           if (Status s = e->string("take", pose.take); !s) return s;
         if (Status s = e->integer("frame", pose.frame); !s) return s;
-        if (pose.frame < 0) return invalid(e->path("frame") + ": expected a frame index, 0 or more");
+        if (pose.frame < 0)
+          return invalid(e->path("frame") + ": expected a frame index, 0 or more");
         p.rest_poses.push_back(std::move(pose));
       }
     }
@@ -334,7 +337,8 @@ class ProjectReader {
     auto build = r.at("build");
     if (!build) return build.error();
     auto b = ObjectReader::open(
-        **build, "build", {"pose_threshold", "edge_threshold", "hubs", "min_matches", "min_gap_s"});
+        **build, "build",
+        {"pose_threshold", "edge_threshold", "hubs", "min_matches", "min_gap_s", "mirror_hubs"});
     if (!b) return b.error();
     if (Status s = b->number("pose_threshold", p.pose_threshold); !s) return s;
     if (Status s = b->number("edge_threshold", p.edge_threshold); !s) return s;
@@ -346,6 +350,8 @@ class ProjectReader {
       if (Status s = b->integer("min_matches", min_matches); !s) return s;
       if (min_matches != 0) p.min_matches = min_matches;
     }
+    if (b->has("mirror_hubs"))
+      if (Status s = b->boolean("mirror_hubs", p.mirror_hubs); !s) return s;
     return b->number("min_gap_s", p.min_gap_s);
   }
 

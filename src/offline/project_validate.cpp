@@ -142,6 +142,10 @@ Status check_settings(const Project& p, const Status& parameterization_read) {
   if (!(p.min_gap_s >= 0.0 && p.min_gap_s <= kMaxMinGapSeconds))
     return invalid("build.min_gap_s: expected a duration between 0 and " +
                    std::to_string(static_cast<int>(kMaxMinGapSeconds)) + " seconds");
+  if (p.mirror_hubs && mirror_clips(p).empty())
+    return invalid(
+        "build.mirror_hubs: expected mirrored clips (\"mirrored\": true) beside "
+        "their files");
   for (std::size_t f = 0; f < p.graph.fat_edges.size(); ++f)
     if (Status s = check_text(p.graph.fat_edges[f].name, index_path("fat_edges", f) + ".name"); !s)
       return s;

@@ -101,6 +101,7 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
       {"pose_threshold", p.pose_threshold}, {"edge_threshold", p.edge_threshold}, {"hubs", p.hubs}};
   if (p.min_matches) j["build"]["min_matches"] = *p.min_matches;
   j["build"]["min_gap_s"] = p.min_gap_s;
+  if (p.mirror_hubs) j["build"]["mirror_hubs"] = true;
   ordered_json hubs = ordered_json::array();
   for (const Hub& h : p.graph.hubs)
     hubs.push_back({{"base", frame_json(fr, h.base)},

@@ -127,6 +127,12 @@ TEST_F(Cli, UnknownOptionAndMissingArgumentsAreUsageErrors) {
   const CliRun bad_scale = run_cli("info --scale lots " + shq(tiny_));
   EXPECT_EQ(bad_scale.status, 1);
   EXPECT_NE(bad_scale.err.find("--scale"), std::string::npos);
+  // A flag that needs another: mirrored hubs need the mirrored clips.
+  for (const char* command : {"build ", "bench quality "}) {
+    const CliRun lone = run_cli(std::string(command) + "--mirror-hubs " + shq(tiny_));
+    EXPECT_EQ(lone.status, 2) << command;
+    EXPECT_NE(lone.err.find("--mirror"), std::string::npos) << lone.err;
+  }
 }
 
 TEST_F(Cli, InfoJsonHasTheDocumentedKeys) {

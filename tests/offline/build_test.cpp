@@ -18,7 +18,10 @@
 #include "fatgraph/io/import.h"
 #include "fatgraph/io/scene_reader.h"
 #include "fatgraph/offline/compile.h"
+#include "fatgraph/offline/project.h"
 #include "fatgraph/offline/synthetic_walk.h"
+#include "fatgraph/runtime/asset.h"
+#include "fatgraph/runtime/parameter_space.h"
 #include "root_bone_take.h"
 #include "test_paths.h"
 #include "test_positions.h"
@@ -181,6 +184,113 @@ TEST(BuildMirror, MirroredClipsJoinTheFatEdgesAndCompile) {
   ASSERT_TRUE(asset) << asset.error().to_string();
   EXPECT_EQ(asset->clip_names()[6], clip_name(loaded->clips[6]));
   fs::remove_all(dir);
+}
+
+// The lateral reach of a locomotion space's reachable grid points (metres
+// to the character's left, +X, and to its right).
+struct LateralReach {
+  double left = 0.0, right = 0.0;
+};
+LateralReach lateral_reach(const rt::Asset& a, const rt::ParameterSpace& space) {
+  LateralReach r;
+  for (int j = 0; j < space.grid; ++j)
+    for (int i = 0; i < space.grid; ++i) {
+      const rt::GridPoint& g =
+          a.grid_points()[static_cast<std::size_t>(space.first_point + j * space.grid + i)];
+      if (g.kind == 1) continue;
+      const Vec3 x = rt::plane_to_position(space, g.reached);
+      r.left = std::max(r.left, static_cast<double>(x.x));
+      r.right = std::max(r.right, static_cast<double>(-x.x));
+    }
+  return r;
+}
+
+// build --mirror --mirror-hubs on CMU 16's walks: the hubs come in pairs,
+// a hub and its mirror image (the same frame of the mirrored clip), with
+// match sets that mirror each other frame for frame; every edge has its
+// mirror image between the mirrored hubs, the two largest fat edges (a
+// step from each hub to the other) mirror each other member for member,
+// and each one's parameter space reaches as far to the left as the other
+// reaches to the right. The project keeps the setting; without --mirror it
+// is refused.
+TEST(BuildMirror, MirroredHubsMakeTheGraphItsOwnMirrorImage) {
+  FG_REQUIRE_MOCAP();
+  BuildRequest request;
+  request.files =
+      test::files_with_extension(test::mocap_dir() + "/walk/cmu16_snu_retarget", ".bvh");
+  ASSERT_EQ(request.files.size(), 5u);
+  request.import.fps = 30.0;
+  request.mirror_hubs = true;
+  auto refused = build_project(request);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("--mirror"), std::string::npos) << refused.error().message;
+  request.mirror = true;
+  auto built = build_project(request);
+  ASSERT_TRUE(built) << built.error().to_string();
+  const Project& p = built->project;
+  const PoseFeatures& f = built->features;
+  EXPECT_TRUE(p.mirror_hubs);
+  auto mirror = [&](int frame) {
+    const int clip = f.clip_of(frame);
+    return f.clip_first((clip + 5) % 10) + (frame - f.clip_first(clip));
+  };
+  const FatGraph& g = p.graph;
+  ASSERT_GE(g.hubs.size(), 2u);
+  std::vector<int> pair(g.hubs.size(), -1);
+  for (std::size_t h = 0; h < g.hubs.size(); ++h) {
+    for (std::size_t k = 0; k < g.hubs.size(); ++k)
+      if (g.hubs[k].base == mirror(g.hubs[h].base)) pair[h] = static_cast<int>(k);
+    ASSERT_GE(pair[h], 0) << "hub " << h << " has no mirror image";
+    std::vector<int> mirrored;
+    for (int m : g.hubs[h].matches) mirrored.push_back(mirror(m));
+    std::sort(mirrored.begin(), mirrored.end());
+    EXPECT_EQ(mirrored, g.hubs[static_cast<std::size_t>(pair[h])].matches) << "hub " << h;
+  }
+  auto mirror_edge = [&](int e) {
+    const Edge& x = g.edges[static_cast<std::size_t>(e)];
+    for (std::size_t k = 0; k < g.edges.size(); ++k) {
+      const Edge& y = g.edges[k];
+      if (y.first == mirror(x.first) && y.end == mirror(x.end - 1) + 1 &&
+          y.from == pair[static_cast<std::size_t>(x.from)] &&
+          y.to == pair[static_cast<std::size_t>(x.to)])
+        return static_cast<int>(k);
+    }
+    return -1;
+  };
+  for (std::size_t e = 0; e < g.edges.size(); ++e)
+    EXPECT_GE(mirror_edge(static_cast<int>(e)), 0) << "edge " << e << " has no mirror image";
+  ASSERT_GE(g.fat_edges.size(), 2u);
+  std::vector<int> mirrored_members;
+  for (int e : g.fat_edges[0].members) mirrored_members.push_back(mirror_edge(e));
+  std::sort(mirrored_members.begin(), mirrored_members.end());
+  std::vector<int> second = g.fat_edges[1].members;
+  std::sort(second.begin(), second.end());
+  EXPECT_EQ(mirrored_members, second);
+  EXPECT_EQ(g.fat_edges[1].from, pair[static_cast<std::size_t>(g.fat_edges[0].from)]);
+  EXPECT_NE(g.fat_edges[0].from, g.fat_edges[0].to) << "a step from a hub to its mirror image";
+
+  const fs::path dir = fs::temp_directory_path() / ("fg_mhubs_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string saved = (dir / "mirror_hubs.fgproj").string();
+  ASSERT_TRUE(save_project(saved, p));
+  auto loaded = load_project(saved);
+  ASSERT_TRUE(loaded) << loaded.error().to_string();
+  EXPECT_TRUE(loaded->mirror_hubs);
+  EXPECT_EQ(graph_build_options(*loaded).mirror_clip.size(), 10u);
+  auto asset = compile_loaded_project(*loaded, saved);
+  ASSERT_TRUE(asset) << asset.error().to_string();
+  fs::remove_all(dir);
+  // The asset keeps the project's order of fat edges.
+  const rt::ParameterSpace* a = rt::find_parameter_space(*asset, 0);
+  const rt::ParameterSpace* b = rt::find_parameter_space(*asset, 1);
+  ASSERT_TRUE(a && b);
+  const LateralReach ra = lateral_reach(*asset, *a), rb = lateral_reach(*asset, *b);
+  std::printf(
+      "mirrored hubs, CMU 16: step A reaches %.3f m left, %.3f m right; its mirror "
+      "image %.3f m left, %.3f m right\n",
+      ra.left, ra.right, rb.left, rb.right);
+  EXPECT_NEAR(ra.left, rb.right, 0.1 * std::max(ra.left, rb.right));
+  EXPECT_NEAR(ra.right, rb.left, 0.1 * std::max(ra.right, rb.left));
 }
 
 // A rig without left/right pairs cannot be mirrored: the build says so,

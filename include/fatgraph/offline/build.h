@@ -53,6 +53,11 @@ struct BuildRequest {
   // Adds the mirror image of every file (io/mirror.h) as a clip of its own,
   // named NAME~m, after the files: turns one way gain the other way's.
   bool mirror = false;
+  // With `mirror`: every automatic hub comes with its mirror image
+  // (GraphBuildOptions::mirror_clip), so that the graph is its own mirror
+  // image; a walk's edges are then steps, not cycles (docs/graph.md,
+  // "Mirrored hubs"). Without `mirror`, refused.
+  bool mirror_hubs = false;
 };
 
 // Below this share of the motion in the largest strongly connected part

@@ -78,6 +78,15 @@ struct GraphBuildOptions {
   // Base frames the user chose (global frames); each becomes a hub, in order,
   // before the automatic ones.
   std::vector<int> base_frames;
+  // Per clip, the clip that holds its mirror image frame for frame (same
+  // length; `build --mirror`), or -1; empty: no pairing. Each automatic
+  // hub then comes with its mirror image, the hub whose base is the same
+  // frame of the partner clip, with the mirror images of its matches, so
+  // that the graph is its own mirror image (`build --mirror-hubs`;
+  // docs/graph.md, "Mirrored hubs"); a pose that matches its own mirror
+  // image as often as not stays one hub. [Limit] clip_count() entries, each
+  // -1 or a clip of the same frame count whose entry names this clip back.
+  std::vector<int> mirror_clip;
   // Fraction done in (0, 1]; may be empty.
   std::function<void(double)> progress;
   // Per stage (above); may be empty.

@@ -112,6 +112,9 @@ struct Project {
   int hubs = 0;                    // automatic hubs asked for; 0 = as many as qualify
   std::optional<int> min_matches;  // unset: the builder's rule (GraphBuildOptions)
   double min_gap_s = kDefaultMinGapSeconds;
+  // Every automatic hub with its mirror image (BuildRequest::mirror_hubs);
+  // needs mirrored clips.
+  bool mirror_hubs = false;
   // The authored graph (global frames). Its pose_threshold / edge_threshold
   // mirror the fields above after load_project().
   FatGraph graph;
@@ -180,8 +183,14 @@ PoseFeatureOptions feature_options(const Project& project);
 Result<PoseFeatures> build_project_features(const Project& project,
                                             const std::vector<Motion>& clips);
 
+// Per clip, the clip holding its mirror image (the same file and take, the
+// other `mirrored`), or -1 (GraphBuildOptions::mirror_clip); empty when no
+// clip has one.
+std::vector<int> mirror_clips(const Project& project);
+
 // GraphBuildOptions from the project's settings; base_frames are the bases of
-// the hubs the user chose (Hub::user_base), in hub order.
+// the hubs the user chose (Hub::user_base), in hub order; mirror_clip from
+// mirror_clips() when the project asks for mirror_hubs.
 GraphBuildOptions graph_build_options(const Project& project);
 
 // min_gap_s in frames at the working rate (at least 1).
