@@ -133,17 +133,23 @@ TEST_F(Build, ABaseYouChooseBecomesAHubAndBadRequestsAreRefused) {
   EXPECT_NE(missing.error().to_string().find("missing.bvh"), std::string::npos);
 }
 
+// A build of CMU 16's five walks at 30 fps (the mirroring tests' corpus).
+BuildRequest cmu16_walks() {
+  BuildRequest request;
+  request.files =
+      test::files_with_extension(test::mocap_dir() + "/walk/cmu16_snu_retarget", ".bvh");
+  request.import.fps = 30.0;
+  return request;
+}
+
 // build --mirror on CMU 16's walks (turns both ways, few of them): every
 // file's mirror image is a clip of its own after the files, the largest fat
 // edge holds members of both sides, and the project saves, loads, imports
 // and compiles with the mirrored clips named NAME~m.
 TEST(BuildMirror, MirroredClipsJoinTheFatEdgesAndCompile) {
   FG_REQUIRE_MOCAP();
-  BuildRequest request;
-  request.files =
-      test::files_with_extension(test::mocap_dir() + "/walk/cmu16_snu_retarget", ".bvh");
+  BuildRequest request = cmu16_walks();
   ASSERT_EQ(request.files.size(), 5u);
-  request.import.fps = 30.0;
   request.mirror = true;
   auto built = build_project(request);
   ASSERT_TRUE(built) << built.error().to_string();
@@ -215,11 +221,8 @@ LateralReach lateral_reach(const rt::Asset& a, const rt::ParameterSpace& space) 
 // is refused.
 TEST(BuildMirror, MirroredHubsMakeTheGraphItsOwnMirrorImage) {
   FG_REQUIRE_MOCAP();
-  BuildRequest request;
-  request.files =
-      test::files_with_extension(test::mocap_dir() + "/walk/cmu16_snu_retarget", ".bvh");
+  BuildRequest request = cmu16_walks();
   ASSERT_EQ(request.files.size(), 5u);
-  request.import.fps = 30.0;
   request.mirror_hubs = true;
   auto refused = build_project(request);
   ASSERT_FALSE(refused);
