@@ -82,12 +82,10 @@ TakeRanges measure_takes(const rt::Asset& asset, const std::vector<Motion>& take
   return r;
 }
 
-// Whether the fat edge's parameter space puts the root at the edge's end.
-bool is_locomotion_space(const rt::Asset& asset, int fat_edge) {
+// Whether the fat edge has a locomotion space (rt::is_locomotion_space).
+bool has_locomotion_space(const rt::Asset& asset, int fat_edge) {
   const rt::ParameterSpace* s = rt::find_parameter_space(asset, fat_edge);
-  if (!s) return false;
-  const int last = asset.reference_segment(fat_edge).frame_count - 1;
-  return s->joint == 0 && std::fabs(s->time - static_cast<float>(last)) <= 0.5f;
+  return s && rt::is_locomotion_space(asset, *s);
 }
 
 // The largest fat edge whose parameter space is locomotion (the root at
@@ -96,7 +94,7 @@ int locomotion_edge(const rt::Asset& asset) {
   int best = -1;
   for (const rt::ParameterSpace& s : asset.parameter_spaces()) {
     const int e = s.fat_edge;
-    if (!is_locomotion_space(asset, e)) continue;
+    if (!rt::is_locomotion_space(asset, s)) continue;
     if (best < 0 || asset.fat_edges()[static_cast<std::size_t>(e)].member_count >
                         asset.fat_edges()[static_cast<std::size_t>(best)].member_count)
       best = e;
@@ -192,7 +190,7 @@ Result<TargetFollowing> follow_circle(const rt::Asset& asset, const CorpusQualit
     const PlayedEdge& e = played->edges[k];
     // Every aimed step on a locomotion space: with mirrored hubs a step
     // and its mirror image alternate.
-    if (!e.has_target || !e.has_expected || !is_locomotion_space(asset, e.fat_edge)) continue;
+    if (!e.has_target || !e.has_expected || !has_locomotion_space(asset, e.fat_edge)) continue;
     const Vec3 end = root_at_time(m, played->edges[k + 1].start);
     to_target.push_back(std::hypot(end.x - e.target.x, end.z - e.target.z) / h);
     to_prediction.push_back(std::hypot(end.x - e.expected.x, end.z - e.expected.z) / h);

@@ -107,12 +107,6 @@ PlanePoint floor_to_plane(const ParameterSpace& space, Vec3 position, PlanePoint
   return {(dx * v.z - v.x * dz) / det, (u.x * dz - dx * u.z) / det};
 }
 
-// Whether the space's joint of interest is the root at the edge's end.
-bool is_locomotion_space(const Asset& asset, const ParameterSpace& space) {
-  const int last = asset.reference_segment(space.fat_edge).frame_count - 1;
-  return space.joint == 0 && std::fabs(space.time - static_cast<float>(last)) <= 0.5f;
-}
-
 // Plays of the root's path a target resolution may take to correct its aim
 // (each costs the edge's reference frames times its non-zero members).
 constexpr int kTargetRefinements = 6;

@@ -72,6 +72,11 @@ PlanePoint nearest_hull_point(const Asset& asset, const ParameterSpace& space, P
   return nearest;
 }
 
+bool is_locomotion_space(const Asset& asset, const ParameterSpace& space) {
+  const int last = asset.reference_segment(space.fat_edge).frame_count - 1;
+  return space.joint == 0 && std::fabs(space.time - static_cast<float>(last)) <= 0.5f;
+}
+
 bool is_reachable(const Asset& asset, const ParameterSpace& space, PlanePoint p) {
   float u, v;
   plane_to_control(space, p, u, v);

@@ -88,6 +88,11 @@ PlanePoint position_to_plane(const ParameterSpace& space, Vec3 position,
 PlanePoint nearest_hull_point(const Asset& asset, const ParameterSpace& space, PlanePoint p,
                               float& distance);
 
+// Whether the space is a locomotion space: its joint of interest is the
+// root (joint 0) at the edge's last reference frame, so that a target is
+// where the root ends the edge (Character::set_target refines those).
+bool is_locomotion_space(const Asset& asset, const ParameterSpace& space);
+
 // Whether plane point p lies in the reachable region: inside the grid's box
 // in a cell whose four corners are reachable (GridPoint::kind 0 or 2).
 bool is_reachable(const Asset& asset, const ParameterSpace& space, PlanePoint p);
