@@ -115,6 +115,13 @@ constexpr int kTargetRefinements = 6;
 constexpr float kMostGlide = 0.03f;
 // A released foot this close to the blend (times the height) is settled.
 constexpr float kSettled = 5e-4f;
+// A foot torn from its lock may plant again once its release has brought it
+// within this share of foot_unlock_distance of the blend's foot: it can then
+// drift half that distance before it tears again, so a blend that drags a
+// standing foot along locks and tears every few tenths of a second, not
+// every frame. Waiting instead for the label to fall and rise left a
+// standing batter's feet unlocked for good after one tear (docs/foot_locking.md).
+constexpr float kRearmShare = 0.5f;
 
 }  // namespace
 
@@ -1062,6 +1069,8 @@ void Character::lock_feet(float dt) {
     const Vec3 j = foot.offset_velocity + foot.offset * y;
     foot.offset = (foot.offset + j * dt) * e;
     foot.offset_velocity = (foot.offset_velocity - j * (y * dt)) * e;
+    if (!foot.planted && !foot.armed && length(foot.offset) < kRearmShare * unlock)
+      foot.armed = true;
     if (foot.planted) {
       // A lock holds the foot along the floor only; its height is the
       // blend's. A foot that plants while still coming down (a hub that
@@ -1072,9 +1081,9 @@ void Character::lock_feet(float dt) {
       if (!wants || stretched || sliding) {
         // Let go from where the foot is shown, at its velocity: the offset
         // starts at the shown point and cancels the blend's velocity. A
-        // foot torn from its lock waits for the next touch-down (its label
-        // falling and rising again): re-locking at once would lock and tear
-        // every frame where the blend drags a planted foot along.
+        // foot torn from its lock waits until its release brings it back
+        // near the blend (kRearmShare): re-locking at once would lock and
+        // tear every frame where the blend drags a planted foot along.
         foot.planted = false;
         foot.armed = !stretched && !sliding;
         foot.offset = foot.lock + foot.offset - blend;

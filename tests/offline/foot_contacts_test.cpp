@@ -171,5 +171,44 @@ TEST(FootContacts, FeetCarriedAcrossAHubAreNotHeldAgainstTheBlend) {
   EXPECT_LE(skate_on, 0.8 * skate_off);
 }
 
+// CMU's batter (124_07) stands on both feet nearly all the time: the labels
+// say planted in 83-90% of the frames and rarely fall. Where a hub moves a
+// standing foot more than foot_unlock_distance, the lock tears; a torn foot
+// used to wait for its label to fall and rise again, which a standing foot's
+// never does, and slid with the blend for the rest of the run (skating 1.65
+// times the take's with locking, as much as without it). It now plants again
+// once its release has brought it back near the blend.
+TEST(FootContacts, AStandingFootTornFromItsLockIsLockedAgain) {
+  FG_REQUIRE_MOCAP();
+  BuildRequest request;
+  request.files = expand_motion_inputs({test::mocap_dir() + "/batting/cmu_cgspeed"});
+  ASSERT_EQ(request.files.size(), 1u);
+  request.import.fps = 30.0;
+  auto built = build_project(request);
+  ASSERT_TRUE(built) << built.error().to_string();
+  auto asset = compile_project(built->project, built->clips, built->features);
+  ASSERT_TRUE(asset) << asset.error().to_string();
+  ASSERT_EQ(asset->legs().size(), 2u);
+  SynthesisOptions o;
+  o.seconds = 60.0;
+  o.seed = 1;
+  auto on = synthesize(*asset, {}, o);
+  o.character.foot_locking = false;
+  auto off = synthesize(*asset, {}, o);
+  ASSERT_TRUE(on && off);
+  const double take = measure_quality(built->clips[0]).foot_skating;
+  const double skate_on = measure_quality(on->motion).foot_skating,
+               skate_off = measure_quality(off->motion).foot_skating;
+  const double knee_on = quantile(knee_angle_steps(on->motion), 1.0),
+               knee_take = quantile(knee_angle_steps(built->clips[0]), 0.999);
+  std::printf(
+      "batter: skating %.4f with locking (%.2fx the take's), %.4f without (%.2fx); knee step "
+      "max %.3f vs the take's p99.9 %.3f rad\n",
+      skate_on, skate_on / take, skate_off, skate_off / take, knee_on, knee_take);
+  EXPECT_LE(skate_on, 0.75 * take);
+  EXPECT_LE(skate_on, 0.5 * skate_off);
+  EXPECT_LE(knee_on, knee_take);
+}
+
 }  // namespace
 }  // namespace fg

@@ -76,8 +76,9 @@ struct CharacterOptions {
   // the hip and knee with the foot's blended orientation kept. It lets go
   // when the label drops below 1/2, or when the blend's own foot has moved
   // foot_unlock_distance (times the asset's height) away from the lock (it
-  // then waits for the next touch-down), and a critically damped offset of
-  // half-life foot_release_halflife (seconds) returns the foot to the blend.
+  // may plant again once back within half that distance of the blend's
+  // foot), and a critically damped offset of half-life
+  // foot_release_halflife (seconds) returns the foot to the blend.
   // A foot the blend moves along the floor faster than a touch-down glide
   // can absorb (3% of the height times the plant spring's rate,
   // 2 ln 2 / foot_plant_halflife: 1.8 m/s on a 1.7 m body) is not planted,
