@@ -162,7 +162,8 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   for (const auto& [value, field] :
        {std::pair{options.foot_release_halflife, "foot_release_halflife"},
         std::pair{options.foot_plant_halflife, "foot_plant_halflife"},
-        std::pair{options.foot_unlock_distance, "foot_unlock_distance"}})
+        std::pair{options.foot_unlock_distance, "foot_unlock_distance"},
+        std::pair{options.foot_knee_rate, "foot_knee_rate"}})
     if (!(std::isfinite(value) && value > 0.0f))
       return Error{"", 0, std::string(field) + " must be finite and > 0",
                    ErrorCode::kInvalidArgument, field};
@@ -1113,20 +1114,38 @@ void Character::lock_feet(float dt) {
     const Vec3 shown = foot.planted ? foot.lock + foot.offset : blend + foot.offset;
     // A released foot back on the blend within a millimetre (and slow) is
     // the blend's again: no IK until its next touch-down.
-    if (!foot.planted && length(foot.offset) < kSettled * a.height() &&
+    // The IK moves the knee away from the blend's angle, and back to it, at
+    // most foot_knee_rate: a released foot's spring catching up with a
+    // blend that already bends the knee fast would otherwise add its own
+    // turn to the blend's. The foot is the blend's again only once the
+    // knee is too.
+    const float most_turn = options_.foot_knee_rate * dt;
+    const bool knee_free = std::fabs(foot.knee_correction) <= most_turn;
+    if (!foot.planted && knee_free && length(foot.offset) < kSettled * a.height() &&
         length(foot.offset_velocity) < kSettled * a.height() * y_free) {
       foot.offset = foot.offset_velocity = Vec3{};
+      foot.knee_correction = 0.0f;
       continue;
     }
     const Vec3 move = shown - blend;
-    if (dot(move, move) < 1e-10f) continue;
+    if (dot(move, move) < 1e-10f && knee_free) {
+      foot.knee_correction = 0.0f;
+      continue;
+    }
     const auto hip = static_cast<std::size_t>(leg.hip), knee = static_cast<std::size_t>(leg.knee),
                ankle = static_cast<std::size_t>(leg.ankle);
     const TwoBoneChain chain{globals_[hip].translation, globals_[knee].translation,
                              globals_[ankle].translation};
     const Quat knee_world = globals_[knee].rotation;
+    const Vec3 up_bone = chain.hip - chain.knee, down_bone = chain.ankle - chain.knee;
+    const float blend_knee = std::acos(
+        std::clamp(dot(up_bone, down_bone) / std::max(1e-12f, length(up_bone) * length(down_bone)),
+                   -1.0f, 1.0f));
+    const KneeRange range{blend_knee + foot.knee_correction - most_turn,
+                          blend_knee + foot.knee_correction + most_turn};
     const TwoBoneSolution ik =
-        solve_two_bone_ik(chain, chain.ankle + move, detail::rotated(knee_world, leg.hinge));
+        solve_two_bone_ik(chain, chain.ankle + move, detail::rotated(knee_world, leg.hinge), range);
+    foot.knee_correction = ik.knee_angle - blend_knee;
     // World turns into local ones: a joint turned by D in the world with its
     // parent fixed has local' = local * G^-1 D G (G its world rotation); the
     // ankle, whose parents turn by hip * knee, undoes that to keep its world

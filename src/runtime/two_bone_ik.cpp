@@ -29,7 +29,8 @@ Quat between(Vec3 a, Vec3 b) {
 
 }  // namespace
 
-TwoBoneSolution solve_two_bone_ik(const TwoBoneChain& chain, Vec3 target, Vec3 hinge_axis) {
+TwoBoneSolution solve_two_bone_ik(const TwoBoneChain& chain, Vec3 target, Vec3 hinge_axis,
+                                  KneeRange knee) {
   TwoBoneSolution out;
   out.ankle = chain.ankle;
   const Vec3 thigh = chain.knee - chain.hip, shin = chain.ankle - chain.knee;
@@ -38,6 +39,9 @@ TwoBoneSolution solve_two_bone_ik(const TwoBoneChain& chain, Vec3 target, Vec3 h
   const float d = length(to_target);
   if (!(l1 > 1e-6f && l2 > 1e-6f) || !(d > 1e-6f) || !std::isfinite(d)) {
     out.reach = length(chain.ankle - chain.hip);
+    if (l1 > 1e-6f && l2 > 1e-6f)
+      out.knee_angle = std::acos(std::clamp(dot(thigh, shin) / (l1 * l2), -1.0f, 1.0f));
+    out.knee_angle = 3.14159265f - out.knee_angle;
     return out;
   }
   // The reach: softened near the full length, at least the folded length.
@@ -60,8 +64,13 @@ TwoBoneSolution solve_two_bone_ik(const TwoBoneChain& chain, Vec3 target, Vec3 h
   // past straight, whose plane normal is noise or points backwards:
   // following it would fold the knee the wrong way).
   const Vec3 up_bone = chain.hip - chain.knee;  // knee to hip
-  const float want =
+  float want =
       std::acos(std::clamp((l1 * l1 + l2 * l2 - reach * reach) / (2.0f * l1 * l2), -1.0f, 1.0f));
+  if (knee.least <= knee.most && (want < knee.least || want > knee.most)) {
+    want = std::clamp(want, knee.least, knee.most);
+    out.reach = std::sqrt(std::max(0.0f, l1 * l1 + l2 * l2 - 2.0f * l1 * l2 * std::cos(want)));
+  }
+  out.knee_angle = want;
   const Vec3 normal = cross(up_bone, shin);
   const float normal_length = length(normal);
   const Vec3 hinge = normalize(hinge_axis);

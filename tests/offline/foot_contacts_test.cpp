@@ -5,7 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/forward_kinematics.h"
@@ -208,6 +212,51 @@ TEST(FootContacts, AStandingFootTornFromItsLockIsLockedAgain) {
   EXPECT_LE(skate_on, 0.75 * take);
   EXPECT_LE(skate_on, 0.5 * skate_off);
   EXPECT_LE(knee_on, knee_take);
+}
+
+// Where a lock lets go while the blend already bends the knee fast (a
+// walk's toe-off, a kick's chamber), the release's spring used to add its
+// own turn to the blend's: with locking, CMU 16's largest knee step was
+// 0.368 rad against its takes' p99.9 of 0.290 (0.273 without locking), the
+// CMU kicks' 0.530 against 0.475 (0.466 without). The IK now turns a knee
+// away from the blend's angle, and back, at most foot_knee_rate.
+TEST(FootContacts, ALetGoFootDoesNotAddItsSpringToTheKnee) {
+  FG_REQUIRE_MOCAP();
+  for (const auto& [folder, profile] :
+       {std::pair{"walk/cmu16_snu_retarget", BuildProfile::kGeneral},
+        std::pair{"kicks/cmu_cgspeed", BuildProfile::kKicks}}) {
+    BuildRequest request;
+    request.files = expand_motion_inputs({test::mocap_dir() + "/" + folder});
+    ASSERT_GE(request.files.size(), 2u) << folder;
+    request.import.fps = 30.0;
+    request.profile = profile;
+    auto built = build_project(request);
+    ASSERT_TRUE(built) << built.error().to_string();
+    auto asset = compile_project(built->project, built->clips, built->features);
+    ASSERT_TRUE(asset) << asset.error().to_string();
+    ASSERT_EQ(asset->legs().size(), 2u) << folder;
+    std::vector<double> takes;
+    for (const Motion& clip : built->clips) {
+      const std::vector<double> k = knee_angle_steps(clip);
+      takes.insert(takes.end(), k.begin(), k.end());
+    }
+    const double take_p999 = quantile(takes, 0.999);
+    double worst = 0.0, worst_free = 0.0;
+    for (const std::uint64_t seed : {1u, 2u, 3u}) {
+      SynthesisOptions o;
+      o.seconds = 60.0;
+      o.seed = seed;
+      auto on = synthesize(*asset, {}, o);
+      o.character.foot_locking = false;
+      auto off = synthesize(*asset, {}, o);
+      ASSERT_TRUE(on && off);
+      worst = std::max(worst, quantile(knee_angle_steps(on->motion), 1.0));
+      worst_free = std::max(worst_free, quantile(knee_angle_steps(off->motion), 1.0));
+    }
+    std::printf("%s: knee step max %.3f with locking, %.3f without, takes' p99.9 %.3f rad\n",
+                folder, worst, worst_free, take_p999);
+    EXPECT_LE(worst, take_p999) << folder;
+  }
 }
 
 }  // namespace

@@ -333,6 +333,63 @@ TEST(Character, FootLockingSwitchesOffSmoothlyAndOnAgain) {
   EXPECT_GT(planted, 30);
 }
 
+// The knee's angle between thigh and shin, from world transforms.
+float knee_angle(std::span<const Transform> g, const Leg& leg) {
+  const Vec3 up = g[static_cast<std::size_t>(leg.hip)].translation -
+                  g[static_cast<std::size_t>(leg.knee)].translation;
+  const Vec3 down = g[static_cast<std::size_t>(leg.ankle)].translation -
+                    g[static_cast<std::size_t>(leg.knee)].translation;
+  return std::acos(std::clamp(dot(up, down) / (length(up) * length(down)), -1.0f, 1.0f));
+}
+
+// Foot locking turns a knee away from the blend's angle, and back, no faster
+// than foot_knee_rate: the locked knee's angle minus the same blend's
+// unlocked one changes by at most that rate times the frame time, whatever
+// the locks and releases do, and a tighter rate binds more often.
+TEST(Character, FootLockingTurnsTheKneeNoFasterThanItsRate) {
+  const Asset& a = walk().asset;
+  ASSERT_EQ(a.legs().size(), 2u);
+  const int members = a.fat_edges()[0].member_count;
+  for (const float rate : {0.75f, 3.0f}) {
+    CharacterOptions on, off;
+    on.foot_knee_rate = rate;
+    off.foot_locking = false;
+    auto locked = Character::create(a, on);
+    auto free = Character::create(a, off);
+    ASSERT_TRUE(locked && free);
+    std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    const float dt = 1.0f / 30.0f;
+    float worst = 0.0f, largest = 0.0f;
+    std::array<float, 2> last{};
+    for (int f = 0; f < 900; ++f) {
+      if (locked->edges_started() != free->edges_started() || f == 0) {
+        for (float& x : w) x = u(rng) < 0.3f ? u(rng) : 0.0f;
+        w[static_cast<std::size_t>(f % members)] = 1.0f;
+        ASSERT_TRUE(locked->set_weights_at_next_start(0, w));
+        ASSERT_TRUE(free->set_weights_at_next_start(0, w));
+      }
+      locked->update(dt);
+      free->update(dt);
+      const std::span<const Transform> g = locked->forward_kinematics();
+      const std::span<const Transform> gf = free->forward_kinematics();
+      for (std::size_t l = 0; l < 2; ++l) {
+        const float turn = knee_angle(g, a.legs()[l]) - knee_angle(gf, a.legs()[l]);
+        if (f > 0) worst = std::max(worst, std::fabs(turn - last[l]));
+        largest = std::max(largest, std::fabs(turn));
+        last[l] = turn;
+      }
+    }
+    std::printf(
+        "rate %.2f rad/s: the IK's turn of a knee changed by %.4f rad a frame at most "
+        "(bound %.4f); largest turn %.3f rad\n",
+        rate, worst, rate * dt, largest);
+    EXPECT_LE(worst, rate * dt + 1e-3f);
+    EXPECT_GT(largest, 2.0f * rate * dt);  // the IK does turn the knees
+  }
+}
+
 // The reachable grid cell nearest the middle of the space's box.
 PlanePoint reachable_point_nearest_the_middle(const Asset& a, const ParameterSpace& space) {
   PlanePoint p{};
@@ -865,6 +922,7 @@ TEST(Character, QueuedActionsStartAtTheNextHubAndErrorsAreRefused) {
   refused({.max_negative_weight = 2.0f}, "max_negative_weight");
   refused({.foot_plant_halflife = 0.0f}, "foot_plant_halflife");
   refused({.foot_unlock_distance = -1.0f}, "foot_unlock_distance");
+  refused({.foot_knee_rate = 0.0f}, "foot_knee_rate");
   refused({.start_heading = std::numeric_limits<float>::infinity()}, "start_position");
   const Status bad_weights = ch->set_weights(0, w);
   ASSERT_FALSE(bad_weights);

@@ -108,5 +108,37 @@ TEST(TwoBoneIk, DegenerateChainsAreLeftAlone) {
   EXPECT_EQ(n.hip.w, 1.0f);
 }
 
+// A knee range the target's angle lies outside stops the knee at the bound;
+// the hip still turns the leg onto the target's direction, and the solution
+// says the angle it took. Inside the range the solution is the free one.
+TEST(TwoBoneIk, AKneeRangeStopsTheKneeAtItsBound) {
+  const TwoBoneChain leg = bent_leg(0.6f);
+  const Vec3 hinge{-1.0f, 0.0f, 0.0f};
+  const Vec3 target{0.0f, -0.6f, 0.25f};
+  const TwoBoneSolution free = solve_two_bone_ik(leg, target, hinge);
+  auto angle = [](const TwoBoneChain& c) {
+    const Vec3 up = c.hip - c.knee, down = c.ankle - c.knee;
+    return std::acos(std::clamp(dot(up, down) / (length(up) * length(down)), -1.0f, 1.0f));
+  };
+  const float free_angle = angle(apply(leg, free));
+  EXPECT_NEAR(free.knee_angle, free_angle, 1e-4f);
+  EXPECT_LT(length(apply(leg, free).ankle - target), 1e-4f);
+  const TwoBoneSolution same =
+      solve_two_bone_ik(leg, target, hinge, {free_angle - 0.1f, free_angle + 0.1f});
+  EXPECT_LT(length(apply(leg, same).ankle - apply(leg, free).ankle), 1e-5f);
+  for (const float bound : {free_angle - 0.2f, free_angle + 0.2f}) {
+    const KneeRange range = bound < free_angle ? KneeRange{0.0f, bound} : KneeRange{bound, 3.0f};
+    const TwoBoneSolution held = solve_two_bone_ik(leg, target, hinge, range);
+    const TwoBoneChain out = apply(leg, held);
+    EXPECT_NEAR(angle(out), bound, 1e-4f);
+    EXPECT_NEAR(held.knee_angle, bound, 1e-6f);
+    EXPECT_NEAR(length(out.ankle - out.hip), held.reach, 1e-4f);
+    // Short of the target or beyond it, but on the line from the hip to it.
+    const Vec3 along = normalize(target - leg.hip);
+    EXPECT_GT(dot(normalize(out.ankle - out.hip), along), 1.0f - 1e-5f);
+    EXPECT_GT(length(out.ankle - target), 0.02f);
+  }
+}
+
 }  // namespace
 }  // namespace fg::rt

@@ -95,6 +95,14 @@ struct CharacterOptions {
   float foot_release_halflife = 0.12f;  // [Units] seconds. [Limit] > 0, finite.
   float foot_plant_halflife = 0.04f;    // [Units] seconds. [Limit] > 0, finite.
   float foot_unlock_distance = 0.1f;    // [Units] asset heights. [Limit] > 0, finite.
+  // How fast the IK may turn a knee away from the blend's angle, or back to
+  // it: its turn of the knee changes by at most this much per second, so
+  // that a lock let go while the blend already bends the knee fast does not
+  // add its spring's turn to the blend's (a knee pop). Where the limit
+  // binds, the foot falls short of the lock for those frames.
+  // docs/foot_locking.md has the sweep. [Units] radians per second.
+  // [Limit] > 0, finite.
+  float foot_knee_rate = 0.75f;
   // World placement of the start: floor position (y ignored) and heading
   // (radians about +Y; 0 faces +Z). [Units] metres, radians. [Limit] finite.
   Vec3 start_position{};
@@ -422,6 +430,8 @@ class Character {
     bool armed = true;             // may plant at the next touch-down
     bool moves_later_leg = false;  // a later leg hangs below this hip
     Vec3 lock{}, last{}, offset{}, offset_velocity{};
+    // The IK's knee angle over the blend's last update (radians).
+    float knee_correction = 0.0f;
   };
   std::vector<Foot> feet_;
   // The joints from the root down to every leg's contact joint, each after

@@ -29,6 +29,19 @@ struct TwoBoneSolution {
   Quat knee = quat_identity();
   Vec3 ankle{};        // where the ankle ends up (the target, when reachable)
   float reach = 0.0f;  // hip-to-ankle distance used, metres
+  // The knee's angle between thigh and shin after the solution (pi: straight),
+  // radians; the chain's own when degenerate.
+  float knee_angle = 0.0f;
+};
+
+// Bounds on the knee's angle between thigh and shin (radians, pi: straight)
+// the solution may take: a caller that limits how fast the IK may change
+// the knee gives the range around its last angle. Where the target needs an
+// angle outside it, the knee stops at the bound and the hip still swings the
+// leg onto the target's direction (the ankle then falls short or beyond).
+struct KneeRange {
+  float least = 0.0f;
+  float most = 3.14159265f;
 };
 
 // Fraction of the leg's length over which the reach is softened (see the
@@ -46,6 +59,8 @@ inline constexpr float kLeastSoftReach = 0.005f;
 // angle's sine above 0.1) the knee turns in the leg's own plane; a leg
 // nearly straight, or bent backwards, turns about the hinge, so the knee
 // never folds the wrong way when the blend straightens it.
-TwoBoneSolution solve_two_bone_ik(const TwoBoneChain& chain, Vec3 target, Vec3 hinge_axis);
+// `knee`: the range the knee's angle is kept in (default: any).
+TwoBoneSolution solve_two_bone_ik(const TwoBoneChain& chain, Vec3 target, Vec3 hinge_axis,
+                                  KneeRange knee = {});
 
 }  // namespace fg::rt
