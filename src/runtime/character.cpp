@@ -1112,15 +1112,14 @@ void Character::lock_feet(float dt) {
     // Planted, the foot is the lock plus the decaying glide (the offset then
     // counts from the lock); free, the blend plus the release offset.
     const Vec3 shown = foot.planted ? foot.lock + foot.offset : blend + foot.offset;
-    // A released foot back on the blend within a millimetre (and slow) is
-    // the blend's again: no IK until its next touch-down.
     // The IK moves the knee away from the blend's angle, and back to it, at
     // most foot_knee_rate: a released foot's spring catching up with a
     // blend that already bends the knee fast would otherwise add its own
-    // turn to the blend's. The foot is the blend's again only once the
-    // knee is too.
+    // turn to the blend's.
     const float most_turn = options_.foot_knee_rate * dt;
     const bool knee_free = std::fabs(foot.knee_correction) <= most_turn;
+    // A released foot back on the blend within a millimetre (and slow), its
+    // knee too, is the blend's again: no IK until its next touch-down.
     if (!foot.planted && knee_free && length(foot.offset) < kSettled * a.height() &&
         length(foot.offset_velocity) < kSettled * a.height() * y_free) {
       foot.offset = foot.offset_velocity = Vec3{};
