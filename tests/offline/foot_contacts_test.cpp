@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -26,6 +27,38 @@ namespace fg {
 namespace {
 
 std::string name(const Skeleton& s, int j) { return s.names[static_cast<std::size_t>(j)]; }
+
+// A folder of ../shared/mocap built at 30 fps as `fatgraph build` builds it
+// (with the request's other settings) and compiled.
+struct CompiledFolder {
+  BuiltProject built;
+  rt::Asset asset;
+};
+Result<CompiledFolder> build_folder(const std::string& folder, BuildRequest request = {}) {
+  request.files = expand_motion_inputs({test::mocap_dir() + "/" + folder});
+  request.import.fps = 30.0;
+  auto built = build_project(request);
+  if (!built) return built.error();
+  auto asset = compile_project(built->project, built->clips, built->features);
+  if (!asset) return asset.error();
+  return CompiledFolder{std::move(*built), std::move(*asset)};
+}
+
+// 60 s of random weights at hubs, with foot locking and without.
+struct LockedAndFree {
+  Synthesis on, off;
+};
+Result<LockedAndFree> synthesize_both(const rt::Asset& asset, std::uint64_t seed) {
+  SynthesisOptions o;
+  o.seconds = 60.0;
+  o.seed = seed;
+  auto on = synthesize(asset, {}, o);
+  if (!on) return on.error();
+  o.character.foot_locking = false;
+  auto off = synthesize(asset, {}, o);
+  if (!off) return off.error();
+  return LockedAndFree{std::move(*on), std::move(*off)};
+}
 
 TEST(FootContacts, TheSyntheticWalkHasTwoLegsThatTakeTurns) {
   const test::CompiledCorpus c = test::synthetic_walk_asset();
@@ -146,27 +179,18 @@ TEST(FootContacts, RealWalkWithLockingPlantsFeetWithoutKneePops) {
 TEST(FootContacts, FeetCarriedAcrossAHubAreNotHeldAgainstTheBlend) {
   FG_REQUIRE_MOCAP();
   BuildRequest request;
-  request.files = expand_motion_inputs({test::mocap_dir() + "/sneak/hdm05"});
-  ASSERT_GE(request.files.size(), 10u);
-  request.import.fps = 30.0;
   request.pose_threshold = 0.11;
-  auto built = build_project(request);
-  ASSERT_TRUE(built) << built.error().to_string();
-  auto asset = compile_project(built->project, built->clips, built->features);
-  ASSERT_TRUE(asset) << asset.error().to_string();
-  ASSERT_EQ(asset->legs().size(), 2u);
-  SynthesisOptions o;
-  o.seconds = 60.0;
-  o.seed = 1;
-  auto on = synthesize(*asset, {}, o);
-  o.character.foot_locking = false;
-  auto off = synthesize(*asset, {}, o);
-  ASSERT_TRUE(on && off);
-  const std::vector<double> knee_on = knee_angle_steps(on->motion),
-                            knee_off = knee_angle_steps(off->motion);
+  auto c = build_folder("sneak/hdm05", request);
+  ASSERT_TRUE(c) << c.error().to_string();
+  ASSERT_GE(c->built.clips.size(), 10u);
+  ASSERT_EQ(c->asset.legs().size(), 2u);
+  auto runs = synthesize_both(c->asset, 1);
+  ASSERT_TRUE(runs) << runs.error().to_string();
+  const Motion &on = runs->on.motion, &off = runs->off.motion;
+  const std::vector<double> knee_on = knee_angle_steps(on), knee_off = knee_angle_steps(off);
   const double on_max = quantile(knee_on, 1.0), off_max = quantile(knee_off, 1.0);
-  const double skate_on = measure_quality(on->motion).foot_skating,
-               skate_off = measure_quality(off->motion).foot_skating;
+  const double skate_on = measure_quality(on).foot_skating,
+               skate_off = measure_quality(off).foot_skating;
   std::printf(
       "sneaking: knee step max %.3f with locking, %.3f without; skating %.4f with, %.4f "
       "without (heights/s)\n",
@@ -184,27 +208,19 @@ TEST(FootContacts, FeetCarriedAcrossAHubAreNotHeldAgainstTheBlend) {
 // once its release has brought it back near the blend.
 TEST(FootContacts, AStandingFootTornFromItsLockIsLockedAgain) {
   FG_REQUIRE_MOCAP();
-  BuildRequest request;
-  request.files = expand_motion_inputs({test::mocap_dir() + "/batting/cmu_cgspeed"});
-  ASSERT_EQ(request.files.size(), 1u);
-  request.import.fps = 30.0;
-  auto built = build_project(request);
-  ASSERT_TRUE(built) << built.error().to_string();
-  auto asset = compile_project(built->project, built->clips, built->features);
-  ASSERT_TRUE(asset) << asset.error().to_string();
-  ASSERT_EQ(asset->legs().size(), 2u);
-  SynthesisOptions o;
-  o.seconds = 60.0;
-  o.seed = 1;
-  auto on = synthesize(*asset, {}, o);
-  o.character.foot_locking = false;
-  auto off = synthesize(*asset, {}, o);
-  ASSERT_TRUE(on && off);
-  const double take = measure_quality(built->clips[0]).foot_skating;
-  const double skate_on = measure_quality(on->motion).foot_skating,
-               skate_off = measure_quality(off->motion).foot_skating;
-  const double knee_on = quantile(knee_angle_steps(on->motion), 1.0),
-               knee_take = quantile(knee_angle_steps(built->clips[0]), 0.999);
+  auto c = build_folder("batting/cmu_cgspeed");
+  ASSERT_TRUE(c) << c.error().to_string();
+  ASSERT_EQ(c->built.clips.size(), 1u);
+  ASSERT_EQ(c->asset.legs().size(), 2u);
+  auto runs = synthesize_both(c->asset, 1);
+  ASSERT_TRUE(runs) << runs.error().to_string();
+  const Motion &on = runs->on.motion, &off = runs->off.motion;
+  const std::vector<Motion>& takes = c->built.clips;
+  const double take = measure_quality(takes[0]).foot_skating;
+  const double skate_on = measure_quality(on).foot_skating,
+               skate_off = measure_quality(off).foot_skating;
+  const double knee_on = quantile(knee_angle_steps(on), 1.0),
+               knee_take = quantile(knee_angle_steps(takes[0]), 0.999);
   std::printf(
       "batter: skating %.4f with locking (%.2fx the take's), %.4f without (%.2fx); knee step "
       "max %.3f vs the take's p99.9 %.3f rad\n",
@@ -226,32 +242,24 @@ TEST(FootContacts, ALetGoFootDoesNotAddItsSpringToTheKnee) {
        {std::pair{"walk/cmu16_snu_retarget", BuildProfile::kGeneral},
         std::pair{"kicks/cmu_cgspeed", BuildProfile::kKicks}}) {
     BuildRequest request;
-    request.files = expand_motion_inputs({test::mocap_dir() + "/" + folder});
-    ASSERT_GE(request.files.size(), 2u) << folder;
-    request.import.fps = 30.0;
     request.profile = profile;
-    auto built = build_project(request);
-    ASSERT_TRUE(built) << built.error().to_string();
-    auto asset = compile_project(built->project, built->clips, built->features);
-    ASSERT_TRUE(asset) << asset.error().to_string();
-    ASSERT_EQ(asset->legs().size(), 2u) << folder;
+    auto c = build_folder(folder, request);
+    ASSERT_TRUE(c) << c.error().to_string();
+    ASSERT_GE(c->built.clips.size(), 2u) << folder;
+    ASSERT_EQ(c->asset.legs().size(), 2u) << folder;
     std::vector<double> takes;
-    for (const Motion& clip : built->clips) {
+    for (const Motion& clip : c->built.clips) {
       const std::vector<double> k = knee_angle_steps(clip);
       takes.insert(takes.end(), k.begin(), k.end());
     }
     const double take_p999 = quantile(takes, 0.999);
     double worst = 0.0, worst_free = 0.0;
     for (const std::uint64_t seed : {1u, 2u, 3u}) {
-      SynthesisOptions o;
-      o.seconds = 60.0;
-      o.seed = seed;
-      auto on = synthesize(*asset, {}, o);
-      o.character.foot_locking = false;
-      auto off = synthesize(*asset, {}, o);
-      ASSERT_TRUE(on && off);
-      worst = std::max(worst, quantile(knee_angle_steps(on->motion), 1.0));
-      worst_free = std::max(worst_free, quantile(knee_angle_steps(off->motion), 1.0));
+      auto runs = synthesize_both(c->asset, seed);
+      ASSERT_TRUE(runs) << runs.error().to_string();
+      const Motion &on = runs->on.motion, &off = runs->off.motion;
+      worst = std::max(worst, quantile(knee_angle_steps(on), 1.0));
+      worst_free = std::max(worst_free, quantile(knee_angle_steps(off), 1.0));
     }
     std::printf("%s: knee step max %.3f with locking, %.3f without, takes' p99.9 %.3f rad\n",
                 folder, worst, worst_free, take_p999);

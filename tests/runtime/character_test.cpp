@@ -217,6 +217,27 @@ TEST(Character, NothingIsAllocatedPerFrame) {
 // touched down (the IK holds it within millimetres) where the blend's own
 // foot slides, releases return the foot without a jump, and the root is the
 // same with locking on or off.
+// Random mixes of fat edge 0 for two characters that play the same edges
+// (one locking its feet, one not): a fresh mix at the first frame and
+// whenever a new edge starts, member f % members always in it.
+class SharedRandomMixes {
+ public:
+  SharedRandomMixes(int members, unsigned seed)
+      : w_(static_cast<std::size_t>(members), 0.0f), rng_(seed) {}
+  bool update(int f, Character& a, Character& b) {
+    if (a.edges_started() == b.edges_started() && f != 0) return true;
+    for (float& x : w_) x = u_(rng_) < 0.3f ? u_(rng_) : 0.0f;
+    w_[static_cast<std::size_t>(f) % w_.size()] = 1.0f;
+    return static_cast<bool>(a.set_weights_at_next_start(0, w_)) &&
+           static_cast<bool>(b.set_weights_at_next_start(0, w_));
+  }
+
+ private:
+  std::vector<float> w_;
+  std::mt19937 rng_;
+  std::uniform_real_distribution<float> u_{0.0f, 1.0f};
+};
+
 TEST(Character, PlantedFeetStayPutAndLetGoSmoothly) {
   const Asset& a = walk().asset;
   ASSERT_EQ(a.legs().size(), 2u);
@@ -226,21 +247,14 @@ TEST(Character, PlantedFeetStayPutAndLetGoSmoothly) {
   auto free = Character::create(a, off);
   ASSERT_TRUE(locked && free);
   const int members = a.fat_edges()[0].member_count;
-  std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  SharedRandomMixes mixes(members, 7);
   int planted_frames = 0, plants = 0;
   float worst_hold = 0.0f, worst_jump = 0.0f;
   std::vector<int> planted_for(a.legs().size(), 0);
   std::vector<Vec3> last(a.legs().size()), last_free(a.legs().size());
   double free_slide = 0.0, locked_slide = 0.0;
   for (int f = 0; f < 1800; ++f) {
-    if (locked->edges_started() != free->edges_started() || f == 0) {
-      for (float& x : w) x = u(rng) < 0.3f ? u(rng) : 0.0f;
-      w[static_cast<std::size_t>(f % members)] = 1.0f;
-      ASSERT_TRUE(locked->set_weights_at_next_start(0, w));
-      ASSERT_TRUE(free->set_weights_at_next_start(0, w));
-    }
+    ASSERT_TRUE(mixes.update(f, *locked, *free));
     locked->update(1.0f / 30.0f);
     free->update(1.0f / 30.0f);
     const std::span<const Transform> g = locked->forward_kinematics();
@@ -357,19 +371,12 @@ TEST(Character, FootLockingTurnsTheKneeNoFasterThanItsRate) {
     auto locked = Character::create(a, on);
     auto free = Character::create(a, off);
     ASSERT_TRUE(locked && free);
-    std::vector<float> w(static_cast<std::size_t>(members), 0.0f);
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    SharedRandomMixes mixes(members, 11);
     const float dt = 1.0f / 30.0f;
     float worst = 0.0f, largest = 0.0f;
     std::array<float, 2> last{};
     for (int f = 0; f < 900; ++f) {
-      if (locked->edges_started() != free->edges_started() || f == 0) {
-        for (float& x : w) x = u(rng) < 0.3f ? u(rng) : 0.0f;
-        w[static_cast<std::size_t>(f % members)] = 1.0f;
-        ASSERT_TRUE(locked->set_weights_at_next_start(0, w));
-        ASSERT_TRUE(free->set_weights_at_next_start(0, w));
-      }
+      ASSERT_TRUE(mixes.update(f, *locked, *free));
       locked->update(dt);
       free->update(dt);
       const std::span<const Transform> g = locked->forward_kinematics();
