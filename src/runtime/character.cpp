@@ -87,6 +87,12 @@ FG_SIMD_CLONES void apply_offsets(const float* __restrict raw, const float* __re
 inline Vec3 get3(const std::vector<float>& b, std::size_t stride, std::size_t j) {
   return {b[j], b[stride + j], b[2 * stride + j]};
 }
+inline void soa_set(std::vector<float>& b, std::size_t stride, std::size_t j, Quat q) {
+  b[j] = q.w;
+  b[stride + j] = q.x;
+  b[2 * stride + j] = q.y;
+  b[3 * stride + j] = q.z;
+}
 inline void set3(std::vector<float>& b, std::size_t stride, std::size_t j, Vec3 v) {
   b[j] = v.x;
   b[stride + j] = v.y;
@@ -110,6 +116,16 @@ PlanePoint floor_to_plane(const ParameterSpace& space, Vec3 position, PlanePoint
 // Plays of the root's path a target resolution may take to correct its aim
 // (each costs the edge's reference frames times its non-zero members).
 constexpr int kTargetRefinements = 6;
+
+// Target resolutions a hub's foot anchor may take (each resolution moves the
+// anchor, which moves the aim); the anchor has settled once a resolution
+// moves it less than kAnchorSettled times the height.
+constexpr int kAnchorRefinements = 3;
+constexpr float kAnchorSettled = 1e-3f;
+// Heights per second: the fastest a foot may move relative to the root
+// and still count as standing for the anchor's velocity (the contact speed
+// of offline/motion_quality.h's skating measure, about 0.85 m/s).
+constexpr float kStandingFootSpeed = 0.5f;
 
 // The longest glide of a foot that touches down moving (times the height).
 constexpr float kMostGlide = 0.03f;
@@ -202,6 +218,10 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.aim_weights_.assign(members, 0.0f);
   c.member_turn_.assign(members, 0.0f);
   c.feet_.resize(asset.legs().size());
+  c.hub_feet_.resize(4 * asset.legs().size());
+  c.hub_contacts_.resize(asset.legs().size());
+  c.hub_shown_.assign(4 * c.stride_, 0.0f);
+  c.hub_velocity_.assign(3 * c.stride_, 0.0f);
   for (const Leg& leg : asset.legs()) {
     // Root first, then down each leg: the path from the root to the contact
     // joint, less the joints an earlier leg already listed.
@@ -221,10 +241,10 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   for (std::size_t k = 0; k < asset.fat_edges().size(); ++k)
     c.spaces_[k] = find_parameter_space(asset, static_cast<int>(k));
 
-  c.start_edge(options.start_edge >= 0
-                   ? options.start_edge
-                   : c.default_action_[static_cast<std::size_t>(options.start_hub)],
-               false);
+  c.announce_edge(c.start_edge(options.start_edge >= 0
+                                   ? options.start_edge
+                                   : c.default_action_[static_cast<std::size_t>(options.start_hub)],
+                               false));
   // Seed the power iteration with the reference member's first frame.
   const Segment& ref = asset.reference_segment(c.edge_);
   const float* first = asset.frame_rotations(ref.first_frame);
@@ -499,7 +519,7 @@ Result<TargetReport> Character::aim_at(Vec3 world_point, const Vec3* then, bool 
       return Error{"", 0, "fat edge " + std::to_string(edge_) + " has no parameter space to aim",
                    ErrorCode::kInvalidArgument};
     target_report_ =
-        resolve_target(edge_, world_point, edge_start_position_, edge_start_heading_, then);
+        resolve_target(edge_, world_point, edge_path_start_, edge_start_heading_, then);
     apply_control(target_report_.u, target_report_.v);
     rebuild_active();
     return target_report_;
@@ -535,7 +555,7 @@ void Character::predicted_edge_end(Vec3& position, float& heading) const {
   // Integrated as update() does, a reference frame at a time (one step over
   // the whole edge would blend the members' end points, which misses when
   // they turn differently).
-  position = root_position_;
+  position = root_position_ + anchor_move_by_edge_end();
   heading = heading_;
   for (float t = time_; t < static_cast<float>(ref_last_);) {
     const float next = std::min(std::floor(t) + 1.0f, static_cast<float>(ref_last_));
@@ -572,7 +592,7 @@ void Character::rebuild_active() {
   }
 }
 
-void Character::start_edge(int fat_edge, bool transition) {
+Character::EdgeStart Character::start_edge(int fat_edge, bool transition) {
   if (transition)
     ++edges_started_;
   else
@@ -587,6 +607,7 @@ void Character::start_edge(int fat_edge, bool transition) {
                 weights_.begin() + e.first_member);
   }
   edge_start_position_ = {root_position_.x, 0.0f, root_position_.z};
+  edge_path_start_ = edge_start_position_;  // until a hub's anchor moves it
   edge_start_heading_ = heading_;
   const ParameterSpace* space = spaces_[static_cast<std::size_t>(edge_)];
   bool resolved = false, clamped = false;
@@ -609,7 +630,10 @@ void Character::start_edge(int fat_edge, bool transition) {
   std::fill(weight_speed_.begin(), weight_speed_.end(), 0.0f);
   rebuild_active();
   edge_start_clock_ = clock_;
+  return {resolved, clamped, clamped_by};
+}
 
+void Character::announce_edge(const EdgeStart& start) {
   Event& started = raise(EventType::kEdgeStarted, edge_, hub());
   started.member_count = static_cast<int>(active_.size());
   // The heaviest kEventMembers, heaviest first (selection: the count is small).
@@ -628,18 +652,18 @@ void Character::start_edge(int fat_edge, bool transition) {
     started.weights[static_cast<std::size_t>(slot)] =
         active_weight_[static_cast<std::size_t>(best)];
   }
-  if (resolved) {
+  if (start.resolved) {
     Event& e = raise(EventType::kTargetResolved, edge_, hub());
     e.u = target_report_.u;
     e.v = target_report_.v;
     e.outside = target_report_.outside;
     e.expected = target_report_.expected;
   }
-  if (clamped) {
+  if (start.clamped) {
     Event& e = raise(EventType::kControlClamped, edge_, hub());
     e.u = control_u_;
     e.v = control_v_;
-    e.outside = clamped_by;
+    e.outside = start.clamped_by;
   }
 }
 
@@ -808,6 +832,9 @@ void Character::decay_offsets(float dt) {
     std::fill(offset_.begin(), offset_.end(), 0.0f);
     std::fill(offset_velocity_.begin(), offset_velocity_.end(), 0.0f);
     height_offset_ = height_offset_velocity_ = 0.0f;
+    root_position_.x += anchor_left_.x;
+    root_position_.z += anchor_left_.z;
+    anchor_left_ = anchor_velocity_ = Vec3{};
     return;
   }
   // Critically damped spring towards 0 with half-life h (exact step):
@@ -819,6 +846,13 @@ void Character::decay_offsets(float dt) {
   const float jh = height_offset_velocity_ + height_offset_ * y;
   height_offset_ = (height_offset_ + jh * dt) * e;
   height_offset_velocity_ = (height_offset_velocity_ - jh * (y * dt)) * e;
+  // The root makes the part of the anchor's move the feet's offset gave up.
+  const Vec3 ja = anchor_velocity_ + anchor_left_ * y;
+  const Vec3 left = (anchor_left_ + ja * dt) * e;
+  anchor_velocity_ = (anchor_velocity_ - ja * (y * dt)) * e;
+  root_position_.x += anchor_left_.x - left.x;
+  root_position_.z += anchor_left_.z - left.z;
+  anchor_left_ = left;
 }
 
 void Character::follow_control(float dt) {
@@ -865,34 +899,135 @@ void Character::transition() {
   }
   const bool inertialize = options_.inertialization_halflife > 0.0f;
   if (!inertialize) {
-    start_edge(next, true);
+    announce_edge(start_edge(next, true));
     return;
   }
-  // The outgoing edge at its end and half a frame before, the incoming one
-  // at its start and half a frame after: the poses and velocities at the hub.
+  // The outgoing edge at its end and half a frame before: the pose and
+  // velocity at the hub, with the old offset on them (what the hub shows).
   const float step_s = 0.5f / static_cast<float>(asset_->fps());
-  float h_a = 0.0f, h_a0 = 0.0f, h_b = 0.0f, h_b1 = 0.0f;
+  float h_a = 0.0f, h_a0 = 0.0f;
   const float back = std::min(0.5f * reference_rate(), static_cast<float>(ref_last_));
   blend_pose(static_cast<float>(ref_last_), raw_.data(), scratch_a_.data(), h_a, 2);
   blend_pose(static_cast<float>(ref_last_) - back, scratch_a_.data(), scratch_b_.data(), h_a0, 2);
-  start_edge(next, true);
-  const float ahead = std::min(0.5f * reference_rate(), static_cast<float>(ref_last_));
-  blend_pose(0.0f, scratch_a_.data(), raw_.data(), h_b, 4);
-  blend_pose(ahead, raw_.data(), scratch_c_.data(), h_b1, 2);
+  const bool had_offsets = offset_time_left_ > 0.0f;
   for (std::size_t j = 0; j < rotations_.size(); ++j) {
     const Quat a_end = soa_get(scratch_a_, stride_, j);
-    const Quat b_start = soa_get(raw_, stride_, j);
-    // Pose the character shows at the hub: the old offset on the old blend.
-    const Quat shown =
-        offset_time_left_ > 0.0f ? quat_exp_fast(get3(offset_, stride_, j)) * a_end : a_end;
     const Vec3 w_a = rotation_vector(a_end * conjugate(soa_get(scratch_b_, stride_, j))) / step_s;
-    const Vec3 w_b = rotation_vector(soa_get(scratch_c_, stride_, j) * conjugate(b_start)) / step_s;
-    set3(offset_, stride_, j, rotation_vector(shown * conjugate(b_start)));
-    set3(offset_velocity_, stride_, j, get3(offset_velocity_, stride_, j) + w_a - w_b);
+    soa_set(hub_shown_, stride_, j,
+            had_offsets ? quat_exp_fast(get3(offset_, stride_, j)) * a_end : a_end);
+    set3(hub_velocity_, stride_, j, get3(offset_velocity_, stride_, j) + w_a);
   }
-  height_offset_ = height_offset_ + h_a - h_b;
-  height_offset_velocity_ += (h_a - h_a0) / step_s - (h_b1 - h_b) / step_s;
+  HubState hub;
+  hub.step_s = step_s;
+  hub.height = h_a + height_offset_;
+  hub.height_velocity = height_offset_velocity_ + (h_a - h_a0) / step_s;
+  hub.anchor_velocity = anchor_velocity_;
+  const bool anchor = options_.anchor_feet_at_hubs && !feet_.empty();
+  if (anchor) {
+    // The feet where the hub shows them, and the old blend's foot velocities.
+    const std::size_t legs = feet_.size();
+    pose_feet(hub_shown_, false, hub_feet_.data());
+    pose_feet(scratch_a_, false, hub_feet_.data() + 2 * legs);
+    pose_feet(scratch_b_, false, hub_feet_.data() + 3 * legs);
+    for (std::size_t l = 0; l < legs; ++l)
+      hub_feet_[legs + l] = (hub_feet_[2 * legs + l] - hub_feet_[3 * legs + l]) / step_s;
+  }
   offset_time_left_ = kOffsetLifeHalflives * options_.inertialization_halflife;
+  const EdgeStart started = start_edge(next, true);
+  settle_hub(hub, anchor);
+  const Vec3 floor{root_position_.x, 0.0f, root_position_.z};
+  if (anchor && started.resolved) {
+    // The target was resolved from where the root stands, but the edge's
+    // path starts the anchor's move away: resolved again from there, whose
+    // weights move the anchor a little, until it stays put.
+    Vec3 used{};
+    for (int k = 0; k < kAnchorRefinements; ++k) {
+      used = anchor_move_by_edge_end();
+      edge_path_start_ = floor + used;
+      target_report_ = resolve_target(edge_, target_, edge_path_start_, edge_start_heading_,
+                                      target_has_then_ ? &target_then_ : nullptr);
+      apply_control(target_report_.u, target_report_.v);
+      rebuild_active();
+      settle_hub(hub, anchor);
+      if (length(anchor_move_by_edge_end() - used) < kAnchorSettled * asset_->height()) break;
+    }
+    // Where the played root will end: the last anchor, not the one aimed with.
+    target_report_.expected = target_report_.expected + (anchor_move_by_edge_end() - used);
+  }
+  edge_path_start_ = floor + anchor_move_by_edge_end();
+  announce_edge(started);
+}
+
+Vec3 Character::anchor_move_by_edge_end() const {
+  if (anchor_left_.x == 0.0f && anchor_left_.z == 0.0f && anchor_velocity_.x == 0.0f &&
+      anchor_velocity_.z == 0.0f)
+    return {};
+  // The edge's remaining play time (output seconds), piece by piece.
+  float frames = 0.0f;
+  for (float t = time_; t < static_cast<float>(ref_last_);) {
+    const int r = std::min(static_cast<int>(t), ref_last_ - 1);
+    const float next = static_cast<float>(r + 1);
+    frames += (next - t) / rate_on_piece(r);
+    t = next;
+  }
+  const float seconds = frames / static_cast<float>(asset_->fps());
+  // What the spring (decay_offsets()) still holds then; nothing once the
+  // offsets' life is over.
+  if (seconds >= offset_time_left_) return anchor_left_;
+  const float y = 2.0f * 0.69314718f / options_.inertialization_halflife;
+  const Vec3 held =
+      (anchor_left_ + (anchor_velocity_ + anchor_left_ * y) * seconds) * std::exp(-y * seconds);
+  return anchor_left_ - held;
+}
+
+void Character::settle_hub(const HubState& hub, bool anchor) {
+  // The incoming edge at its start and half a frame after: its pose and
+  // velocity at the hub, which the offsets take the hub's shown ones to.
+  float h_b = 0.0f, h_b1 = 0.0f;
+  blend_pose(0.0f, scratch_a_.data(), raw_.data(), h_b, 4);
+  if (anchor) blended_contacts(hub_contacts_.data());
+  const float ahead = std::min(0.5f * reference_rate(), static_cast<float>(ref_last_));
+  blend_pose(ahead, raw_.data(), scratch_c_.data(), h_b1, 2);
+  for (std::size_t j = 0; j < rotations_.size(); ++j) {
+    const Quat b_start = soa_get(raw_, stride_, j);
+    const Vec3 w_b =
+        rotation_vector(soa_get(scratch_c_, stride_, j) * conjugate(b_start)) / hub.step_s;
+    set3(offset_, stride_, j,
+         rotation_vector(soa_get(hub_shown_, stride_, j) * conjugate(b_start)));
+    set3(offset_velocity_, stride_, j, get3(hub_velocity_, stride_, j) - w_b);
+  }
+  height_offset_ = hub.height - h_b;
+  height_offset_velocity_ = hub.height_velocity - (h_b1 - h_b) / hub.step_s;
+  if (!anchor) return;
+  // The move that keeps the planted feet where the hub shows them: each
+  // leg's difference between the shown foot and the new blend's, weighted
+  // by its contact label (averaged where two feet stand); its velocity is
+  // the two blends' foot velocities' difference, which the offsets carry.
+  const std::size_t legs = feet_.size();
+  const Vec3* shown = hub_feet_.data();
+  const Vec3* shown_velocity = shown + legs;
+  Vec3* start = hub_feet_.data() + 2 * legs;
+  Vec3* after = start + legs;
+  pose_feet(raw_, false, start);
+  pose_feet(scratch_c_, false, after);
+  Vec3 d{}, v{};
+  float weight = 0.0f;
+  for (std::size_t l = 0; l < legs; ++l) {
+    const float c = std::clamp(hub_contacts_[l], 0.0f, 1.0f);
+    d = d + (shown[l] - start[l]) * c;
+    // Two blends' standing feet differ in velocity by their roots' speeds;
+    // a larger difference is a foot labelled planted that moves (a hub
+    // while it rolls off), whose velocity the root must not take over.
+    const Vec3 dv = shown_velocity[l] - (after[l] - start[l]) / hub.step_s;
+    if (length(dv) <= kStandingFootSpeed * asset_->height()) v = v + dv * c;
+    weight += c;
+  }
+  const float share = 1.0f / std::max(weight, 1.0f);
+  // The old anchor's remaining move is in the shown feet already (the new
+  // offsets take over the old ones): the root owes only the new one, and
+  // carries on the old one's velocity as the offsets carry theirs.
+  anchor_left_ = Vec3{d.x * share, 0.0f, d.z * share};
+  anchor_velocity_ = hub.anchor_velocity + Vec3{v.x * share, 0.0f, v.z * share};
 }
 
 void Character::update(float dt) {
@@ -985,7 +1120,10 @@ Status Character::set_root(Vec3 floor_position, float heading) {
     foot.offset = rotate(yaw, foot.offset);
     foot.offset_velocity = rotate(yaw, foot.offset_velocity);
   }
+  anchor_left_ = rotate(yaw, anchor_left_);
+  anchor_velocity_ = rotate(yaw, anchor_velocity_);
   edge_start_position_ = place(edge_start_position_);
+  edge_path_start_ = place(edge_path_start_);
   edge_start_heading_ = wrap_angle(edge_start_heading_ + turn);
   target_report_.expected = place(target_report_.expected);
   root_position_ = {to.x, root_position_.y, to.z};
@@ -1001,6 +1139,36 @@ void Character::leg_globals() {
     globals_[u] = j == 0 ? Transform{rotations_[0], root_position_}
                          : detail::compose(globals_[static_cast<std::size_t>(s.parents[u])],
                                            rotations_[u], s.offsets[u]);
+  }
+}
+
+void Character::blended_contacts(float* out) const {
+  const Asset& a = *asset_;
+  const std::size_t legs = feet_.size();
+  for (std::size_t l = 0; l < legs; ++l) {
+    float c = 0.0f;
+    for (std::size_t k = 0; k < active_.size(); ++k) {
+      const std::size_t f = static_cast<std::size_t>(sample_frame_[k]) * legs + l;
+      const float c0 = a.contacts()[f], c1 = a.contacts()[f + legs];
+      c += active_weight_[k] * (c0 + sample_fraction_[k] * (c1 - c0));
+    }
+    out[l] = c;
+  }
+}
+
+void Character::pose_feet(const std::vector<float>& pose, bool with_offsets, Vec3* out) {
+  // rotations_ and globals_ are scratch here: update() sets both afresh
+  // after the transition that calls this.
+  for (std::int32_t j : ik_joints_) {
+    const auto u = static_cast<std::size_t>(j);
+    rotations_[u] = soa_get(pose, stride_, u);
+    if (with_offsets) rotations_[u] = quat_exp_fast(get3(offset_, stride_, u)) * rotations_[u];
+  }
+  rotations_[0] = yaw_rotation(heading_) * rotations_[0];
+  leg_globals();
+  for (std::size_t l = 0; l < feet_.size(); ++l) {
+    const Vec3 p = globals_[static_cast<std::size_t>(asset_->legs()[l].contact)].translation;
+    out[l] = Vec3{p.x, 0.0f, p.z};
   }
 }
 
@@ -1026,15 +1194,8 @@ void Character::lock_feet(float dt) {
   const Asset& a = *asset_;
   const std::size_t legs = feet_.size();
   // The blended labels, from the frames blend_pose() just sampled.
-  for (std::size_t l = 0; l < legs; ++l) {
-    float c = 0.0f;
-    for (std::size_t k = 0; k < active_.size(); ++k) {
-      const std::size_t f = static_cast<std::size_t>(sample_frame_[k]) * legs + l;
-      const float c0 = a.contacts()[f], c1 = a.contacts()[f + legs];
-      c += active_weight_[k] * (c0 + sample_fraction_[k] * (c1 - c0));
-    }
-    feet_[l].contact = c;
-  }
+  blended_contacts(hub_contacts_.data());
+  for (std::size_t l = 0; l < legs; ++l) feet_[l].contact = hub_contacts_[l];
   leg_globals();
   const float unlock = options_.foot_unlock_distance * a.height();
   // Two springs: the release's, and the touch-down glide's.

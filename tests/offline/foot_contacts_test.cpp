@@ -168,6 +168,41 @@ TEST(FootContacts, RealWalkWithLockingPlantsFeetWithoutKneePops) {
   EXPECT_LE(q_on.max_rotation_step, take.max_rotation_step);
 }
 
+// At a hub the inertialization offset keeps the old blend's pose and decays
+// to the new one's, which moves a planted foot relative to the root by the
+// two poses' difference: with the root following the blend alone, that foot
+// slid over the offset's life, and 144_03 skated 1.44 times its take without
+// locking. Anchored, the root makes that move instead (and targets and
+// predictions count it), so the foot stays where it stood.
+TEST(FootContacts, AnchoredHubsKeepPlantedFeetStillWithoutLocking) {
+  FG_REQUIRE_MOCAP();
+  const std::string file = test::mocap_dir() + "/walk/cmu_cgspeed/144_03.bvh";
+  auto m = import_motion(file, test::import_at_fps(30.0));
+  ASSERT_TRUE(m) << m.error().to_string();
+  const test::CompiledCorpus c = test::compile_clips({m->motion}, {file});
+  ASSERT_EQ(c.asset.legs().size(), 2u);
+  SynthesisOptions o;
+  o.seconds = 60.0;
+  o.seed = 5;
+  o.character.foot_locking = false;
+  auto anchored = synthesize(c.asset, {}, o);
+  o.character.anchor_feet_at_hubs = false;
+  auto loose = synthesize(c.asset, {}, o);
+  ASSERT_TRUE(anchored && loose);
+  const double take = measure_quality(m->motion).foot_skating;
+  const MotionQuality q_anchored = measure_quality(anchored->motion);
+  const MotionQuality q_loose = measure_quality(loose->motion);
+  std::printf(
+      "144_03 without locking: skating %.4f anchored (%.2fx the take's), %.4f not (%.2fx); "
+      "largest rotation step %.3f and %.3f rad\n",
+      q_anchored.foot_skating, q_anchored.foot_skating / take, q_loose.foot_skating,
+      q_loose.foot_skating / take, q_anchored.max_rotation_step, q_loose.max_rotation_step);
+  EXPECT_LE(q_anchored.foot_skating, 1.2 * take);
+  EXPECT_LE(q_anchored.foot_skating, 0.85 * q_loose.foot_skating);
+  // The pose is the same; only the root's floor path moves.
+  EXPECT_NEAR(q_anchored.max_rotation_step, q_loose.max_rotation_step, 1e-3);
+}
+
 // HDM05's sneaking, built as `bench quality` builds it (pose threshold
 // 0.11): its hubs join poses far apart, so for a few frames after a hub the
 // inertialized pose carries forward, at up to 3 m/s, a foot that the new

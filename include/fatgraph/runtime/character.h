@@ -103,6 +103,20 @@ struct CharacterOptions {
   // docs/foot_locking.md has the sweep. [Units] radians per second.
   // [Limit] > 0, finite.
   float foot_knee_rate = 0.75f;
+  // The feet anchored at hubs. At a hub the inertialization offset keeps
+  // the pose the old blend showed and decays towards the new blend's, so a
+  // foot planted in both moves, relative to the root, by the difference
+  // between the two poses' feet: with the root following the blend alone,
+  // that foot slides over the offset's life (the largest part of the
+  // skating foot locking has to remove). Anchored, the root instead moves
+  // along the floor by that difference (the planted feet's, weighted by
+  // their blended contact labels at the hub), on the offsets' own spring,
+  // so that the planted foot stays where it stood while the pose converges.
+  // The character then lands that difference away from where the blend's
+  // own displacement alone would put it; targets, predicted_edge_end() and
+  // the reports' `expected` include it. Assets without legs, and a
+  // half-life of 0, play without it. docs/quality.md has the measures.
+  bool anchor_feet_at_hubs = true;
   // World placement of the start: floor position (y ignored) and heading
   // (radians about +Y; 0 faces +Z). [Units] metres, radians. [Limit] finite.
   Vec3 start_position{};
@@ -336,7 +350,26 @@ class Character {
  private:
   Character() = default;
   struct Sample;  // a member's frame pair for one evaluation
-  void start_edge(int fat_edge, bool transition);
+  // What start_edge() decided, for the events announce_edge() raises.
+  struct EdgeStart {
+    bool resolved = false, clamped = false;
+    float clamped_by = 0.0f;
+  };
+  EdgeStart start_edge(int fat_edge, bool transition);
+  void announce_edge(const EdgeStart& start);
+  // The hub's shown pose is in hub_shown_ and its velocity in hub_velocity_;
+  // these are the rest, for settle_hub().
+  struct HubState {
+    float step_s = 0.0f;  // half a frame (seconds): the velocities' step
+    float height = 0.0f, height_velocity = 0.0f;
+    Vec3 anchor_velocity{};
+  };
+  // The new edge's start pose and the offsets (and the foot anchor) that
+  // take the hub's shown pose to it, for the weights now set.
+  void settle_hub(const HubState& hub, bool anchor);
+  // The part of the anchor's move the root will have made by the edge's end
+  // (the rest, if any, the next hub's anchor takes over).
+  Vec3 anchor_move_by_edge_end() const;
   void rebuild_active();
   // Checks the weights (set_weights' errors) and writes them normalised into
   // `into` (laid out like Asset::members) over the edge's range.
@@ -373,6 +406,12 @@ class Character {
   void decay_offsets(float dt);
   // Foot locking on the pose just blended (see CharacterOptions).
   void lock_feet(float dt);
+  // The blended contact label of every leg, from the frames blend_pose()
+  // sampled last.
+  void blended_contacts(float* out) const;
+  // Every leg's contact joint on the floor, the root placed where it is,
+  // for a structure-of-arrays pose (times exp(offset_) when with_offsets).
+  void pose_feet(const std::vector<float>& pose, bool with_offsets, Vec3* out);
   void leg_globals();  // globals_ of ik_joints_ from rotations_
   void follow_control(float dt);
   int next_edge() const;
@@ -417,6 +456,17 @@ class Character {
   std::vector<float> shown_;  // exp(offset) * blend, structure of arrays
   float height_offset_ = 0.0f, height_offset_velocity_ = 0.0f;
   float offset_time_left_ = 0.0f;
+  // The floor move the root still owes the hub's foot anchor (world, y = 0),
+  // on the offsets' spring, and its velocity (anchor_feet_at_hubs).
+  Vec3 anchor_left_{}, anchor_velocity_{};
+  // Where the current edge's blended root path starts: the edge's start
+  // position plus the part of its anchor's move made by the edge's end (the
+  // frame targets on this edge resolve in).
+  Vec3 edge_path_start_{};
+  std::vector<Vec3> hub_feet_;       // 4 per leg: shown, its velocity, scratch
+  std::vector<float> hub_shown_;     // the pose a hub shows (structure of arrays)
+  std::vector<float> hub_velocity_;  // its velocity (rotation vectors, like offset_)
+  std::vector<float> hub_contacts_;  // 1 per leg
 
   std::vector<Transform> globals_;
 
