@@ -120,7 +120,7 @@ constexpr int kTargetRefinements = 6;
 // Target resolutions a hub's foot anchor may take (each resolution moves the
 // anchor, which moves the aim); the anchor has settled once a resolution
 // moves it less than kAnchorSettled times the height.
-constexpr int kAnchorRefinements = 3;
+constexpr int kAnchorRefinements = 4;
 constexpr float kAnchorSettled = 1e-3f;
 // Heights per second: the fastest a foot may move relative to the root
 // and still count as standing for the anchor's velocity (the contact speed
@@ -219,7 +219,7 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.member_turn_.assign(members, 0.0f);
   c.feet_.resize(asset.legs().size());
   c.hub_feet_.resize(4 * asset.legs().size());
-  c.hub_contacts_.resize(asset.legs().size());
+  c.hub_contacts_.resize(2 * asset.legs().size());
   c.hub_shown_.assign(4 * c.stride_, 0.0f);
   c.hub_velocity_.assign(3 * c.stride_, 0.0f);
   for (const Leg& leg : asset.legs()) {
@@ -908,6 +908,8 @@ void Character::transition() {
   float h_a = 0.0f, h_a0 = 0.0f;
   const float back = std::min(0.5f * reference_rate(), static_cast<float>(ref_last_));
   blend_pose(static_cast<float>(ref_last_), raw_.data(), scratch_a_.data(), h_a, 2);
+  const bool anchor = options_.anchor_feet_at_hubs && !feet_.empty();
+  if (anchor) blended_contacts(hub_contacts_.data() + feet_.size());  // the old blend's
   blend_pose(static_cast<float>(ref_last_) - back, scratch_a_.data(), scratch_b_.data(), h_a0, 2);
   const bool had_offsets = offset_time_left_ > 0.0f;
   for (std::size_t j = 0; j < rotations_.size(); ++j) {
@@ -922,7 +924,6 @@ void Character::transition() {
   hub.height = h_a + height_offset_;
   hub.height_velocity = height_offset_velocity_ + (h_a - h_a0) / step_s;
   hub.anchor_velocity = anchor_velocity_;
-  const bool anchor = options_.anchor_feet_at_hubs && !feet_.empty();
   if (anchor) {
     // The feet where the hub shows them, and the old blend's foot velocities.
     const std::size_t legs = feet_.size();
@@ -940,19 +941,35 @@ void Character::transition() {
     // The target was resolved from where the root stands, but the edge's
     // path starts the anchor's move away: resolved again from there, whose
     // weights move the anchor a little, until it stays put.
-    Vec3 used{};
-    for (int k = 0; k < kAnchorRefinements; ++k) {
-      used = anchor_move_by_edge_end();
-      edge_path_start_ = floor + used;
+    auto aim_from = [&](Vec3 move) {
+      edge_path_start_ = floor + move;
       target_report_ = resolve_target(edge_, target_, edge_path_start_, edge_start_heading_,
                                       target_has_then_ ? &target_then_ : nullptr);
       apply_control(target_report_.u, target_report_.v);
       rebuild_active();
       settle_hub(hub, anchor);
-      if (length(anchor_move_by_edge_end() - used) < kAnchorSettled * asset_->height()) break;
+      return length(anchor_move_by_edge_end() - move);
+    };
+    // From the second resolution on, halfway to the new anchor: where the
+    // weights flip between two anchors, the plain fixed point cycles. The
+    // resolution whose anchor moved least is kept.
+    Vec3 used = anchor_move_by_edge_end(), best_used = used;
+    float best = INFINITY;
+    bool last_is_best = false;
+    for (int k = 0; k < kAnchorRefinements; ++k) {
+      const float miss = aim_from(used);
+      last_is_best = miss < best;
+      if (last_is_best) {
+        best = miss;
+        best_used = used;
+      }
+      if (miss < kAnchorSettled * asset_->height()) break;
+      const Vec3 got = anchor_move_by_edge_end();
+      used = k == 0 ? got : (used + got) * 0.5f;
     }
+    if (!last_is_best) aim_from(best_used);
     // Where the played root will end: the last anchor, not the one aimed with.
-    target_report_.expected = target_report_.expected + (anchor_move_by_edge_end() - used);
+    target_report_.expected = target_report_.expected + (anchor_move_by_edge_end() - best_used);
   }
   edge_path_start_ = floor + anchor_move_by_edge_end();
   announce_edge(started);
@@ -1001,8 +1018,11 @@ void Character::settle_hub(const HubState& hub, bool anchor) {
   if (!anchor) return;
   // The move that keeps the planted feet where the hub shows them: each
   // leg's difference between the shown foot and the new blend's, weighted
-  // by its contact label (averaged where two feet stand); its velocity is
-  // the two blends' foot velocities' difference, which the offsets carry.
+  // by the lesser of its contact labels in the two blends (averaged where
+  // two feet stand); its velocity is the two blends' foot velocities'
+  // difference, which the offsets carry. A foot the old blend still swings
+  // and the new one plants (the sneaking's hubs, 30 cm apart) is not
+  // anchored: holding it would glide the whole body back instead.
   const std::size_t legs = feet_.size();
   const Vec3* shown = hub_feet_.data();
   const Vec3* shown_velocity = shown + legs;
@@ -1013,7 +1033,7 @@ void Character::settle_hub(const HubState& hub, bool anchor) {
   Vec3 d{}, v{};
   float weight = 0.0f;
   for (std::size_t l = 0; l < legs; ++l) {
-    const float c = std::clamp(hub_contacts_[l], 0.0f, 1.0f);
+    const float c = std::clamp(std::min(hub_contacts_[l], hub_contacts_[legs + l]), 0.0f, 1.0f);
     d = d + (shown[l] - start[l]) * c;
     // Two blends' standing feet differ in velocity by their roots' speeds;
     // a larger difference is a foot labelled planted that moves (a hub

@@ -194,11 +194,15 @@ TEST(FootContacts, AnchoredHubsKeepPlantedFeetStillWithoutLocking) {
   const MotionQuality q_loose = measure_quality(loose->motion);
   std::printf(
       "144_03 without locking: skating %.4f anchored (%.2fx the take's), %.4f not (%.2fx); "
-      "largest rotation step %.3f and %.3f rad\n",
+      "largest rotation step %.3f and %.3f rad; root speed %.3f and %.3f m/s\n",
       q_anchored.foot_skating, q_anchored.foot_skating / take, q_loose.foot_skating,
-      q_loose.foot_skating / take, q_anchored.max_rotation_step, q_loose.max_rotation_step);
+      q_loose.foot_skating / take, q_anchored.max_rotation_step, q_loose.max_rotation_step,
+      q_anchored.root_speed_mean, q_loose.root_speed_mean);
   EXPECT_LE(q_anchored.foot_skating, 1.2 * take);
   EXPECT_LE(q_anchored.foot_skating, 0.85 * q_loose.foot_skating);
+  // The root makes the hub's small moves, it does not glide: its mean speed
+  // stays within 5% of the blend's own.
+  EXPECT_LE(q_anchored.root_speed_mean, 1.05 * q_loose.root_speed_mean);
   // The pose is the same; only the root's floor path moves.
   EXPECT_NEAR(q_anchored.max_rotation_step, q_loose.max_rotation_step, 1e-3);
 }

@@ -109,9 +109,10 @@ struct CharacterOptions {
   // between the two poses' feet: with the root following the blend alone,
   // that foot slides over the offset's life (the largest part of the
   // skating foot locking has to remove). Anchored, the root instead moves
-  // along the floor by that difference (the planted feet's, weighted by
-  // their blended contact labels at the hub), on the offsets' own spring,
-  // so that the planted foot stays where it stood while the pose converges.
+  // along the floor by that difference (the feet planted in both blends,
+  // weighted by the lesser of their blended contact labels at the hub), on
+  // the offsets' own spring, so that the planted foot stays where it stood
+  // while the pose converges.
   // The character then lands that difference away from where the blend's
   // own displacement alone would put it; targets, predicted_edge_end() and
   // the reports' `expected` include it. Assets without legs, and a
