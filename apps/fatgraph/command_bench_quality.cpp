@@ -252,6 +252,7 @@ Command add_bench_quality_command(CLI::App& bench) {
     float halflife = rt::CharacterOptions{}.inertialization_halflife;
     std::string timing = "durations";
     bool no_foot_locking = false;
+    bool no_foot_anchor = false;
     bool mirror = false;
     bool mirror_hubs = false;
   };
@@ -279,6 +280,9 @@ Command add_bench_quality_command(CLI::App& bench) {
   app->add_flag("--no-foot-locking", args->no_foot_locking,
                 "Play with foot locking off (the skating column's second figure is then with it "
                 "on)");
+  app->add_flag("--no-foot-anchor", args->no_foot_anchor,
+                "Let the root follow the blend alone at hubs (Character's anchor_feet_at_hubs "
+                "off), to compare");
   app->add_flag("--mirror", args->mirror,
                 "Build every corpus with the mirror image of each take added (build --mirror)");
   app->add_flag("--mirror-hubs", args->mirror_hubs,
@@ -385,6 +389,7 @@ Command add_bench_quality_command(CLI::App& bench) {
             qo.character.timing = args->timing == "paper" ? rt::BlendTiming::kPaperEq2
                                                           : rt::BlendTiming::kMemberDurations;
             qo.character.foot_locking = !args->no_foot_locking;
+            qo.character.anchor_feet_at_hubs = !args->no_foot_anchor;
             auto q =
                 measure_corpus_quality(*asset, *takes, qo, scratch.string(),
                                        terminal_progress("measure", args->quiet || args->json));
@@ -428,6 +433,7 @@ Command add_bench_quality_command(CLI::App& bench) {
                            {"timing", args->timing},
                            {"seconds_per_seed", args->seconds},
                            {"foot_locking", !args->no_foot_locking},
+                           {"foot_anchor", !args->no_foot_anchor},
                            {"seeds", args->seeds},
                            {"corpora", nlohmann::json::array()}};
           for (const CorpusResult& r : results) j["corpora"].push_back(result_json(r));
@@ -436,7 +442,8 @@ Command add_bench_quality_command(CLI::App& bench) {
           std::cout << "CPU: " << cpu_model_name() << "; " << args->seeds << " seeds x "
                     << args->seconds << " s per corpus; half-life " << args->halflife
                     << " s; timing " << args->timing << "; foot locking "
-                    << (args->no_foot_locking ? "off" : "on") << "\n\n";
+                    << (args->no_foot_locking ? "off" : "on") << "; feet anchored at hubs "
+                    << (args->no_foot_anchor ? "no" : "yes") << "\n\n";
           print_table(results, reference_cost);
         }
         return all_ok ? 0 : 1;

@@ -64,6 +64,7 @@ Command add_synth_command(CLI::App& root) {
     float halflife = rt::CharacterOptions{}.inertialization_halflife;
     bool json = false;
     bool no_foot_locking = false;
+    bool no_foot_anchor = false;
     bool no_look_ahead = false;
     std::string root_bone;
     bool skin = false;
@@ -87,6 +88,9 @@ Command add_synth_command(CLI::App& root) {
       ->check(number_in(0.0, 10.0, "a half-life in seconds"));
   app->add_flag("--no-foot-locking", args->no_foot_locking,
                 "Leave the blend's feet as they are (planted feet are locked by default)");
+  app->add_flag("--no-foot-anchor", args->no_foot_anchor,
+                "Let the root follow the blend alone at hubs (by default it moves so that a foot "
+                "planted in both blends stays put while the hub's offset decays)");
   app->add_flag("--no-look-ahead", args->no_look_ahead,
                 "Aim each scripted target alone (by default a target is aimed knowing the next, "
                 "so that a path of targets keeps its heading)");
@@ -116,6 +120,7 @@ Command add_synth_command(CLI::App& root) {
         o.seed = args->seed;
         o.character.inertialization_halflife = args->halflife;
         o.character.foot_locking = !args->no_foot_locking;
+        o.character.anchor_feet_at_hubs = !args->no_foot_anchor;
         o.look_ahead = !args->no_look_ahead;
         auto s = synthesize(*asset, events, o, args->script);
         if (!s) return fail(s.error());

@@ -134,6 +134,38 @@ TEST_F(CliRuntime, SynthWritesRootMotionOntoARootBone) {
   EXPECT_FALSE(fs::exists(none));
 }
 
+// synth --no-foot-anchor (issue 17): the root follows the blend alone at
+// hubs; the pose is the same, only the root's floor path moves (locking off
+// in both, so the IK does not tell them apart).
+TEST_F(CliRuntime, SynthWithoutTheFootAnchorMovesOnlyTheRoot) {
+  const std::string asset = path("anchor.fg");
+  ASSERT_EQ(
+      run_cli("compile " + shq(path("walk.fgproj")) + " -o " + shq(asset) + " --quiet").status, 0);
+  const std::string anchored = path("anchored.bvh"), loose = path("loose.bvh");
+  ASSERT_EQ(
+      run_cli("synth " + shq(asset) + " --seconds 4 --seed 3 --no-foot-locking -o " + shq(anchored))
+          .status,
+      0);
+  const CliRun r = run_cli("synth " + shq(asset) + " --seconds 4 --seed 3 --no-foot-locking " +
+                           "--no-foot-anchor -o " + shq(loose));
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const int frame : {0, 45, 119}) {
+    SCOPED_TRACE(frame);
+    auto read = [&](const std::string& file) {
+      const CliRun p = run_cli("positions " + shq(file) + " --frame " + std::to_string(frame) +
+                               " --scale 1 --json");
+      EXPECT_EQ(p.status, 0) << p.err;
+      return nlohmann::json::parse(p.out)["joints"];
+    };
+    const auto a = read(anchored), b = read(loose);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t j = 1; j < a.size(); ++j)
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(a[j]["position"][k].get<double>() - a[0]["position"][k].get<double>(),
+                    b[j]["position"][k].get<double>() - b[0]["position"][k].get<double>(), 1e-4);
+  }
+}
+
 // synth -o X.glb / X.gltf (issue 19): the same play as the BVH, with and
 // without the figure, that the Khronos validator passes.
 TEST_F(CliRuntime, SynthWritesGltf) {
