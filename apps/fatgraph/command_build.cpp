@@ -143,6 +143,7 @@ Result<BuiltProject> run_build(const BuildArgs& args, StageReporter& reporter) {
   request.rest_poses = args.rest_poses;
   request.mirror = args.mirror;
   request.mirror_hubs = args.mirror_hubs;
+  if (!args.match_contacts.empty()) request.match_contacts = args.match_contacts == "on";
   reporter.update(kStageLoad, 0.0, static_cast<double>(args.files.size()), "files");
   request.stage_progress = reporter.stages();
   auto built = build_project(request);
@@ -210,6 +211,10 @@ Command add_build_command(CLI::App& root) {
                 "With --mirror: every hub comes with its mirror image, so that the graph is its "
                 "own mirror image (a walk's edges are then steps, not cycles)")
       ->needs("--mirror");
+  app->add_option("--match-contacts", args->match_contacts,
+                  "on: a hub matches only frames whose feet touch the floor as its base's do; "
+                  "off: any pose under the threshold (default: on, off with --profile kicks)")
+      ->check(CLI::IsMember({"on", "off"}));
   app->add_flag("--json", args->json, "Print a JSON summary");
   app->add_flag("--quiet", args->quiet, "No progress bar");
   add_threads_option(*app, args->threads);

@@ -36,6 +36,7 @@ struct BuildArgs {
   std::vector<std::string> rest_poses;  // "FILE:FRAME" rest poses for retargeting
   bool mirror = false;                  // add every file's mirror image (--mirror)
   bool mirror_hubs = false;             // every hub with its mirror image (--mirror-hubs)
+  std::string match_contacts;           // "on", "off" or empty: the profile's (--match-contacts)
 };
 
 // build_project() (offline/build.h) on the parsed arguments, its stages

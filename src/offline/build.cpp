@@ -137,6 +137,8 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
   PoseFeatureOptions fo;
   fo.window = request.window;
   fo.joint_weights = joint_weights;
+  built.options.match_contacts = request.match_contacts.value_or(profile.match_contacts);
+  fo.contacts = built.options.match_contacts;
   auto features = PoseFeatures::build(pointers, fo);
   if (!features) return features.error();
   built.features = std::move(*features);
@@ -176,6 +178,7 @@ Result<BuiltProject> build_project(const BuildRequest& request) {
   p.min_matches = built.options.min_matches;
   p.min_gap_s = built.options.min_gap_s;
   p.mirror_hubs = request.mirror_hubs;
+  p.match_contacts = built.options.match_contacts;
   p.graph = std::move(*graph);
   if (std::string w = thin_loop_warning(p.graph, built.features.frame_count()); !w.empty())
     built.warnings.push_back(std::move(w));

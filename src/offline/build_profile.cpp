@@ -24,6 +24,12 @@ BuildProfileSettings build_profile_settings(BuildProfile profile) {
     s.pose_threshold = 0.12;
     s.edge_threshold = 0.10;
     s.legs_only = true;
+    // A stance between kicks is planted on either foot or on both, and a
+    // kick's chamber lifts the standing heel: matching the labels split
+    // the HDM05 kicks' one hub into four and raised their hub acceleration
+    // 1.78 -> 4.51x their takes' p99 (docs/quality.md, "Hubs whose feet
+    // agree").
+    s.match_contacts = false;
   }
   return s;
 }

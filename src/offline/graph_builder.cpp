@@ -42,8 +42,14 @@ bool any_below(const float* p, float thr) {
 // Local minima of one row inside each clip, below the threshold, then a
 // greedy pass from the smallest value that keeps minima at least `gap`
 // apart. A plateau counts once, at its first frame.
+bool same_contacts(const PoseFeatures& f, int a, int b) {
+  for (int l = 0; l < f.contact_legs(); ++l)
+    if (f.planted(a, l) != f.planted(b, l)) return false;
+  return true;
+}
+
 void row_match_set(const PoseFeatures& f, const float* row, int base, double threshold, int gap,
-                   std::vector<Candidate>& scratch, std::vector<int>& out) {
+                   bool match_contacts, std::vector<Candidate>& scratch, std::vector<int>& out) {
   scratch.clear();
   const auto thr = static_cast<float>(threshold);
   for (int c = 0; c < f.clip_count(); ++c) {
@@ -59,6 +65,7 @@ void row_match_set(const PoseFeatures& f, const float* row, int base, double thr
       if (!(d < threshold)) continue;
       if (t > first && !(d < row[t - 1])) continue;
       if (t + 1 < end && !(d <= row[t + 1])) continue;
+      if (match_contacts && !same_contacts(f, t, base)) continue;
       scratch.push_back({t, d});
     }
   }
@@ -88,7 +95,7 @@ struct RowScan {
   std::vector<double> mean_distance;      // over each base's matches
 };
 
-Status scan_rows(const PoseFeatures& f, double threshold, int gap,
+Status scan_rows(const PoseFeatures& f, double threshold, int gap, bool match_contacts,
                  const std::function<void(double)>& progress, const StageProgress& stage,
                  WorkerPool* pool, RowScan& scan) {
   const int n = f.frame_count();
@@ -109,7 +116,7 @@ Status scan_rows(const PoseFeatures& f, double threshold, int gap,
           const int base = block.first_row + r;
           const float* row = block.values + static_cast<std::size_t>(r) * block.stride;
           auto& m = scan.matches[static_cast<std::size_t>(base)];
-          row_match_set(f, row, base, threshold, gap, scratch, m);
+          row_match_set(f, row, base, threshold, gap, match_contacts, scratch, m);
           double sum = 0.0;
           for (int t : m) sum += row[t];
           scan.mean_distance[static_cast<std::size_t>(base)] =
@@ -322,8 +329,8 @@ Status group_edges(const PoseFeatures& f, FatGraph& g, double edge_threshold,
 
 }  // namespace
 
-Result<std::vector<int>> find_match_set(const PoseFeatures& f, int base, double threshold,
-                                        int gap) {
+Result<std::vector<int>> find_match_set(const PoseFeatures& f, int base, double threshold, int gap,
+                                        bool match_contacts) {
   if (base < 0 || base >= f.frame_count())
     return Error{"", 0,
                  "base frame " + std::to_string(base) + " is outside the corpus (0.." +
@@ -340,7 +347,7 @@ Result<std::vector<int>> find_match_set(const PoseFeatures& f, int base, double 
   if (!status) return status.error();
   std::vector<Candidate> scratch;
   std::vector<int> out;
-  row_match_set(f, row.data(), base, threshold, std::max(1, gap), scratch, out);
+  row_match_set(f, row.data(), base, threshold, std::max(1, gap), match_contacts, scratch, out);
   return out;
 }
 
@@ -537,7 +544,9 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& f, const GraphBuildOptions&
 
   RowScan scan;
   if (o.stage_progress) o.stage_progress(kStageMatchSearch, 0.0);
-  if (auto s = scan_rows(f, pose_threshold, gap, o.progress, o.stage_progress, o.pool, scan); !s)
+  if (auto s = scan_rows(f, pose_threshold, gap, o.match_contacts, o.progress, o.stage_progress,
+                         o.pool, scan);
+      !s)
     return s.error();
   if (o.stage_progress) o.stage_progress(kStageHubChoice, 0.0);
   SegmentLinks links(f, edge_threshold);

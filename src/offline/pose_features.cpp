@@ -6,6 +6,7 @@
 #include "fatgraph/core/body_root.h"
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/forward_kinematics.h"
+#include "fatgraph/offline/foot_contacts.h"
 
 namespace fg {
 
@@ -228,6 +229,29 @@ Result<PoseFeatures> PoseFeatures::build(std::span<const Motion* const> clips,
       for (std::size_t k = 0; k < L; ++k) hh += static_cast<double>(fr.h[s + k]) * fr.h[s + k];
       fr.self_e[s] = fr.self[s] + hh;
     }
+  if (options.contacts) {
+    // The legs from every joint's mean height over the corpus, then each
+    // clip labelled on its own positions (the same labels compile() stores,
+    // offline/foot_contacts.h).
+    std::vector<double> mean_height(J, 0.0);
+    for (std::size_t f = 0; f < N; ++f)
+      for (std::size_t j = 0; j < J; ++j) mean_height[j] += pf.positions_[f * J + j].y;
+    for (double& h : mean_height) h /= static_cast<double>(N);
+    const std::vector<rt::Leg> legs = find_legs(m0.skeleton, mean_height, pf.height_);
+    pf.contact_legs_ = static_cast<int>(legs.size());
+    pf.contacts_.assign(N * legs.size(), 0);
+    for (int c = 0; c < pf.clip_count(); ++c) {
+      const auto first = static_cast<std::size_t>(pf.clip_first(c));
+      const auto n = static_cast<std::size_t>(pf.clip_first(c + 1)) - first;
+      const std::span<const Vec3> positions(pf.positions_.data() + first * J, n * J);
+      for (std::size_t l = 0; l < legs.size(); ++l) {
+        const std::vector<std::uint8_t> label =
+            label_contacts(*clips[static_cast<std::size_t>(c)], positions, legs[l], pf.height_);
+        for (std::size_t f = 0; f < n && f < label.size(); ++f)
+          pf.contacts_[(first + f) * legs.size() + l] = label[f];
+      }
+    }
+  }
   return pf;
 }
 

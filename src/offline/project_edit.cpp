@@ -103,7 +103,7 @@ Result<std::vector<int>> user_base_matches(const Project& p, const PoseFeatures&
     if (static_cast<int>(h) != except_hub && p.graph.hubs[h].base == frame)
       return edit_error(format_frame_ref(p, frame) + " is already the base of " +
                         hub_name(static_cast<int>(h)));
-  return find_match_set(features, frame, p.pose_threshold, min_gap_frames(p));
+  return find_match_set(features, frame, p.pose_threshold, min_gap_frames(p), p.match_contacts);
 }
 
 Result<EditOutcome> assign_edge(Project& project, const PoseFeatures& features,

@@ -171,6 +171,7 @@ PoseFeatureOptions feature_options(const Project& project) {
   o.window = project.window;
   o.joint_weights = project.joint_weights;
   o.height = project.height;
+  o.contacts = project.match_contacts;
   return o;
 }
 
@@ -205,6 +206,7 @@ GraphBuildOptions graph_build_options(const Project& project) {
   o.hubs = project.hubs;
   o.min_matches = project.min_matches;
   o.min_gap_s = project.min_gap_s;
+  o.match_contacts = project.match_contacts;
   for (const Hub& h : project.graph.hubs)
     if (h.user_base) o.base_frames.push_back(h.base);
   if (project.mirror_hubs) o.mirror_clip = mirror_clips(project);

@@ -336,9 +336,9 @@ class ProjectReader {
 
     auto build = r.at("build");
     if (!build) return build.error();
-    auto b = ObjectReader::open(
-        **build, "build",
-        {"pose_threshold", "edge_threshold", "hubs", "min_matches", "min_gap_s", "mirror_hubs"});
+    auto b = ObjectReader::open(**build, "build",
+                                {"pose_threshold", "edge_threshold", "hubs", "min_matches",
+                                 "min_gap_s", "mirror_hubs", "match_contacts"});
     if (!b) return b.error();
     if (Status s = b->number("pose_threshold", p.pose_threshold); !s) return s;
     if (Status s = b->number("edge_threshold", p.edge_threshold); !s) return s;
@@ -352,6 +352,8 @@ class ProjectReader {
     }
     if (b->has("mirror_hubs"))
       if (Status s = b->boolean("mirror_hubs", p.mirror_hubs); !s) return s;
+    if (b->has("match_contacts"))
+      if (Status s = b->boolean("match_contacts", p.match_contacts); !s) return s;
     return b->number("min_gap_s", p.min_gap_s);
   }
 

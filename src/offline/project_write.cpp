@@ -102,6 +102,7 @@ ordered_json to_json(const Project& p, const fs::path& folder) {
   if (p.min_matches) j["build"]["min_matches"] = *p.min_matches;
   j["build"]["min_gap_s"] = p.min_gap_s;
   if (p.mirror_hubs) j["build"]["mirror_hubs"] = true;
+  if (p.match_contacts) j["build"]["match_contacts"] = true;
   ordered_json hubs = ordered_json::array();
   for (const Hub& h : p.graph.hubs)
     hubs.push_back({{"base", frame_json(fr, h.base)},

@@ -142,8 +142,12 @@ TEST_F(CliPerformers, BuildWarnsWhenTheLargestLoopIsAThinPiece) {
   EXPECT_EQ(joined.err, "");
   const auto parts = nlohmann::json::parse(joined.out)["connected_parts"];
   ASSERT_EQ(parts.size(), 1u);
-  EXPECT_GT(parts[0]["share"].get<double>(), 0.6);
-  EXPECT_GE(parts[0]["segments"].get<int>(), 15);
+  // One take a segment: the hub's matches stand on the base's feet
+  // (build --match-contacts, on by default), so the 17 segments of two fat
+  // edges (71%) that the hub made when it also matched the other foot's
+  // stance are now 10 of one (91%).
+  EXPECT_GT(parts[0]["share"].get<double>(), 0.85);
+  EXPECT_GE(parts[0]["segments"].get<int>(), 10);
 }
 
 }  // namespace

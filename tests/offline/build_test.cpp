@@ -92,6 +92,16 @@ TEST_F(Build, WalkFilesGiveOneHubAndOneFatEdgeAndAProjectThatLoadsBack) {
   EXPECT_EQ(loaded->graph.hubs.size(), p.graph.hubs.size());
   EXPECT_EQ(loaded->graph.fat_edges[0].members.size(), p.graph.fat_edges[0].members.size());
   EXPECT_EQ(loaded->graph.edges.size(), p.graph.edges.size());
+  // The general profile matches the feet's contacts, and a rebuild from the
+  // saved project (an edit) does too.
+  EXPECT_TRUE(p.match_contacts);
+  EXPECT_TRUE(loaded->match_contacts);
+  EXPECT_TRUE(graph_build_options(*loaded).match_contacts);
+  EXPECT_TRUE(feature_options(*loaded).contacts);
+  request.match_contacts = false;
+  auto loose = build_project(request);
+  ASSERT_TRUE(loose) << loose.error().to_string();
+  EXPECT_FALSE(loose->project.match_contacts);
 }
 
 TEST_F(Build, ABaseYouChooseBecomesAHubAndBadRequestsAreRefused) {

@@ -25,10 +25,10 @@ struct Corpus {
   PoseFeatures features;
 };
 
-Corpus make_corpus(std::vector<Motion> clips) {
+Corpus make_corpus(std::vector<Motion> clips, PoseFeatureOptions options = {}) {
   std::vector<const Motion*> p;
   for (const Motion& m : clips) p.push_back(&m);
-  auto f = PoseFeatures::build(p);
+  auto f = PoseFeatures::build(p, options);
   EXPECT_TRUE(f) << f.error().to_string();
   return {std::move(clips), std::move(f).value()};
 }
@@ -209,7 +209,11 @@ TEST(GraphBuilder, RealFigureEightWalkIsOneHubOneFatEdge) {
 // linkage chained 304 segments of 10 to 104 frames into one fat edge; now
 // the main one holds the single cycles of every tempo within 1.75x, and the
 // segments that span two or more cycles (the hub missed while turning) or a
-// half cycle form fat edges of their own.
+// half cycle form fat edges of their own. Built as `fatgraph build` builds
+// it, with the hub's matches' feet on the floor as the base's
+// (GraphBuildOptions::match_contacts): the hub sits at a left toe-off, and
+// without the rule it matched frames whose left foot still stood, whose
+// segments made 6 more fat edges (the main one held 181 segments, not 248).
 TEST(GraphBuilder, RealRetargetedWalksAreOneHubAndOneMainFatEdgeOfSingleCycles) {
   FG_REQUIRE_MOCAP();
   const ImportOptions io = test::import_at_fps(30.0);
@@ -222,8 +226,13 @@ TEST(GraphBuilder, RealRetargetedWalksAreOneHubAndOneMainFatEdgeOfSingleCycles) 
     cycles += count_left_steps(m->motion);
     clips.push_back(std::move(m->motion));
   }
-  Corpus c = make_corpus(std::move(clips));
-  auto g = build_fat_graph(c.features, {});
+  PoseFeatureOptions with_contacts;
+  with_contacts.contacts = true;
+  Corpus c = make_corpus(std::move(clips), with_contacts);
+  ASSERT_EQ(c.features.contact_legs(), 2);
+  GraphBuildOptions o;
+  o.match_contacts = true;
+  auto g = build_fat_graph(c.features, o);
   ASSERT_TRUE(g) << g.error().to_string();
   EXPECT_EQ(g->hubs.size(), 1u);
   ASSERT_GE(g->fat_edges.size(), 1u);
@@ -231,7 +240,13 @@ TEST(GraphBuilder, RealRetargetedWalksAreOneHubAndOneMainFatEdgeOfSingleCycles) 
   std::printf(
       "cmu69_snu_retarget: %d left steps counted, %zu hubs, %zu fat edges, biggest %zu segments\n",
       cycles, g->hubs.size(), g->fat_edges.size(), biggest);
-  EXPECT_GE(static_cast<double>(biggest), 0.6 * cycles);
+  EXPECT_GE(static_cast<double>(biggest), 0.8 * cycles);
+  EXPECT_LE(g->fat_edges.size(), 3u);
+  // Every match stands on the base's feet.
+  const Hub& hub = g->hubs[0];
+  for (int m : hub.matches)
+    for (int l = 0; l < c.features.contact_legs(); ++l)
+      EXPECT_EQ(c.features.planted(m, l), c.features.planted(hub.base, l)) << m;
   int shortest = 1 << 30, longest = 0;
   for (int e : g->fat_edges[0].members) {
     const Edge& edge = g->edges[static_cast<std::size_t>(e)];

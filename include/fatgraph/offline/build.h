@@ -58,6 +58,10 @@ struct BuildRequest {
   // image; a walk's edges are then steps, not cycles (docs/graph.md,
   // "Mirrored hubs"). Without `mirror`, refused.
   bool mirror_hubs = false;
+  // Hubs match only frames whose feet touch the floor as the base's do
+  // (GraphBuildOptions::match_contacts); unset: the profile's (on, off for
+  // kicks).
+  std::optional<bool> match_contacts;
 };
 
 // Below this share of the motion in the largest strongly connected part

@@ -29,6 +29,7 @@ struct BuildProfileSettings {
   double pose_threshold = kDefaultPoseThreshold;  // GraphBuildOptions::pose_threshold
   double edge_threshold = kDefaultEdgeThreshold;  // GraphBuildOptions::edge_threshold
   bool legs_only = false;                         // weight the body root and leg chains only
+  bool match_contacts = true;                     // GraphBuildOptions::match_contacts
 };
 
 BuildProfileSettings build_profile_settings(BuildProfile profile);

@@ -57,6 +57,13 @@ inline constexpr std::string_view kStageGrouping = "DTW and grouping";
 using StageProgress = std::function<void(std::string_view stage, double fraction)>;
 
 struct GraphBuildOptions {
+  // A frame joins a hub's match set only where its feet's contact labels
+  // (PoseFeatures::planted) are the base's: a hub between a foot planted
+  // and the same foot swinging joins poses the run time cannot stitch
+  // without a slide or a pop (Kovar, Gleicher and Pighin 2002 allow
+  // transitions only where the contact states agree). Needs features built
+  // with PoseFeatureOptions::contacts; without labels nothing changes.
+  bool match_contacts = false;
   // D below which a local minimum joins a match set. [Units] RMS joint
   // distance over the body height. [Limit] > 0, finite.
   double pose_threshold = kDefaultPoseThreshold;
@@ -106,9 +113,12 @@ Result<FatGraph> build_fat_graph(const PoseFeatures& features, const GraphBuildO
 
 // The match set of one base frame: local minima of D(base, t) along t within
 // each clip, below `pose_threshold`, greedily kept from the smallest up so
-// that no two are closer than `min_gap_frames`. Sorted; always holds `base`.
+// that no two are closer than `min_gap_frames`, and with `match_contacts`
+// only frames whose contact labels are the base's (GraphBuildOptions).
+// Sorted; always holds `base`.
 Result<std::vector<int>> find_match_set(const PoseFeatures& features, int base,
-                                        double pose_threshold, int min_gap_frames);
+                                        double pose_threshold, int min_gap_frames,
+                                        bool match_contacts = false);
 
 // Recomputes edges and fat edges for the hubs already in `graph` (after the
 // user edited match sets or assignments), with the same thresholds. Names

@@ -16,6 +16,7 @@
 // shorter than W frames is an error.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <string>
@@ -47,6 +48,10 @@ struct PoseFeatureOptions {
   // median over the clips of measure_height(), see body_scale.h).
   // [Units] metres. [Limit] kMinCharacterHeight..kMaxCharacterHeight.
   std::optional<double> height;
+  // Label every frame's foot contacts (the legs find_legs() finds from the
+  // clips' mean joint heights, each clip labelled by label_contacts(); see
+  // offline/foot_contacts.h), for GraphBuildOptions::match_contacts.
+  bool contacts = false;
 };
 
 // Uniform weights over the joints, except that a joint whose rest offset is
@@ -89,6 +94,14 @@ class PoseFeatures {
   int clip_of(int f) const;
   // First frame of frame f's window (see the top of this file).
   int window_start(int f) const;
+  // Legs labelled (0 unless built with PoseFeatureOptions::contacts and
+  // the skeleton has legs), and whether leg `leg` is planted at global frame
+  // f. Precondition: 0 <= f < frame_count(), 0 <= leg < contact_legs().
+  int contact_legs() const { return contact_legs_; }
+  bool planted(int f, int leg) const {
+    return contacts_[static_cast<std::size_t>(f) * static_cast<std::size_t>(contact_legs_) +
+                     static_cast<std::size_t>(leg)] != 0;
+  }
   // Global position (metres) of joint j at global frame f.
   Vec3 position(int f, int j) const {
     return positions_[static_cast<std::size_t>(f) * static_cast<std::size_t>(joints_) +
@@ -121,6 +134,8 @@ class PoseFeatures {
   double frame_time_ = 1.0 / 30.0;
   std::vector<int> clip_first_;
   std::vector<int> clip_of_;
+  int contact_legs_ = 0;
+  std::vector<std::uint8_t> contacts_;  // frame-major, contact_legs_ per frame
   std::vector<int> used_;
   std::vector<double> weights_;
   std::vector<Vec3> positions_;

@@ -115,6 +115,10 @@ struct Project {
   // Every automatic hub with its mirror image (BuildRequest::mirror_hubs);
   // needs mirrored clips.
   bool mirror_hubs = false;
+  // Hubs match only frames whose feet touch the floor as the base's do
+  // (GraphBuildOptions::match_contacts); "match_contacts" under "build",
+  // absent (false) in files written before it.
+  bool match_contacts = false;
   // The authored graph (global frames). Its pose_threshold / edge_threshold
   // mirror the fields above after load_project().
   FatGraph graph;
