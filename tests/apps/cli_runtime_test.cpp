@@ -38,6 +38,13 @@ class CliRuntime : public ::testing::Test {
     delete dir_;
   }
   static std::string path(const std::string& name) { return (*dir_ / name).string(); }
+  // The joints' world positions in one frame of a written BVH (`positions`).
+  static nlohmann::json joints_at(const std::string& file, int frame) {
+    const CliRun p = run_cli("positions " + shq(file) + " --frame " + std::to_string(frame) +
+                             " --scale 1 --json");
+    EXPECT_EQ(p.status, 0) << p.err;
+    return nlohmann::json::parse(p.out)["joints"];
+  }
   static fs::path* dir_;
 };
 fs::path* CliRuntime::dir_ = nullptr;
@@ -108,12 +115,7 @@ TEST_F(CliRuntime, SynthWritesRootMotionOntoARootBone) {
   ASSERT_EQ(r.status, 0) << r.err;
   for (const int frame : {0, 37, 119}) {
     SCOPED_TRACE(frame);
-    auto read = [&](const std::string& file) {
-      const CliRun p = run_cli("positions " + shq(file) + " --frame " + std::to_string(frame) +
-                               " --scale 1 --json");
-      EXPECT_EQ(p.status, 0) << p.err;
-      return nlohmann::json::parse(p.out)["joints"];
-    };
+    auto read = [&](const std::string& file) { return joints_at(file, frame); };
     const auto a = read(plain), b = read(rooted);
     ASSERT_EQ(b.size(), a.size() + 1);
     EXPECT_EQ(b[0]["name"], "root");
@@ -151,12 +153,7 @@ TEST_F(CliRuntime, SynthWithoutTheFootAnchorMovesOnlyTheRoot) {
   ASSERT_EQ(r.status, 0) << r.err;
   for (const int frame : {0, 45, 119}) {
     SCOPED_TRACE(frame);
-    auto read = [&](const std::string& file) {
-      const CliRun p = run_cli("positions " + shq(file) + " --frame " + std::to_string(frame) +
-                               " --scale 1 --json");
-      EXPECT_EQ(p.status, 0) << p.err;
-      return nlohmann::json::parse(p.out)["joints"];
-    };
+    auto read = [&](const std::string& file) { return joints_at(file, frame); };
     const auto a = read(anchored), b = read(loose);
     ASSERT_EQ(a.size(), b.size());
     for (std::size_t j = 1; j < a.size(); ++j)

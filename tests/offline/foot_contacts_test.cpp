@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -58,6 +59,22 @@ Result<LockedAndFree> synthesize_both(const rt::Asset& asset, std::uint64_t seed
   auto off = synthesize(asset, {}, o);
   if (!off) return off.error();
   return LockedAndFree{std::move(*on), std::move(*off)};
+}
+
+// CMU 144_03 at 30 fps and the asset compiled from it alone.
+struct Walk144 {
+  Motion take;
+  test::CompiledCorpus corpus;
+};
+std::optional<Walk144> compile_walk_144_03() {
+  const std::string file = test::mocap_dir() + "/walk/cmu_cgspeed/144_03.bvh";
+  auto m = import_motion(file, test::import_at_fps(30.0));
+  if (!m) {
+    ADD_FAILURE() << m.error().to_string();
+    return std::nullopt;
+  }
+  test::CompiledCorpus c = test::compile_clips({m->motion}, {file});
+  return Walk144{std::move(m->motion), std::move(c)};
 }
 
 TEST(FootContacts, TheSyntheticWalkHasTwoLegsThatTakeTurns) {
@@ -133,10 +150,10 @@ TEST(FootContacts, NoLegsWithoutLongBonesAndShortPlantsAreDropped) {
 // the knee's largest step stays within the take's p99.9 (no IK pops).
 TEST(FootContacts, RealWalkWithLockingPlantsFeetWithoutKneePops) {
   FG_REQUIRE_MOCAP();
-  const std::string file = test::mocap_dir() + "/walk/cmu_cgspeed/144_03.bvh";
-  auto m = import_motion(file, test::import_at_fps(30.0));
-  ASSERT_TRUE(m) << m.error().to_string();
-  const test::CompiledCorpus c = test::compile_clips({m->motion}, {file});
+  const std::optional<Walk144> w = compile_walk_144_03();
+  ASSERT_TRUE(w);
+  const test::CompiledCorpus& c = w->corpus;
+  const Motion& take_motion = w->take;
   ASSERT_EQ(c.asset.legs().size(), 2u);
   EXPECT_EQ(name(c.asset.skeleton(), c.asset.legs()[0].knee).find("Leg") != std::string::npos,
             true);
@@ -147,10 +164,10 @@ TEST(FootContacts, RealWalkWithLockingPlantsFeetWithoutKneePops) {
   o.character.foot_locking = false;
   auto off = synthesize(c.asset, {}, o);
   ASSERT_TRUE(on && off);
-  const MotionQuality take = measure_quality(m->motion);
+  const MotionQuality take = measure_quality(take_motion);
   const MotionQuality q_on = measure_quality(on->motion);
   const MotionQuality q_off = measure_quality(off->motion);
-  const std::vector<double> take_knee = knee_angle_steps(m->motion);
+  const std::vector<double> take_knee = knee_angle_steps(take_motion);
   const std::vector<double> knee_on = knee_angle_steps(on->motion);
   ASSERT_FALSE(take_knee.empty());
   ASSERT_FALSE(knee_on.empty());
@@ -176,10 +193,10 @@ TEST(FootContacts, RealWalkWithLockingPlantsFeetWithoutKneePops) {
 // predictions count it), so the foot stays where it stood.
 TEST(FootContacts, AnchoredHubsKeepPlantedFeetStillWithoutLocking) {
   FG_REQUIRE_MOCAP();
-  const std::string file = test::mocap_dir() + "/walk/cmu_cgspeed/144_03.bvh";
-  auto m = import_motion(file, test::import_at_fps(30.0));
-  ASSERT_TRUE(m) << m.error().to_string();
-  const test::CompiledCorpus c = test::compile_clips({m->motion}, {file});
+  const std::optional<Walk144> w = compile_walk_144_03();
+  ASSERT_TRUE(w);
+  const test::CompiledCorpus& c = w->corpus;
+  const Motion& take_motion = w->take;
   ASSERT_EQ(c.asset.legs().size(), 2u);
   SynthesisOptions o;
   o.seconds = 60.0;
@@ -189,7 +206,7 @@ TEST(FootContacts, AnchoredHubsKeepPlantedFeetStillWithoutLocking) {
   o.character.anchor_feet_at_hubs = false;
   auto loose = synthesize(c.asset, {}, o);
   ASSERT_TRUE(anchored && loose);
-  const double take = measure_quality(m->motion).foot_skating;
+  const double take = measure_quality(take_motion).foot_skating;
   const MotionQuality q_anchored = measure_quality(anchored->motion);
   const MotionQuality q_loose = measure_quality(loose->motion);
   std::printf(
