@@ -39,15 +39,17 @@ bool any_below(const float* p, float thr) {
   return hit != 0;
 }
 
-// Local minima of one row inside each clip, below the threshold, then a
-// greedy pass from the smallest value that keeps minima at least `gap`
-// apart. A plateau counts once, at its first frame.
+// Whether frames a and b have the same feet on the floor (true without labels).
 bool same_contacts(const PoseFeatures& f, int a, int b) {
   for (int l = 0; l < f.contact_legs(); ++l)
     if (f.planted(a, l) != f.planted(b, l)) return false;
   return true;
 }
 
+// Local minima of one row inside each clip, below the threshold (with
+// `match_contacts`, only those whose feet are on the floor as the base's),
+// then a greedy pass from the smallest value that keeps minima at least
+// `gap` apart. A plateau counts once, at its first frame.
 void row_match_set(const PoseFeatures& f, const float* row, int base, double threshold, int gap,
                    bool match_contacts, std::vector<Candidate>& scratch, std::vector<int>& out) {
   scratch.clear();

@@ -927,9 +927,9 @@ void Character::transition() {
   if (anchor) {
     // The feet where the hub shows them, and the old blend's foot velocities.
     const std::size_t legs = feet_.size();
-    pose_feet(hub_shown_, false, hub_feet_.data());
-    pose_feet(scratch_a_, false, hub_feet_.data() + 2 * legs);
-    pose_feet(scratch_b_, false, hub_feet_.data() + 3 * legs);
+    pose_feet(hub_shown_, hub_feet_.data());
+    pose_feet(scratch_a_, hub_feet_.data() + 2 * legs);
+    pose_feet(scratch_b_, hub_feet_.data() + 3 * legs);
     for (std::size_t l = 0; l < legs; ++l)
       hub_feet_[legs + l] = (hub_feet_[2 * legs + l] - hub_feet_[3 * legs + l]) / step_s;
   }
@@ -1028,8 +1028,8 @@ void Character::settle_hub(const HubState& hub, bool anchor) {
   const Vec3* shown_velocity = shown + legs;
   Vec3* start = hub_feet_.data() + 2 * legs;
   Vec3* after = start + legs;
-  pose_feet(raw_, false, start);
-  pose_feet(scratch_c_, false, after);
+  pose_feet(raw_, start);
+  pose_feet(scratch_c_, after);
   Vec3 d{}, v{};
   float weight = 0.0f;
   for (std::size_t l = 0; l < legs; ++l) {
@@ -1176,13 +1176,12 @@ void Character::blended_contacts(float* out) const {
   }
 }
 
-void Character::pose_feet(const std::vector<float>& pose, bool with_offsets, Vec3* out) {
+void Character::pose_feet(const std::vector<float>& pose, Vec3* out) {
   // rotations_ and globals_ are scratch here: update() sets both afresh
   // after the transition that calls this.
   for (std::int32_t j : ik_joints_) {
     const auto u = static_cast<std::size_t>(j);
     rotations_[u] = soa_get(pose, stride_, u);
-    if (with_offsets) rotations_[u] = quat_exp_fast(get3(offset_, stride_, u)) * rotations_[u];
   }
   rotations_[0] = yaw_rotation(heading_) * rotations_[0];
   leg_globals();

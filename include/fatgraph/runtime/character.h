@@ -411,8 +411,8 @@ class Character {
   // sampled last.
   void blended_contacts(float* out) const;
   // Every leg's contact joint on the floor, the root placed where it is,
-  // for a structure-of-arrays pose (times exp(offset_) when with_offsets).
-  void pose_feet(const std::vector<float>& pose, bool with_offsets, Vec3* out);
+  // for a structure-of-arrays pose.
+  void pose_feet(const std::vector<float>& pose, Vec3* out);
   void leg_globals();  // globals_ of ik_joints_ from rotations_
   void follow_control(float dt);
   int next_edge() const;
@@ -467,7 +467,7 @@ class Character {
   std::vector<Vec3> hub_feet_;       // 4 per leg: shown, its velocity, scratch
   std::vector<float> hub_shown_;     // the pose a hub shows (structure of arrays)
   std::vector<float> hub_velocity_;  // its velocity (rotation vectors, like offset_)
-  std::vector<float> hub_contacts_;  // 1 per leg
+  std::vector<float> hub_contacts_;  // per leg: the new blend's labels, then the old one's
 
   std::vector<Transform> globals_;
 
