@@ -98,6 +98,7 @@ add_executable(fatgraph_runtime_tests
   runtime/character_test.cpp
   runtime/two_bone_ik_test.cpp
   runtime/jobs_test.cpp
+  runtime/hub_blend_test.cpp
   runtime/hardening_test.cpp
   runtime/allocation_counter.cpp
   test_paths.cpp

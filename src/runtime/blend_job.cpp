@@ -89,12 +89,9 @@ Status BlendJob::run() const {
   }
   const int ref_last = asset->reference_segment(fat_edge).frame_count - 1;
   if (seed.empty()) {
-    // The reference member at this time, as the character seeds its first frame.
-    std::int32_t f = 0;
-    float u = 0.0f;
-    detail::locate(*asset, e.first_member + e.reference, reference_frame, ref_last, f, u);
-    const float* a = asset->frame_rotations(f);
-    std::copy(a, a + pose, start);
+    // The heaviest member's own pose, as the character seeds a new edge.
+    detail::heaviest_member_pose(*asset, member, weight, n, reference_frame, ref_last, start,
+                                 accumulator, frame, fraction);
   } else {
     for (std::size_t j = 0; j < seed.size(); ++j) {
       start[j] = seed[j].w;

@@ -210,6 +210,7 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.offset_.assign(3 * c.stride_, 0.0f);
   c.offset_velocity_.assign(3 * c.stride_, 0.0f);
   c.shown_.assign(4 * c.stride_, 0.0f);
+  c.moments_.assign(10 * c.stride_, 0.0f);
   c.globals_.resize(joints);
   c.root_position_ = {options.start_position.x, 0.0f, options.start_position.z};
   c.heading_ = options.start_heading;
@@ -245,10 +246,8 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
                                    ? options.start_edge
                                    : c.default_action_[static_cast<std::size_t>(options.start_hub)],
                                false));
-  // Seed the power iteration with the reference member's first frame.
-  const Segment& ref = asset.reference_segment(c.edge_);
-  const float* first = asset.frame_rotations(ref.first_frame);
-  std::copy(first, first + 4 * c.stride_, c.raw_.begin());
+  float height = 0.0f;
+  c.converged_blend(0.0f, c.raw_.data(), height);
   c.update(0.0f);
   return c;
 }
@@ -825,6 +824,22 @@ void Character::blend_pose(float t, const float* start, float* out, float& heigh
                                  sample_fraction_.data(), iterations);
 }
 
+void Character::converged_blend(float t, float* out, float& height) {
+  // The old edge's pose is a poor seed: where the members differ widely (a
+  // kick's foot), 4 power steps from it left HDM05's kicking foot 1.4 rad
+  // from the average, which the next frames then caught up with at up to
+  // 85 rad/s; and where one member's joint is turned by pi from the rest,
+  // it is an eigenvector that power steps never leave. The exact average,
+  // in the heaviest member's hemisphere (docs/quality.md, "Converged blends
+  // at hubs").
+  detail::heaviest_member_pose(*asset_, active_.data(), active_weight_.data(), active_.size(), t,
+                               ref_last_, out, accumulator_.data(), sample_frame_.data(),
+                               sample_fraction_.data());
+  height = detail::average_members(*asset_, active_.data(), active_weight_.data(), active_.size(),
+                                   t, ref_last_, out, out, moments_.data(), sample_frame_.data(),
+                                   sample_fraction_.data());
+}
+
 void Character::decay_offsets(float dt) {
   if (offset_time_left_ <= 0.0f || dt <= 0.0f) return;
   offset_time_left_ -= dt;
@@ -899,7 +914,10 @@ void Character::transition() {
   }
   const bool inertialize = options_.inertialization_halflife > 0.0f;
   if (!inertialize) {
-    announce_edge(start_edge(next, true));
+    const EdgeStart started = start_edge(next, true);
+    float height = 0.0f;
+    converged_blend(0.0f, raw_.data(), height);
+    announce_edge(started);
     return;
   }
   // The outgoing edge at its end and half a frame before: the pose and
@@ -1001,7 +1019,7 @@ void Character::settle_hub(const HubState& hub, bool anchor) {
   // The incoming edge at its start and half a frame after: its pose and
   // velocity at the hub, which the offsets take the hub's shown ones to.
   float h_b = 0.0f, h_b1 = 0.0f;
-  blend_pose(0.0f, scratch_a_.data(), raw_.data(), h_b, 4);
+  converged_blend(0.0f, raw_.data(), h_b);
   if (anchor) blended_contacts(hub_contacts_.data());
   const float ahead = std::min(0.5f * reference_rate(), static_cast<float>(ref_last_));
   blend_pose(ahead, raw_.data(), scratch_c_.data(), h_b1, 2);

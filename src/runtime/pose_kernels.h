@@ -43,4 +43,21 @@ float blend_members(const Asset& asset, const std::int32_t* members, const float
                     std::size_t count, float t, int ref_last, const float* start, float* out,
                     float* accumulator, std::int32_t* frames, float* fractions, int iterations);
 
+// What blend_members' power steps converge to, exactly: per joint the
+// dominant eigenvector of M = Σ wᵢ qᵢ qᵢᵀ (qᵢ the lerp between a member's
+// frames, as the power step takes it), by squaring M five times (M^32), in
+// the hemisphere of `seed` (may alias `out`), whose share of a tied
+// eigenvalue's space it keeps. `moments`: 10 * stride floats. For an edge's
+// start, not per frame. Returns the blended root height.
+float average_members(const Asset& asset, const std::int32_t* members, const float* weights,
+                      std::size_t count, float t, int ref_last, const float* seed, float* out,
+                      float* moments, std::int32_t* frames, float* fractions);
+
+// The heaviest of `count` members' own pose at reference frame t (between
+// its two frames), into `out`: the seed from which a new blend converges
+// fastest. `accumulator`, `frames`, `fractions` as blend_members'.
+void heaviest_member_pose(const Asset& asset, const std::int32_t* members, const float* weights,
+                          std::size_t count, float t, int ref_last, float* out, float* accumulator,
+                          std::int32_t* frames, float* fractions);
+
 }  // namespace fg::rt::detail

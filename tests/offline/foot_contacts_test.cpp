@@ -13,11 +13,9 @@
 #include <utility>
 #include <vector>
 
+#include "compiled_folder.h"
 #include "fatgraph/core/body_scale.h"
 #include "fatgraph/core/forward_kinematics.h"
-#include "fatgraph/io/motion_files.h"
-#include "fatgraph/offline/build.h"
-#include "fatgraph/offline/compile.h"
 #include "fatgraph/offline/motion_quality.h"
 #include "fatgraph/offline/synthesize.h"
 #include "runtime_fixtures.h"
@@ -29,21 +27,7 @@ namespace {
 
 std::string name(const Skeleton& s, int j) { return s.names[static_cast<std::size_t>(j)]; }
 
-// A folder of ../shared/mocap built at 30 fps as `fatgraph build` builds it
-// (with the request's other settings) and compiled.
-struct CompiledFolder {
-  BuiltProject built;
-  rt::Asset asset;
-};
-Result<CompiledFolder> build_folder(const std::string& folder, BuildRequest request = {}) {
-  request.files = expand_motion_inputs({test::mocap_dir() + "/" + folder});
-  request.import.fps = 30.0;
-  auto built = build_project(request);
-  if (!built) return built.error();
-  auto asset = compile_project(built->project, built->clips, built->features);
-  if (!asset) return asset.error();
-  return CompiledFolder{std::move(*built), std::move(*asset)};
-}
+using test::build_folder;
 
 // 60 s of random weights at hubs, with foot locking and without.
 struct LockedAndFree {

@@ -35,13 +35,14 @@ TEST(BlendJob, GivesTheCharactersPoseFromItsMembersWeightsAndTime) {
       BlendJob::scratch_indices(static_cast<std::size_t>(edge_members)));
   std::vector<std::int32_t> members(static_cast<std::size_t>(edge_members));
   std::vector<float> weights(static_cast<std::size_t>(edge_members));
-  std::vector<Quat> fresh(joints), seeded(joints), previous(joints);
+  std::vector<Quat> fresh(joints), seeded(joints), previous(joints), at_start(joints);
   std::vector<float> w(static_cast<std::size_t>(edge_members), 0.0f);
   std::uint64_t rng = 17, seen = 0;
   double worst_fresh = 0.0, worst_seeded = 0.0, worst_height = 0.0;
   bool have_previous = false;
-  long allocations = 0;
+  long allocations = 0, edge_starts = 0;
   for (int f = 0; f < 30 * 30; ++f) {
+    const std::uint64_t started_before = ch->edges_started();
     if (ch->edges_started() != seen) {
       seen = ch->edges_started();
       std::fill(w.begin(), w.end(), 0.0f);
@@ -52,6 +53,10 @@ TEST(BlendJob, GivesTheCharactersPoseFromItsMembersWeightsAndTime) {
       ASSERT_TRUE(ch->set_weights_at_next_start(0, w));
     }
     ch->update(1.0f / 30.0f);
+    // An edge that started in this frame (or the first frame) was converged
+    // at its start from its heaviest member, then stepped once to now.
+    const bool edge_start = !have_previous || ch->edges_started() != started_before;
+    edge_starts += edge_start;
     const auto active = ch->active_member_indices();
     for (std::size_t k = 0; k < active.size(); ++k) {
       members[k] = active[k] - a.fat_edges()[0].first_member;
@@ -69,15 +74,24 @@ TEST(BlendJob, GivesTheCharactersPoseFromItsMembersWeightsAndTime) {
                  .root_height = &height};
     test::start_counting_allocations();
     const Status first = job.run();
-    // Seeded with its own last output, one step (as the character runs).
+    // Seeded with its own last output, one step (as the character runs);
+    // at an edge's start, seeded as the character seeds it.
+    Status converged = Ok{};
+    if (edge_start) {
+      BlendJob start = job;
+      start.reference_frame = 0.0f;
+      start.iterations = kMaxBlendIterations;
+      start.rotations = at_start;
+      converged = start.run();
+    }
     job.iterations = 1;
-    job.seed = have_previous ? std::span<const Quat>(previous) : std::span<const Quat>();
+    job.seed = edge_start ? std::span<const Quat>(at_start) : std::span<const Quat>(previous);
     job.rotations = seeded;
-    if (!have_previous) job.iterations = 4;
     const Status second = job.run();
     allocations += test::stop_counting_allocations();
     ASSERT_TRUE(first) << first.error().to_string();
     ASSERT_TRUE(second) << second.error().to_string();
+    ASSERT_TRUE(converged) << converged.error().to_string();
     std::copy(seeded.begin(), seeded.end(), previous.begin());
     have_previous = true;
     const auto shown = ch->local_rotations();
@@ -90,12 +104,13 @@ TEST(BlendJob, GivesTheCharactersPoseFromItsMembersWeightsAndTime) {
     worst_height = std::max(worst_height, double(std::fabs(height - ch->root().translation.y)));
   }
   std::printf(
-      "blend job against the character: %.2g rad (4 steps from the reference), %.2g rad "
-      "(1 step from its last), root height %.2g m\n",
-      worst_fresh, worst_seeded, worst_height);
+      "blend job against the character: %.2g rad (4 steps from the heaviest member), %.2g rad "
+      "(1 step from its last, or converged at its edge's start: %ld starts), root height %.2g m\n",
+      worst_fresh, worst_seeded, edge_starts, worst_height);
   EXPECT_EQ(allocations, 0);
+  EXPECT_GT(edge_starts, 10);  // 30 s of edges about a second long
   // Seeded as the character seeds itself, the job computes the very same
-  // blend (1.4e-7 rad measured). From the reference member it converges to
+  // blend (1.4e-7 rad measured). From the heaviest member it converges to
   // the exact weighted average, which the character's one power step per
   // frame trails by up to 0.007 rad (measured; 8 steps give the same) on
   // fast joints whose members differ most.

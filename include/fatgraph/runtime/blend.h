@@ -8,7 +8,9 @@
 // samples, as cheap as a normalised lerp, and because the samples of one
 // joint are close together the second eigenvalue of M is tiny next to the
 // first, so one step from a nearby start is already exact to float
-// precision (docs/runtime.md has the measurements).
+// precision (docs/runtime.md has the measurements). A new edge has no
+// nearby start: the character takes the exact eigenvector there (M squared
+// five times), from the heaviest member's hemisphere.
 #pragma once
 
 #include <span>

@@ -31,8 +31,9 @@ struct BlendJob {
   float reference_frame = 0.0f;
   // Power-iteration steps ([Limit] 1..kMaxBlendIterations), started from `seed` (joint_count
   // rotations, in the layout of `rotations`: last frame's output is ideal,
-  // one step then suffices) or, when `seed` is empty, from the edge's
-  // reference member at that time (then take 4).
+  // one step then suffices) or, when `seed` is empty, from the heaviest
+  // member's own pose at that time (then take 4, more where the members
+  // differ widely; the character starts an edge at the exact average).
   int iterations = 4;
   std::span<const Quat> seed{};
   // Working memory, not kept between runs: at least

@@ -403,6 +403,9 @@ class Character {
   // `out`) seeds the power iteration.
   // Buffers are structures of arrays like one frame of Asset::rotations.
   void blend_pose(float t, const float* start, float* out, float& height, int iterations);
+  // The same, seeded with the heaviest member's own pose and iterated to
+  // convergence: for a new edge, whose blend nothing seeds well.
+  void converged_blend(float t, float* out, float& height);
   void transition();
   void decay_offsets(float dt);
   // Foot locking on the pose just blended (see CharacterOptions).
@@ -444,6 +447,7 @@ class Character {
   std::vector<float> raw_;  // last blend without offsets (structure of arrays)
   std::vector<float> accumulator_;
   std::vector<float> scratch_a_, scratch_b_, scratch_c_;
+  std::vector<float> moments_;   // 10 per joint: Σ w q qᵀ (converged_blend)
   std::vector<Quat> rotations_;  // output (root = world)
   // Per active member, the evaluation in progress: first frame (asset-wide)
   // and the fraction towards the next.

@@ -1,0 +1,129 @@
+// A new edge's blend starts at its members' weighted average, not at a
+// power iteration caught half way from the old edge's pose (which, on
+// HDM05's kicks, left the kicking foot 1.4 rad off and let the next frames
+// catch up at 85 rad/s).
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <vector>
+
+#include "compiled_folder.h"
+#include "fatgraph/offline/build_profile.h"
+#include "fatgraph/runtime/blend_job.h"
+#include "fatgraph/runtime/character.h"
+#include "test_paths.h"
+
+namespace fg::rt {
+namespace {
+
+// Without inertialization or foot locking the character shows its blend as
+// it is. In a frame an edge started in, that is the members' average at
+// the edge's start (the dominant eigenvector of Σ wᵢ qᵢ qᵢᵀ, Shin & Oh
+// section 5.1, here from Eigen) taken one power step on to the frame's
+// time. Joints whose average is nearly ambiguous (second eigenvalue over
+// half the first: members up to π apart) are counted, not compared.
+TEST(HubBlend, ANewEdgeStartsFromItsMembersAverageWhereTheyDifferWidely) {
+  FG_REQUIRE_MOCAP();
+  BuildRequest request;
+  request.profile = BuildProfile::kKicks;
+  auto c = test::build_folder("kicks/hdm05", request);
+  ASSERT_TRUE(c) << c.error().to_string();
+  const Asset& a = c->asset;
+  auto ch = Character::create(a, {.inertialization_halflife = 0.0f, .foot_locking = false});
+  ASSERT_TRUE(ch) << ch.error().to_string();
+  const auto joints = static_cast<std::size_t>(a.joint_count());
+  std::size_t most = 0;
+  for (const FatEdge& e : a.fat_edges()) most = std::max(most, std::size_t(e.member_count));
+  std::vector<float> scratch(BlendJob::scratch_floats(a, most));
+  std::vector<std::int32_t> index_scratch(BlendJob::scratch_indices(most));
+  std::vector<std::int32_t> members(most);
+  std::vector<float> weights(most);
+  std::vector<std::vector<Quat>> member_pose(most, std::vector<Quat>(joints));
+  std::vector<Quat> average(joints), expected(joints);
+  std::uint64_t rng = 7;
+  double worst = 0.0, widest = 0.0;
+  int starts = 0;
+  long compared = 0, ambiguous = 0;
+  for (int f = 0; f < 60 * 30; ++f) {
+    const std::uint64_t before = ch->edges_started();
+    ch->update(1.0f / 30.0f);
+    if (ch->edges_started() == before) continue;
+    ++starts;
+    const int edge = ch->fat_edge();
+    const FatEdge& e = a.fat_edges()[static_cast<std::size_t>(edge)];
+    const auto active = ch->active_member_indices();
+    float sum = 0.0f;
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      members[k] = active[k] - e.first_member;
+      weights[k] = ch->active_member_weights()[k];
+      sum += weights[k];
+    }
+    BlendJob job{.asset = &a,
+                 .fat_edge = edge,
+                 .reference_frame = 0.0f,
+                 .iterations = 1,
+                 .scratch = scratch,
+                 .index_scratch = index_scratch};
+    // Each member alone at the edge's start: its own pose.
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      job.members = std::span(members.data() + k, 1);
+      job.weights = std::span(weights.data() + k, 1);
+      job.rotations = member_pose[k];
+      ASSERT_TRUE(job.run());
+    }
+    std::vector<bool> clear(joints);
+    for (std::size_t j = 0; j < joints; ++j) {
+      Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+      for (std::size_t k = 0; k < active.size(); ++k) {
+        const Quat q = member_pose[k][j];
+        const Eigen::Vector4d v(q.w, q.x, q.y, q.z);
+        m += (weights[k] / sum) * v * v.transpose();
+      }
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(m);
+      const Eigen::Vector4d v = eig.eigenvectors().col(3);
+      average[j] = {float(v(0)), float(v(1)), float(v(2)), float(v(3))};
+      clear[j] = eig.eigenvalues()(2) <= 0.5 * eig.eigenvalues()(3);
+      for (std::size_t k = 0; k < active.size(); ++k)
+        widest = std::max(widest, double(angle_between(member_pose[k][j], average[j])));
+    }
+    // One power step from there to the frame's time, as the character takes.
+    job.members = std::span(members.data(), active.size());
+    job.weights = std::span(weights.data(), active.size());
+    job.reference_frame = ch->reference_frame();
+    job.seed = average;
+    job.rotations = expected;
+    ASSERT_TRUE(job.run());
+    const auto shown = ch->local_rotations();
+    for (std::size_t j = 1; j < joints; ++j) {  // the root's is turned by the heading
+      if (!clear[j]) {
+        ++ambiguous;
+        continue;
+      }
+      ++compared;
+      worst = std::max(worst, double(angle_between(shown[j], expected[j])));
+    }
+    // New random weights (1-4 members) for whichever edge comes next.
+    for (std::size_t k = 0; k < a.fat_edges().size(); ++k) {
+      std::vector<float> w(static_cast<std::size_t>(a.fat_edges()[k].member_count), 0.0f);
+      for (int n = 0; n < 4; ++n) {
+        rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+        w[(rng >> 33) % w.size()] += 1.0f;
+      }
+      ASSERT_TRUE(ch->set_weights_at_next_start(static_cast<int>(k), w));
+    }
+  }
+  std::printf(
+      "HDM05 kicks: %d edge starts, members up to %.2f rad from their average; the shown blend "
+      "within %.2g rad of it on %ld joints (%ld nearly ambiguous ones not compared)\n",
+      starts, widest, worst, compared, ambiguous);
+  EXPECT_GT(starts, 30);
+  EXPECT_GT(widest, 1.0);  // the members do differ widely
+  EXPECT_GT(compared, 20L * starts);
+  EXPECT_LT(worst, 1e-3);
+}
+
+}  // namespace
+}  // namespace fg::rt
