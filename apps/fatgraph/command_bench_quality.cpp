@@ -250,6 +250,7 @@ Command add_bench_quality_command(CLI::App& bench) {
     bool json = false, quiet = false;
     int threads = 0;
     float halflife = rt::CharacterOptions{}.inertialization_halflife;
+    float offset_acceleration = rt::CharacterOptions{}.inertialization_acceleration;
     std::string timing = "durations";
     bool no_foot_locking = false;
     bool no_foot_anchor = false;
@@ -273,6 +274,11 @@ Command add_bench_quality_command(CLI::App& bench) {
   app->add_option("--halflife", args->halflife,
                   "Inertialization half-life in seconds at hubs (default 0.07; 0 = off)")
       ->check(number_in(0.0, 10.0, "a half-life in seconds"));
+  app->add_option("--offset-acceleration", args->offset_acceleration,
+                  "How hard a hub's offset may start to turn a joint, in multiples of the asset's "
+                  "p99 angular acceleration; past it the joint's half-life grows, up to 4x "
+                  "(default 1.5; 0 = one half-life for every joint)")
+      ->check(number_in(0.0, 1000.0, "a multiple of the asset's p99 angular acceleration"));
   app->add_option("--timing", args->timing,
                   "How blends advance: 'durations' (the default: the members' mean duration) or "
                   "'paper' (Eq. (2) as printed), to compare them")
@@ -386,6 +392,7 @@ Command add_bench_quality_command(CLI::App& bench) {
             qo.seconds = args->seconds;
             qo.seeds = args->seeds;
             qo.character.inertialization_halflife = args->halflife;
+            qo.character.inertialization_acceleration = args->offset_acceleration;
             qo.character.timing = args->timing == "paper" ? rt::BlendTiming::kPaperEq2
                                                           : rt::BlendTiming::kMemberDurations;
             qo.character.foot_locking = !args->no_foot_locking;
@@ -430,6 +437,7 @@ Command add_bench_quality_command(CLI::App& bench) {
         if (args->json) {
           nlohmann::json j{{"cpu", cpu_model_name()},
                            {"halflife_s", args->halflife},
+                           {"offset_acceleration", args->offset_acceleration},
                            {"timing", args->timing},
                            {"seconds_per_seed", args->seconds},
                            {"foot_locking", !args->no_foot_locking},
@@ -441,7 +449,8 @@ Command add_bench_quality_command(CLI::App& bench) {
         } else {
           std::cout << "CPU: " << cpu_model_name() << "; " << args->seeds << " seeds x "
                     << args->seconds << " s per corpus; half-life " << args->halflife
-                    << " s; timing " << args->timing << "; foot locking "
+                    << " s (offset acceleration " << args->offset_acceleration << "x)"
+                    << "; timing " << args->timing << "; foot locking "
                     << (args->no_foot_locking ? "off" : "on") << "; feet anchored at hubs "
                     << (args->no_foot_anchor ? "no" : "yes") << "\n\n";
           print_table(results, reference_cost);

@@ -62,6 +62,7 @@ Command add_synth_command(CLI::App& root) {
     double seconds = 10.0;
     std::uint64_t seed = 1;
     float halflife = rt::CharacterOptions{}.inertialization_halflife;
+    float offset_acceleration = rt::CharacterOptions{}.inertialization_acceleration;
     bool json = false;
     bool no_foot_locking = false;
     bool no_foot_anchor = false;
@@ -86,6 +87,11 @@ Command add_synth_command(CLI::App& root) {
   app->add_option("--halflife", args->halflife,
                   "Inertialization half-life in seconds at hubs (default 0.07; 0 = off)")
       ->check(number_in(0.0, 10.0, "a half-life in seconds"));
+  app->add_option("--offset-acceleration", args->offset_acceleration,
+                  "How hard a hub's offset may start to turn a joint, in multiples of the asset's "
+                  "p99 angular acceleration; past it the joint's half-life grows, up to 4x "
+                  "(default 1.5; 0 = one half-life for every joint)")
+      ->check(number_in(0.0, 1000.0, "a multiple of the asset's p99 angular acceleration"));
   app->add_flag("--no-foot-locking", args->no_foot_locking,
                 "Leave the blend's feet as they are (planted feet are locked by default)");
   app->add_flag("--no-foot-anchor", args->no_foot_anchor,
@@ -119,6 +125,7 @@ Command add_synth_command(CLI::App& root) {
         o.seconds = args->seconds;
         o.seed = args->seed;
         o.character.inertialization_halflife = args->halflife;
+        o.character.inertialization_acceleration = args->offset_acceleration;
         o.character.foot_locking = !args->no_foot_locking;
         o.character.anchor_feet_at_hubs = !args->no_foot_anchor;
         o.look_ahead = !args->no_look_ahead;

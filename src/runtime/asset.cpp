@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <utility>
+#include <vector>
 
 namespace fg::rt {
 
@@ -293,16 +294,42 @@ Status validate_asset(const AssetData& a, const std::string& file) {
   return validate_parameter_spaces(a, file);
 }
 
+namespace {
+
+float members_angular_acceleration_p99(const AssetData& d) {
+  const double fps = d.fps;
+  const int joints = d.joint_count();
+  std::vector<float> largest;
+  for (const Segment& s : d.segments)
+    for (int f = s.first_frame + 1; f + 1 < s.first_frame + s.frame_count; ++f) {
+      float most = 0.0f;
+      for (int j = 0; j < joints; ++j) {
+        const Quat a = d.rotation(f - 1, j), b = d.rotation(f, j), c = d.rotation(f + 1, j);
+        const Vec3 turn = rotation_vector(c * conjugate(b)) - rotation_vector(b * conjugate(a));
+        most = std::max(most, length(turn));
+      }
+      largest.push_back(static_cast<float>(most * fps * fps));
+    }
+  if (largest.empty()) return 0.0f;
+  const auto k = static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(largest.size() - 1));
+  std::nth_element(largest.begin(), largest.begin() + k, largest.end());
+  return largest[static_cast<std::size_t>(k)];
+}
+
+}  // namespace
+
 Result<Asset> Asset::build(AssetData data, const std::string& file) {
   if (Status s = validate_asset(data, file); !s) return s.error();
   Asset asset;
   asset.data_ = std::move(data);
   asset.checked_ = true;
+  asset.angular_acceleration_p99_ = members_angular_acceleration_p99(asset.data_);
   return asset;
 }
 
 AssetData Asset::release() && {
   checked_ = false;
+  angular_acceleration_p99_ = 0.0f;
   AssetData out = std::move(data_);
   data_ = AssetData{};
   return out;

@@ -54,14 +54,29 @@ inline Quat soa_get(const std::vector<float>& b, std::size_t stride, std::size_t
 #define FG_SIMD_CLONES
 #endif
 
-// Critically damped decay of every offset (see decay_offsets).
+// Critically damped decay of every offset (see decay_offsets), all on one
+// spring constant y with e = exp(-y dt).
 FG_SIMD_CLONES void decay_all(float* __restrict x, float* __restrict v, std::size_t n, float y,
                               float dt, float e) {
   for (std::size_t i = 0; i < n; ++i) {
-    const float j = v[i] + x[i] * y;
-    x[i] = (x[i] + j * dt) * e;
-    v[i] = (v[i] - j * (y * dt)) * e;
+    const float k = v[i] + x[i] * y;
+    x[i] = (x[i] + k * dt) * e;
+    v[i] = (v[i] - k * (y * dt)) * e;
   }
+}
+
+// The same with joint j on
+// spring constant y[j] with e[j] = exp(-y[j] dt): x and v hold 3 components,
+// stride apart.
+FG_SIMD_CLONES void decay_joints(float* __restrict x, float* __restrict v, std::size_t stride,
+                                 const float* __restrict y, const float* __restrict e, float dt) {
+  for (std::size_t c = 0; c < 3; ++c)
+    for (std::size_t j = 0; j < stride; ++j) {
+      const std::size_t i = c * stride + j;
+      const float k = v[i] + x[i] * y[j];
+      x[i] = (x[i] + k * dt) * e[j];
+      v[i] = (v[i] - k * (y[j] * dt)) * e[j];
+    }
 }
 
 // out = exp(offset) * raw for every joint (quat_exp_fast's polynomial, valid
@@ -159,6 +174,10 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
         options.inertialization_halflife >= 0.0f))
     return Error{"", 0, "the inertialization half-life must be finite and >= 0",
                  ErrorCode::kInvalidArgument, "inertialization_halflife"};
+  if (!(std::isfinite(options.inertialization_acceleration) &&
+        options.inertialization_acceleration >= 0.0f))
+    return Error{"", 0, "the inertialization acceleration must be finite and >= 0",
+                 ErrorCode::kInvalidArgument, "inertialization_acceleration"};
   if (!(options.max_negative_weight >= 0.0f && options.max_negative_weight <= 1.0f))
     return Error{"", 0, "the most negative weight must be between 0 and 1",
                  ErrorCode::kInvalidArgument, "max_negative_weight"};
@@ -211,6 +230,17 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.offset_velocity_.assign(3 * c.stride_, 0.0f);
   c.shown_.assign(4 * c.stride_, 0.0f);
   c.moments_.assign(10 * c.stride_, 0.0f);
+  c.offset_level_.assign(c.stride_, 0);
+  c.level_y_.assign(c.stride_, 0.0f);
+  c.level_e_.assign(c.stride_, 0.0f);
+  c.leg_joint_.assign(c.stride_, 0);
+  c.leg_joint_[0] = 1;  // the root: it carries the legs
+  for (const Leg& l : asset.legs()) {
+    const int above = asset.skeleton().parents[static_cast<std::size_t>(l.hip)];
+    for (int j = l.contact; j >= 0 && j != above;
+         j = asset.skeleton().parents[static_cast<std::size_t>(j)])
+      c.leg_joint_[static_cast<std::size_t>(j)] = 1;
+  }
   c.globals_.resize(joints);
   c.root_position_ = {options.start_position.x, 0.0f, options.start_position.z};
   c.heading_ = options.start_heading;
@@ -840,6 +870,40 @@ void Character::converged_blend(float t, float* out, float& height) {
                                    sample_fraction_.data());
 }
 
+float Character::level_damping(int level) const {
+  return 2.0f * 0.69314718f /
+         (options_.inertialization_halflife * std::exp2(0.5f * static_cast<float>(level)));
+}
+
+void Character::choose_offset_levels() {
+  // The spring x(t) = (x + (v + x y) t) e^(-y t) starts with acceleration
+  // -(y² x + 2 y v): the least level (the shortest half-life) that keeps it
+  // within the bound, the last level where none does.
+  const float bound = options_.inertialization_acceleration * asset_->angular_acceleration_p99();
+  int legs = 0;
+  for (std::size_t j = 0; j < stride_; ++j) {
+    const float x = length(get3(offset_, stride_, j)),
+                v = length(get3(offset_velocity_, stride_, j));
+    int level = 0;
+    for (; bound > 0.0f && level + 1 < kOffsetLevels; ++level) {
+      const float y = level_damping(level);
+      if (y * y * x + 2.0f * y * v <= bound) break;
+    }
+    offset_level_[j] = static_cast<std::uint8_t>(level);
+    if (leg_joint_[j]) legs = std::max(legs, level);
+  }
+  // One half-life for the root and the legs: their offsets and the
+  // anchor's move must decay together, or a planted foot slides.
+  slowest_level_ = legs;
+  for (std::size_t j = 0; j < stride_; ++j) {
+    if (leg_joint_[j]) offset_level_[j] = static_cast<std::uint8_t>(legs);
+    slowest_level_ = std::max(slowest_level_, static_cast<int>(offset_level_[j]));
+  }
+  leg_level_ = legs;
+  offset_time_left_ = kOffsetLifeHalflives * options_.inertialization_halflife *
+                      std::exp2(0.5f * static_cast<float>(slowest_level_));
+}
+
 void Character::decay_offsets(float dt) {
   if (offset_time_left_ <= 0.0f || dt <= 0.0f) return;
   offset_time_left_ -= dt;
@@ -855,9 +919,23 @@ void Character::decay_offsets(float dt) {
   // Critically damped spring towards 0 with half-life h (exact step):
   // y = 2 ln2 / h, x' = e^(-y dt) (x + j dt), v' = e^(-y dt) (v - j y dt),
   // j = v + x y (Holden, "Spring-It-On", 2021).
-  const float y = 2.0f * 0.69314718f / options_.inertialization_halflife;
-  const float e = std::exp(-y * dt);
-  decay_all(offset_.data(), offset_velocity_.data(), offset_.size(), y, dt, e);
+  float ys[kOffsetLevels], es[kOffsetLevels];
+  for (int k = 0; k <= slowest_level_; ++k) {
+    ys[k] = level_damping(k);
+    es[k] = std::exp(-ys[k] * dt);
+  }
+  if (slowest_level_ == 0) {  // every joint on the one half-life (most hubs)
+    decay_all(offset_.data(), offset_velocity_.data(), offset_.size(), ys[0], dt, es[0]);
+  } else {
+    for (std::size_t j = 0; j < stride_; ++j) {
+      level_y_[j] = ys[offset_level_[j]];
+      level_e_[j] = es[offset_level_[j]];
+    }
+    decay_joints(offset_.data(), offset_velocity_.data(), stride_, level_y_.data(), level_e_.data(),
+                 dt);
+  }
+  // The root's height and the anchor's move go with the legs.
+  const float y = ys[leg_level_], e = es[leg_level_];
   const float jh = height_offset_velocity_ + height_offset_ * y;
   height_offset_ = (height_offset_ + jh * dt) * e;
   height_offset_velocity_ = (height_offset_velocity_ - jh * (y * dt)) * e;
@@ -1009,7 +1087,7 @@ Vec3 Character::anchor_move_by_edge_end() const {
   // What the spring (decay_offsets()) still holds then; nothing once the
   // offsets' life is over.
   if (seconds >= offset_time_left_) return anchor_left_;
-  const float y = 2.0f * 0.69314718f / options_.inertialization_halflife;
+  const float y = level_damping(leg_level_);
   const Vec3 held =
       (anchor_left_ + (anchor_velocity_ + anchor_left_ * y) * seconds) * std::exp(-y * seconds);
   return anchor_left_ - held;
@@ -1033,6 +1111,7 @@ void Character::settle_hub(const HubState& hub, bool anchor) {
   }
   height_offset_ = hub.height - h_b;
   height_offset_velocity_ = hub.height_velocity - (h_b1 - h_b) / hub.step_s;
+  choose_offset_levels();
   if (!anchor) return;
   // The move that keeps the planted feet where the hub shows them: each
   // leg's difference between the shown foot and the new blend's, weighted

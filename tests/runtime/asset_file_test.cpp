@@ -219,6 +219,9 @@ TEST(AssetFile, CompiledSyntheticWalkRoundTrips) {
   auto back = deserialize_asset(bytes, "walk.fg");
   ASSERT_TRUE(back) << back.error().to_string();
   EXPECT_EQ(serialize_asset(back->data()), bytes);
+  // Derived on loading, not stored: the same as the compiled asset's.
+  EXPECT_GT(c.asset.angular_acceleration_p99(), 0.0f);
+  EXPECT_EQ(back->angular_acceleration_p99(), c.asset.angular_acceleration_p99());
 }
 
 }  // namespace

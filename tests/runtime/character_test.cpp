@@ -924,6 +924,8 @@ TEST(Character, QueuedActionsStartAtTheNextHubAndErrorsAreRefused) {
   refused({.start_hub = 3}, "start_hub");
   refused({.start_edge = 99}, "start_edge");
   refused({.inertialization_halflife = -1.0f}, "inertialization_halflife");
+  refused({.inertialization_acceleration = -0.5f}, "inertialization_acceleration");
+  refused({.inertialization_acceleration = std::nanf("")}, "inertialization_acceleration");
   refused({.blend_iterations = kMaxBlendIterations + 1}, "blend_iterations");
   refused({.control_halflife = std::nanf("")}, "control_halflife");
   refused({.max_negative_weight = 2.0f}, "max_negative_weight");

@@ -1,17 +1,21 @@
-// A new edge's blend starts at its members' weighted average, not at a
-// power iteration caught half way from the old edge's pose (which, on
-// HDM05's kicks, left the kicking foot 1.4 rad off and let the next frames
-// catch up at 85 rad/s).
+// Hub transitions on real corpora: a new edge's blend starts at its
+// members' weighted average, not at a power iteration caught half way from
+// the old edge's pose (which, on HDM05's kicks, left the kicking foot
+// 1.4 rad off and let the next frames catch up at 85 rad/s); and a hub's
+// large offsets ease out no harder than the members themselves move.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <vector>
 
 #include "compiled_folder.h"
 #include "fatgraph/offline/build_profile.h"
+#include "fatgraph/offline/motion_quality.h"
+#include "fatgraph/offline/synthesize.h"
 #include "fatgraph/runtime/blend_job.h"
 #include "fatgraph/runtime/character.h"
 #include "test_paths.h"
@@ -123,6 +127,67 @@ TEST(HubBlend, ANewEdgeStartsFromItsMembersAverageWhereTheyDifferWidely) {
   EXPECT_GT(widest, 1.0);  // the members do differ widely
   EXPECT_GT(compared, 20L * starts);
   EXPECT_LT(worst, 1e-3);
+}
+
+// The largest angular acceleration within two frames of a hub over three
+// 60 s runs of random weights (bench quality's measure), and the largest
+// foot skating.
+struct HubFigures {
+  double acceleration = 0.0, skating = 0.0;
+};
+HubFigures hub_figures(const Asset& a, const CharacterOptions& character) {
+  HubFigures h;
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    SynthesisOptions o;
+    o.seconds = 60.0;
+    o.seed = seed;
+    o.character = character;
+    auto s = synthesize(a, {}, o);
+    EXPECT_TRUE(s) << s.error().to_string();
+    if (!s) return h;
+    std::vector<int> hubs;
+    for (std::size_t i = 1; i < s->edges.size(); ++i)
+      hubs.push_back(static_cast<int>(std::lround(s->edges[i].start * s->motion.fps())));
+    h.acceleration = std::max(
+        h.acceleration, largest_near(angular_profile(s->motion), hubs, 2).max_acceleration);
+    h.skating = std::max(h.skating, measure_quality(s->motion).foot_skating);
+  }
+  return h;
+}
+
+// The sneaking's hub joins poses whose arms and legs differ by up to
+// 0.7 rad; one half-life of 0.07 s took those offsets out at 1.8 times the
+// takes' p99 angular acceleration. With each joint's half-life lengthened
+// until its spring starts within 1.5 times the asset's p99, the hubs stay
+// within the takes' p99, and the longer leg offsets (the anchor's move on
+// the same spring) leave the planted feet as still.
+TEST(HubBlend, LargeOffsetsEaseOutWithinTheTakesAcceleration) {
+  FG_REQUIRE_MOCAP();
+  BuildRequest request;
+  request.pose_threshold = 0.11;
+  auto c = test::build_folder("sneak/hdm05", request);
+  ASSERT_TRUE(c) << c.error().to_string();
+  const Asset& a = c->asset;
+  std::vector<double> accelerations;
+  double take_skating = 0.0;
+  for (const Motion& m : c->built.clips) {
+    const AngularProfile p = angular_profile(m);
+    accelerations.insert(accelerations.end(), p.acceleration.begin(), p.acceleration.end());
+    take_skating = std::max(take_skating, measure_quality(m).foot_skating);
+  }
+  std::sort(accelerations.begin(), accelerations.end());
+  const double takes_p99 = accelerations[std::size_t(0.99 * double(accelerations.size() - 1))];
+  const HubFigures fitted = hub_figures(a, {});
+  const HubFigures one = hub_figures(a, {.inertialization_acceleration = 0.0f});
+  std::printf(
+      "sneaking: hub acceleration %.0f rad/s² with fitted half-lives, %.0f with one (takes' p99 "
+      "%.0f, the asset's %.0f); largest skating %.4f and %.4f (takes' largest %.4f)\n",
+      fitted.acceleration, one.acceleration, takes_p99, double(a.angular_acceleration_p99()),
+      fitted.skating, one.skating, take_skating);
+  EXPECT_NEAR(a.angular_acceleration_p99(), takes_p99, 0.1 * takes_p99);
+  EXPECT_LE(fitted.acceleration, takes_p99);
+  EXPECT_GE(one.acceleration, 1.5 * takes_p99);
+  EXPECT_LE(fitted.skating, take_skating);
 }
 
 }  // namespace

@@ -207,6 +207,12 @@ class Asset {
   std::span<const PlanePoint> hull() const { return data_.hull; }
   std::span<const Leg> legs() const { return data_.legs; }
   std::span<const std::uint8_t> contacts() const { return data_.contacts; }
+  // How hard the members' joints accelerate: per inner frame of every
+  // segment the largest joint's angular acceleration (second differences of
+  // rotation vectors at fps), its 99th percentile. Derived by build(); the
+  // scale CharacterOptions::inertialization_acceleration is counted in.
+  // [Units] rad/s².
+  float angular_acceleration_p99() const { return angular_acceleration_p99_; }
 
   int joint_count() const { return data_.joint_count(); }
   int frame_count() const { return data_.frame_count(); }
@@ -223,6 +229,7 @@ class Asset {
  private:
   AssetData data_;
   bool checked_ = false;
+  float angular_acceleration_p99_ = 0.0f;
 };
 
 // Every invariant above: sizes agree, counts within the limits, indices in

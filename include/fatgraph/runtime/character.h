@@ -53,6 +53,19 @@ struct CharacterOptions {
   // measured trade-off. 0 turns inertialization off (the mismatch then
   // shows as a pop). [Units] seconds. [Limit] >= 0, finite.
   float inertialization_halflife = 0.07f;
+  // How hard a hub's offset may start to move a joint, in multiples of the
+  // asset's own Asset::angular_acceleration_p99(). A joint whose offset and
+  // velocity mismatch would start the spring faster (y² |x| + 2 y |v|)
+  // decays on a longer half-life instead, up to 4 times
+  // inertialization_halflife in steps of √2; the root and the legs share
+  // the longest of theirs, as does the anchor's move (so a planted foot
+  // stays put). Large mismatches then ease out like the members move,
+  // small ones still go in 0.07 s: the sneaking's hub acceleration fell
+  // from 1.84 to 0.93 times its takes' p99, the HDM05 kicks' from 1.06 to
+  // 0.65, and no other corpus moved (docs/quality.md, "Half-lives that fit
+  // the offset"). 0 = every joint on inertialization_halflife.
+  // [Limit] >= 0, finite.
+  float inertialization_acceleration = 1.5f;
   // Power-iteration steps per joint and frame (see blend.h); the first frame
   // of a character takes 4 whatever this says. [Limit] 1..kMaxBlendIterations.
   int blend_iterations = 1;
@@ -447,7 +460,16 @@ class Character {
   std::vector<float> raw_;  // last blend without offsets (structure of arrays)
   std::vector<float> accumulator_;
   std::vector<float> scratch_a_, scratch_b_, scratch_c_;
-  std::vector<float> moments_;   // 10 per joint: Σ w q qᵀ (converged_blend)
+  std::vector<float> moments_;
+  // Per joint: its offset's half-life level (inertialization_halflife times
+  // 2^(level/2)), whether it is the root or on a leg, and this frame's
+  // spring constants from its level.
+  static constexpr int kOffsetLevels = 5;
+  std::vector<std::uint8_t> offset_level_, leg_joint_;
+  int leg_level_ = 0, slowest_level_ = 0;
+  std::vector<float> level_y_, level_e_;
+  float level_damping(int level) const;
+  void choose_offset_levels();   // 10 per joint: Σ w q qᵀ (converged_blend)
   std::vector<Quat> rotations_;  // output (root = world)
   // Per active member, the evaluation in progress: first frame (asset-wide)
   // and the fraction towards the next.
