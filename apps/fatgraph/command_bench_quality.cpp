@@ -128,7 +128,8 @@ nlohmann::json result_json(const CorpusResult& r) {
                 {"rotation_step_max", t.rotation_step_max},
                 {"angular_acceleration_p99", t.angular_acceleration_p99},
                 {"foot_skating", t.foot_skating},
-                {"knee_step_p999", t.knee_step_p999}};
+                {"knee_step_p999", t.knee_step_p999},
+                {"knee_step_max", t.knee_step_max}};
   const SynthesisRanges& s = q.synthesis;
   j["synthesis"] = {
       {"seconds", s.seconds},
@@ -183,7 +184,7 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
   std::cout << "| corpus | hubs / fat edges | largest: members, longest/shortest | worst "
                "longest/shortest | segments in bounds | root speed / takes' mean, / fastest | "
                "rotation step: synth vs takes' p99.9, max (rad) | hub ang. acc. / takes' p99 | "
-               "skating / takes': as run, locking switched | knee step: synth vs takes' p99.9 "
+               "skating / takes': as run, locking switched | knee step: synth vs takes' p99.9, max "
                "(rad) | targets, circle left / right: mean, p95 (% height) | prediction: mean, p95 "
                "(left / right) | cost / "
                "copy+FK (vs first row) |\n"
@@ -213,7 +214,8 @@ void print_table(const std::vector<CorpusResult>& results, double reference_cost
               << fixed(ratio(s.hub_angular_acceleration, t.angular_acceleration_p99), 2) << " | "
               << fixed(ratio(s.foot_skating, t.foot_skating), 2) << ", "
               << fixed(ratio(s.foot_skating_other, t.foot_skating), 2) << " | "
-              << fixed(s.knee_step_max, 3) << " vs " << fixed(t.knee_step_p999, 3) << " | ";
+              << fixed(s.knee_step_max, 3) << " vs " << fixed(t.knee_step_p999, 3) << ", "
+              << fixed(t.knee_step_max, 3) << " | ";
     const auto aimed = [](const TargetFollowing& f) {
       return fixed(100.0 * f.target_mean, 1) + ", " + fixed(100.0 * f.target_p95, 1) + " (" +
              std::to_string(f.targets) +

@@ -75,6 +75,7 @@ TakeRanges measure_takes(const rt::Asset& asset, const std::vector<Motion>& take
   if (skate_weight > 0.0) r.foot_skating /= skate_weight;
   r.rotation_step_p999 = quantile(steps, 0.999);
   r.knee_step_p999 = quantile(knee_steps, 0.999);
+  r.knee_step_max = quantile(knee_steps, 1.0);
   r.rotation_step_max = quantile(steps, 1.0);
   r.angular_acceleration_p99 = quantile(accelerations, 0.99);
   r.speed_p05 = quantile(speeds, 0.05);

@@ -1329,6 +1329,7 @@ void Character::lock_feet(float dt) {
       foot.seen = true;
       foot.planted = wants;
       foot.lock = foot.last = blend;
+      foot.last_knee = -1.0f;  // unknown: no bound on the next frame's knee
       continue;
     }
     const Vec3 velocity = dt > 0.0f ? (blend - foot.last) / dt : Vec3{};
@@ -1394,34 +1395,55 @@ void Character::lock_feet(float dt) {
     // blend that already bends the knee fast would otherwise add its own
     // turn to the blend's.
     const float most_turn = options_.foot_knee_rate * dt;
-    const bool knee_free = std::fabs(foot.knee_correction) <= most_turn;
+    const auto hip = static_cast<std::size_t>(leg.hip), knee = static_cast<std::size_t>(leg.knee),
+               ankle = static_cast<std::size_t>(leg.ankle);
+    const TwoBoneChain chain{globals_[hip].translation, globals_[knee].translation,
+                             globals_[ankle].translation};
+    const Vec3 up_bone = chain.hip - chain.knee, down_bone = chain.ankle - chain.knee;
+    const float blend_knee = std::acos(
+        std::clamp(dot(up_bone, down_bone) / std::max(1e-12f, length(up_bone) * length(down_bone)),
+                   -1.0f, 1.0f));
+    // Nor does the shown knee turn faster than the blend's own or
+    // foot_knee_rate, whichever is more: where the blend already bends the
+    // knee fast, the IK's turn may shrink but not add to it (the sneaking's
+    // knee stepped 0.190 rad a frame where its blend's stepped 0.168).
+    const bool known = foot.last_knee >= 0.0f;
+    const float step =
+        known ? std::max(std::fabs(blend_knee - foot.last_blend_knee), most_turn) : INFINITY;
+    const bool knee_free = std::fabs(foot.knee_correction) <= most_turn &&
+                           (!known || std::fabs(blend_knee - foot.last_knee) <= step);
+    // The knee the blend alone shows, remembered for the next frame's bound.
+    auto as_blend = [&] {
+      foot.knee_correction = 0.0f;
+      foot.last_knee = foot.last_blend_knee = blend_knee;
+    };
     // A released foot back on the blend within a millimetre (and slow), its
     // knee too, is the blend's again: no IK until its next touch-down.
     if (!foot.planted && knee_free && length(foot.offset) < kSettled * a.height() &&
         length(foot.offset_velocity) < kSettled * a.height() * y_free) {
       foot.offset = foot.offset_velocity = Vec3{};
-      foot.knee_correction = 0.0f;
+      as_blend();
       continue;
     }
     const Vec3 move = shown - blend;
     if (dot(move, move) < 1e-10f && knee_free) {
-      foot.knee_correction = 0.0f;
+      as_blend();
       continue;
     }
-    const auto hip = static_cast<std::size_t>(leg.hip), knee = static_cast<std::size_t>(leg.knee),
-               ankle = static_cast<std::size_t>(leg.ankle);
-    const TwoBoneChain chain{globals_[hip].translation, globals_[knee].translation,
-                             globals_[ankle].translation};
     const Quat knee_world = globals_[knee].rotation;
-    const Vec3 up_bone = chain.hip - chain.knee, down_bone = chain.ankle - chain.knee;
-    const float blend_knee = std::acos(
-        std::clamp(dot(up_bone, down_bone) / std::max(1e-12f, length(up_bone) * length(down_bone)),
-                   -1.0f, 1.0f));
-    const KneeRange range{blend_knee + foot.knee_correction - most_turn,
-                          blend_knee + foot.knee_correction + most_turn};
+    float low = blend_knee + foot.knee_correction - most_turn,
+          high = blend_knee + foot.knee_correction + most_turn;
+    if (known) {
+      low = std::max(low, foot.last_knee - step);
+      high = std::min(high, foot.last_knee + step);
+      if (low > high) low = high = 0.5f * (low + high);
+    }
+    const KneeRange range{low, high};
     const TwoBoneSolution ik =
         solve_two_bone_ik(chain, chain.ankle + move, detail::rotated(knee_world, leg.hinge), range);
     foot.knee_correction = ik.knee_angle - blend_knee;
+    foot.last_knee = ik.knee_angle;
+    foot.last_blend_knee = blend_knee;
     // World turns into local ones: a joint turned by D in the world with its
     // parent fixed has local' = local * G^-1 D G (G its world rotation); the
     // ankle, whose parents turn by hip * knee, undoes that to keep its world

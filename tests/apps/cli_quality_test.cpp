@@ -78,6 +78,7 @@ TEST(CliQuality, TheWalkOfCmu144PlaysWithinItsMembersAndReachesItsTargets) {
   EXPECT_LE(s["foot_skating"].get<double>(),
             0.6 * s["foot_skating_locking_switched"].get<double>());
   EXPECT_LE(s["knee_step_max"].get<double>(), takes["knee_step_p999"].get<double>()) << s.dump();
+  EXPECT_GE(takes["knee_step_max"].get<double>(), takes["knee_step_p999"].get<double>());
   EXPECT_LE(s["rotation_step_max"].get<double>(), takes["rotation_step_max"].get<double>());
   // Targets on the written BVH: within 3% of the height on average, and the
   // run time's prediction within 1%.

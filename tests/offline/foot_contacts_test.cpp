@@ -307,5 +307,38 @@ TEST(FootContacts, ALetGoFootDoesNotAddItsSpringToTheKnee) {
   }
 }
 
+// Locking changes the legs, not the blend: frame by frame, the knee with
+// locking may step no more than the same run's knee without it, or
+// foot_knee_rate, whichever is more. On the sneaking the IK used to add
+// its rate to a blend that already bent the knee fast: 0.190 rad in a
+// frame where the blend's stepped 0.168 (the takes' largest: 0.180).
+TEST(FootContacts, TheIkNeverTurnsAKneeFasterThanItsBlend) {
+  FG_REQUIRE_MOCAP();
+  BuildRequest request;
+  request.pose_threshold = 0.11;
+  auto c = build_folder("sneak/hdm05", request);
+  ASSERT_TRUE(c) << c.error().to_string();
+  const double rate = rt::CharacterOptions{}.foot_knee_rate / c->asset.fps();
+  double worst_excess = -1.0, largest_on = 0.0, largest_off = 0.0;
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    auto runs = synthesize_both(c->asset, seed);
+    ASSERT_TRUE(runs) << runs.error().to_string();
+    const std::vector<double> on = knee_angle_steps(runs->on.motion),
+                              off = knee_angle_steps(runs->off.motion);
+    ASSERT_EQ(on.size(), off.size());
+    for (std::size_t f = 2; f < on.size(); ++f) {
+      worst_excess = std::max(worst_excess, on[f] - std::max(off[f], rate));
+      largest_on = std::max(largest_on, on[f]);
+      largest_off = std::max(largest_off, off[f]);
+    }
+  }
+  std::printf(
+      "sneaking: knee step max %.4f with locking, %.4f without; worst frame over the bound "
+      "%+.4f rad\n",
+      largest_on, largest_off, worst_excess);
+  EXPECT_LE(worst_excess, 2e-3);  // the BVH's printed digits
+  EXPECT_LE(largest_on, largest_off + 2e-3);
+}
+
 }  // namespace
 }  // namespace fg

@@ -290,12 +290,14 @@ TEST(Character, PlantedFeetStayPutAndLetGoSmoothly) {
   EXPECT_GT(planted_frames, 600);
   // Once the touch-down's glide is over (8 frames), held within a few
   // millimetres (the IK's soft reach near a straight leg), sliding under a
-  // twelfth of what the blend's own feet slide in the same frames. (The
-  // lock holds the foot along the floor at the blend's height, so a leg
-  // straight in mid-stance still falls a little short: 1.4 mm at most and
-  // 0.048 m in all here, against 0.84 m for the blend.)
+  // tenth of what the blend's own feet slide in the same frames. (The lock
+  // holds the foot along the floor at the blend's height, so a leg
+  // straight in mid-stance still falls a little short, and so does a knee
+  // the IK may not turn faster than the blend's: 1.9 mm at most and
+  // 0.063 m in all here, 0.059 m without that bound, against 0.78 m for
+  // the blend.)
   EXPECT_LT(worst_hold, 0.003f * a.height());
-  EXPECT_LT(locked_slide, 0.08 * free_slide);
+  EXPECT_LT(locked_slide, 0.1 * free_slide);
   // No jump of a foot larger than a swinging foot's step (5 m/s at 30 fps).
   EXPECT_LT(worst_jump, 5.0f / 30.0f);
 }

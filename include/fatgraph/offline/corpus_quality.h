@@ -24,7 +24,7 @@
 //   options given (foot locking on by default) over every seed, and once
 //   more with foot locking switched the other way on the first seed.
 // - Knee step: motion_quality.h's knee_angle_steps; the synthesis' largest
-//   against the takes' p99.9 over all their frames.
+//   against the takes' p99.9 and largest over all their frames.
 // - Target following: a circle of world targets (radius `circle_radius`,
 //   through the start point, turning left, one target per step at the
 //   median step length of the locomotion edge apart) aims each played edge
@@ -74,6 +74,7 @@ struct TakeRanges {
   double angular_acceleration_p99 = 0.0;  // rad/s²
   double foot_skating = 0.0;              // body heights per second
   double knee_step_p999 = 0.0;            // rad per frame
+  double knee_step_max = 0.0;             // rad per frame
   // Root speed smoothed over half a second, pooled over every take's frames:
   // the 5th and 95th percentiles (the picture's band).
   double speed_p05 = 0.0, speed_p95 = 0.0;

@@ -111,8 +111,9 @@ struct CharacterOptions {
   // How fast the IK may turn a knee away from the blend's angle, or back to
   // it: its turn of the knee changes by at most this much per second, so
   // that a lock let go while the blend already bends the knee fast does not
-  // add its spring's turn to the blend's (a knee pop). Where the limit
-  // binds, the foot falls short of the lock for those frames.
+  // add its spring's turn to the blend's (a knee pop); and the shown knee
+  // turns no faster in a frame than the blend's own or this rate. Where
+  // the limits bind, the foot falls short of the lock for those frames.
   // docs/foot_locking.md has the sweep. [Units] radians per second.
   // [Limit] > 0, finite.
   float foot_knee_rate = 0.75f;
@@ -509,6 +510,8 @@ class Character {
     Vec3 lock{}, last{}, offset{}, offset_velocity{};
     // The IK's knee angle over the blend's last update (radians).
     float knee_correction = 0.0f;
+    // Last frame's shown and blended knee angles (radians; -1: unknown).
+    float last_knee = -1.0f, last_blend_knee = 0.0f;
   };
   std::vector<Foot> feet_;
   // The joints from the root down to every leg's contact joint, each after
