@@ -65,9 +65,8 @@ FG_SIMD_CLONES void decay_all(float* __restrict x, float* __restrict v, std::siz
   }
 }
 
-// The same with joint j on
-// spring constant y[j] with e[j] = exp(-y[j] dt): x and v hold 3 components,
-// stride apart.
+// The same with each joint on its own spring: joint j on y[j], with
+// e[j] = exp(-y[j] dt); x and v hold 3 components, stride apart.
 FG_SIMD_CLONES void decay_joints(float* __restrict x, float* __restrict v, std::size_t stride,
                                  const float* __restrict y, const float* __restrict e, float dt) {
   for (std::size_t c = 0; c < 3; ++c)

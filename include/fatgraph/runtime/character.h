@@ -417,8 +417,8 @@ class Character {
   // `out`) seeds the power iteration.
   // Buffers are structures of arrays like one frame of Asset::rotations.
   void blend_pose(float t, const float* start, float* out, float& height, int iterations);
-  // The same, seeded with the heaviest member's own pose and iterated to
-  // convergence: for a new edge, whose blend nothing seeds well.
+  // The exact blend (what the power steps converge to), in the heaviest
+  // member's hemisphere: for a new edge, whose blend nothing seeds well.
   void converged_blend(float t, float* out, float& height);
   void transition();
   void decay_offsets(float dt);
@@ -461,7 +461,7 @@ class Character {
   std::vector<float> raw_;  // last blend without offsets (structure of arrays)
   std::vector<float> accumulator_;
   std::vector<float> scratch_a_, scratch_b_, scratch_c_;
-  std::vector<float> moments_;
+  std::vector<float> moments_;  // 10 per joint: Σ w q qᵀ (converged_blend)
   // Per joint: its offset's half-life level (inertialization_halflife times
   // 2^(level/2)), whether it is the root or on a leg, and this frame's
   // spring constants from its level.
@@ -470,7 +470,7 @@ class Character {
   int leg_level_ = 0, slowest_level_ = 0;
   std::vector<float> level_y_, level_e_;
   float level_damping(int level) const;
-  void choose_offset_levels();   // 10 per joint: Σ w q qᵀ (converged_blend)
+  void choose_offset_levels();
   std::vector<Quat> rotations_;  // output (root = world)
   // Per active member, the evaluation in progress: first frame (asset-wide)
   // and the fraction towards the next.
