@@ -81,51 +81,70 @@ float blend_members(const Asset& asset, const std::int32_t* members, const float
 FG_SIMD_CLONES void accumulate_moments(const float* __restrict a, const float* __restrict b,
                                        float u, float w, float* __restrict m, std::size_t stride) {
   for (std::size_t j = 0; j < stride; ++j) {
-    float q[4];
-    for (std::size_t c = 0; c < 4; ++c)
-      q[c] = a[c * stride + j] + u * (b[c * stride + j] - a[c * stride + j]);
-    std::size_t e = 0;
-    for (std::size_t r = 0; r < 4; ++r)
-      for (std::size_t c = r; c < 4; ++c, ++e) m[e * stride + j] += w * q[r] * q[c];
+    const float qw = a[j] + u * (b[j] - a[j]);
+    const float qx = a[stride + j] + u * (b[stride + j] - a[stride + j]);
+    const float qy = a[2 * stride + j] + u * (b[2 * stride + j] - a[2 * stride + j]);
+    const float qz = a[3 * stride + j] + u * (b[3 * stride + j] - a[3 * stride + j]);
+    const float ww = w * qw, wx = w * qx, wy = w * qy;
+    m[j] += ww * qw;
+    m[stride + j] += ww * qx;
+    m[2 * stride + j] += ww * qy;
+    m[3 * stride + j] += ww * qz;
+    m[4 * stride + j] += wx * qx;
+    m[5 * stride + j] += wx * qy;
+    m[6 * stride + j] += wx * qz;
+    m[7 * stride + j] += wy * qy;
+    m[8 * stride + j] += wy * qz;
+    m[9 * stride + j] += w * qz * qz;
   }
 }
 
-// out = M^32 seed / |M^32 seed| per joint, in the seed's hemisphere.
+// out = M^32 seed / |M^32 seed| per joint, in the seed's hemisphere. M is
+// symmetric: its 10 distinct entries (row-major upper triangle) are squared
+// in registers, each joint one lane, so the loop vectorises across joints.
 FG_SIMD_CLONES void dominant_vectors(const float* __restrict m, const float* seed, float* out,
                                      std::size_t stride) {
   for (std::size_t j = 0; j < stride; ++j) {
-    float a[4][4];
-    std::size_t e = 0;
-    for (std::size_t r = 0; r < 4; ++r)
-      for (std::size_t c = r; c < 4; ++c, ++e) a[r][c] = a[c][r] = m[e * stride + j];
+    float m00 = m[j], m01 = m[stride + j], m02 = m[2 * stride + j], m03 = m[3 * stride + j],
+          m11 = m[4 * stride + j], m12 = m[5 * stride + j], m13 = m[6 * stride + j],
+          m22 = m[7 * stride + j], m23 = m[8 * stride + j], m33 = m[9 * stride + j];
     for (int s = 0; s < 5; ++s) {
-      // M² over its trace (Σ λᵢ², the sum of M's squared entries): its
-      // eigenvalues stay at most 1.
-      const float trace =
-          std::fabs(a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2] + a[3][3] * a[3][3] +
-                    2.0f * (a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[0][3] * a[0][3] +
-                            a[1][2] * a[1][2] + a[1][3] * a[1][3] + a[2][3] * a[2][3]));
-      const float scale = trace > 1e-30f ? 1.0f / trace : 1.0f;
-      float p[4][4];
-      for (std::size_t r = 0; r < 4; ++r)
-        for (std::size_t c = 0; c < 4; ++c)
-          p[r][c] = scale *
-                    (a[r][0] * a[0][c] + a[r][1] * a[1][c] + a[r][2] * a[2][c] + a[r][3] * a[3][c]);
-      for (std::size_t r = 0; r < 4; ++r)
-        for (std::size_t c = 0; c < 4; ++c) a[r][c] = p[r][c];
+      const float p00 = m00 * m00 + m01 * m01 + m02 * m02 + m03 * m03;
+      const float p01 = m00 * m01 + m01 * m11 + m02 * m12 + m03 * m13;
+      const float p02 = m00 * m02 + m01 * m12 + m02 * m22 + m03 * m23;
+      const float p03 = m00 * m03 + m01 * m13 + m02 * m23 + m03 * m33;
+      const float p11 = m01 * m01 + m11 * m11 + m12 * m12 + m13 * m13;
+      const float p12 = m01 * m02 + m11 * m12 + m12 * m22 + m13 * m23;
+      const float p13 = m01 * m03 + m11 * m13 + m12 * m23 + m13 * m33;
+      const float p22 = m02 * m02 + m12 * m12 + m22 * m22 + m23 * m23;
+      const float p23 = m02 * m03 + m12 * m13 + m22 * m23 + m23 * m33;
+      const float p33 = m03 * m03 + m13 * m13 + m23 * m23 + m33 * m33;
+      // M² over its trace (Σ λᵢ²): its eigenvalues stay at most 1.
+      const float trace = p00 + p11 + p22 + p33;
+      const float k = trace > 1e-30f ? 1.0f / trace : 1.0f;
+      m00 = p00 * k, m01 = p01 * k, m02 = p02 * k, m03 = p03 * k, m11 = p11 * k;
+      m12 = p12 * k, m13 = p13 * k, m22 = p22 * k, m23 = p23 * k, m33 = p33 * k;
     }
-    float sv[4], v[4];
-    for (std::size_t c = 0; c < 4; ++c) sv[c] = seed[c * stride + j];
-    for (std::size_t r = 0; r < 4; ++r)
-      v[r] = a[r][0] * sv[0] + a[r][1] * sv[1] + a[r][2] * sv[2] + a[r][3] * sv[3];
-    float n2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
+    const float sw = seed[j], sx = seed[stride + j], sy = seed[2 * stride + j],
+                sz = seed[3 * stride + j];
+    float vw = m00 * sw + m01 * sx + m02 * sy + m03 * sz;
+    float vx = m01 * sw + m11 * sx + m12 * sy + m13 * sz;
+    float vy = m02 * sw + m12 * sx + m22 * sy + m23 * sz;
+    float vz = m03 * sw + m13 * sx + m23 * sy + m33 * sz;
+    const float n2 = vw * vw + vx * vx + vy * vy + vz * vz;
     // A seed orthogonal to the answer (or no samples): the seed itself.
     const bool keep = n2 > 1e-12f;
-    for (std::size_t c = 0; c < 4; ++c) v[c] = keep ? v[c] : sv[c];
-    n2 = keep ? n2 : v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
-    const float dot = v[0] * sv[0] + v[1] * sv[1] + v[2] * sv[2] + v[3] * sv[3];
-    const float k = (dot < 0.0f ? -1.0f : 1.0f) / std::sqrt(n2 > 0.0f ? n2 : 1.0f);
-    for (std::size_t c = 0; c < 4; ++c) out[c * stride + j] = v[c] * k;
+    vw = keep ? vw : sw;
+    vx = keep ? vx : sx;
+    vy = keep ? vy : sy;
+    vz = keep ? vz : sz;
+    const float len2 = vw * vw + vx * vx + vy * vy + vz * vz;
+    const float dot = vw * sw + vx * sx + vy * sy + vz * sz;
+    const float k = (dot < 0.0f ? -1.0f : 1.0f) / std::sqrt(len2 > 0.0f ? len2 : 1.0f);
+    out[j] = vw * k;
+    out[stride + j] = vx * k;
+    out[2 * stride + j] = vy * k;
+    out[3 * stride + j] = vz * k;
   }
 }
 
