@@ -256,6 +256,7 @@ Command add_bench_quality_command(CLI::App& bench) {
     std::string timing = "durations";
     bool no_foot_locking = false;
     bool no_foot_anchor = false;
+    bool no_offset_step_bound = false;
     bool mirror = false;
     bool mirror_hubs = false;
   };
@@ -291,6 +292,9 @@ Command add_bench_quality_command(CLI::App& bench) {
   app->add_flag("--no-foot-anchor", args->no_foot_anchor,
                 "Let the root follow the blend alone at hubs (Character's anchor_feet_at_hubs "
                 "off), to compare");
+  app->add_flag("--no-offset-step-bound", args->no_offset_step_bound,
+                "Let a hub's decaying offsets add to a joint's turn past the members' fastest "
+                "(CharacterOptions::offset_steps_within_members off), to compare");
   app->add_flag("--mirror", args->mirror,
                 "Build every corpus with the mirror image of each take added (build --mirror)");
   app->add_flag("--mirror-hubs", args->mirror_hubs,
@@ -399,6 +403,7 @@ Command add_bench_quality_command(CLI::App& bench) {
                                                           : rt::BlendTiming::kMemberDurations;
             qo.character.foot_locking = !args->no_foot_locking;
             qo.character.anchor_feet_at_hubs = !args->no_foot_anchor;
+            qo.character.offset_steps_within_members = !args->no_offset_step_bound;
             auto q =
                 measure_corpus_quality(*asset, *takes, qo, scratch.string(),
                                        terminal_progress("measure", args->quiet || args->json));
@@ -444,6 +449,7 @@ Command add_bench_quality_command(CLI::App& bench) {
                            {"seconds_per_seed", args->seconds},
                            {"foot_locking", !args->no_foot_locking},
                            {"foot_anchor", !args->no_foot_anchor},
+                           {"offset_step_bound", !args->no_offset_step_bound},
                            {"seeds", args->seeds},
                            {"corpora", nlohmann::json::array()}};
           for (const CorpusResult& r : results) j["corpora"].push_back(result_json(r));

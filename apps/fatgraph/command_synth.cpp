@@ -66,6 +66,7 @@ Command add_synth_command(CLI::App& root) {
     bool json = false;
     bool no_foot_locking = false;
     bool no_foot_anchor = false;
+    bool no_offset_step_bound = false;
     bool no_look_ahead = false;
     std::string root_bone;
     bool skin = false;
@@ -97,6 +98,9 @@ Command add_synth_command(CLI::App& root) {
   app->add_flag("--no-foot-anchor", args->no_foot_anchor,
                 "Let the root follow the blend alone at hubs (by default it moves so that a foot "
                 "planted in both blends stays put while the hub's offset decays)");
+  app->add_flag("--no-offset-step-bound", args->no_offset_step_bound,
+                "Let a hub's decaying offsets add to a joint's turn past the members' fastest "
+                "(CharacterOptions::offset_steps_within_members off), to compare");
   app->add_flag("--no-look-ahead", args->no_look_ahead,
                 "Aim each scripted target alone (by default a target is aimed knowing the next, "
                 "so that a path of targets keeps its heading)");
@@ -128,6 +132,7 @@ Command add_synth_command(CLI::App& root) {
         o.character.inertialization_acceleration = args->offset_acceleration;
         o.character.foot_locking = !args->no_foot_locking;
         o.character.anchor_feet_at_hubs = !args->no_foot_anchor;
+        o.character.offset_steps_within_members = !args->no_offset_step_bound;
         o.look_ahead = !args->no_look_ahead;
         auto s = synthesize(*asset, events, o, args->script);
         if (!s) return fail(s.error());

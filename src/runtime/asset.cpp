@@ -296,11 +296,20 @@ Status validate_asset(const AssetData& a, const std::string& file) {
 
 namespace {
 
-float members_angular_acceleration_p99(const AssetData& d) {
+// The members' angular acceleration p99 (rad/s²) and largest rotation step
+// (rad per frame): see Asset.
+struct MemberMotion {
+  float acceleration_p99 = 0.0f, step_max = 0.0f;
+};
+MemberMotion member_motion(const AssetData& d) {
+  MemberMotion r;
   const double fps = d.fps;
   const int joints = d.joint_count();
   std::vector<float> largest;
-  for (const Segment& s : d.segments)
+  for (const Segment& s : d.segments) {
+    for (int f = s.first_frame; f + 1 < s.first_frame + s.frame_count; ++f)
+      for (int j = 0; j < joints; ++j)
+        r.step_max = std::max(r.step_max, angle_between(d.rotation(f, j), d.rotation(f + 1, j)));
     for (int f = s.first_frame + 1; f + 1 < s.first_frame + s.frame_count; ++f) {
       float most = 0.0f;
       for (int j = 0; j < joints; ++j) {
@@ -310,10 +319,12 @@ float members_angular_acceleration_p99(const AssetData& d) {
       }
       largest.push_back(static_cast<float>(most * fps * fps));
     }
-  if (largest.empty()) return 0.0f;
+  }
+  if (largest.empty()) return r;
   const auto k = static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(largest.size() - 1));
   std::nth_element(largest.begin(), largest.begin() + k, largest.end());
-  return largest[static_cast<std::size_t>(k)];
+  r.acceleration_p99 = largest[static_cast<std::size_t>(k)];
+  return r;
 }
 
 }  // namespace
@@ -323,13 +334,15 @@ Result<Asset> Asset::build(AssetData data, const std::string& file) {
   Asset asset;
   asset.data_ = std::move(data);
   asset.checked_ = true;
-  asset.angular_acceleration_p99_ = members_angular_acceleration_p99(asset.data_);
+  const MemberMotion motion = member_motion(asset.data_);
+  asset.angular_acceleration_p99_ = motion.acceleration_p99;
+  asset.rotation_step_max_ = motion.step_max;
   return asset;
 }
 
 AssetData Asset::release() && {
   checked_ = false;
-  angular_acceleration_p99_ = 0.0f;
+  angular_acceleration_p99_ = rotation_step_max_ = 0.0f;
   AssetData out = std::move(data_);
   data_ = AssetData{};
   return out;

@@ -78,6 +78,24 @@ FG_SIMD_CLONES void decay_joints(float* __restrict x, float* __restrict v, std::
     }
 }
 
+// Per joint, by how much the frame's turn may exceed `cap`: the blend's
+// turn (from its chord, 2 sin(θ/2), times 1.1, which is at least θ below
+// 1.5 rad) plus the offset's change; at most 0 for joints surely within.
+FG_SIMD_CLONES void offset_step_excess(const float* __restrict raw, const float* __restrict before,
+                                       const float* __restrict off,
+                                       const float* __restrict off_before, float cap,
+                                       float* __restrict excess, std::size_t stride) {
+  for (std::size_t j = 0; j < stride; ++j) {
+    const float d = raw[j] * before[j] + raw[stride + j] * before[stride + j] +
+                    raw[2 * stride + j] * before[2 * stride + j] +
+                    raw[3 * stride + j] * before[3 * stride + j];
+    const float chord = 2.0f * std::sqrt(std::max(0.0f, 1.0f - d * d));
+    const float dx = off[j] - off_before[j], dy = off[stride + j] - off_before[stride + j],
+                dz = off[2 * stride + j] - off_before[2 * stride + j];
+    excess[j] = 1.1f * chord + std::sqrt(dx * dx + dy * dy + dz * dz) - cap;
+  }
+}
+
 // out = exp(offset) * raw for every joint (quat_exp_fast's polynomial, valid
 // for offsets below 1 rad; larger ones are done one by one after).
 FG_SIMD_CLONES void apply_offsets(const float* __restrict raw, const float* __restrict off,
@@ -232,6 +250,9 @@ Result<Character> Character::create(const Asset& asset, const CharacterOptions& 
   c.offset_level_.assign(c.stride_, 0);
   c.level_y_.assign(c.stride_, 0.0f);
   c.level_e_.assign(c.stride_, 0.0f);
+  c.raw_before_.assign(4 * c.stride_, 0.0f);
+  c.offset_before_.assign(3 * c.stride_, 0.0f);
+  c.step_excess_.assign(c.stride_, 0.0f);
   c.leg_joint_.assign(c.stride_, 0);
   c.leg_joint_[0] = 1;  // the root: it carries the legs
   for (const Leg& l : asset.legs()) {
@@ -869,6 +890,25 @@ void Character::converged_blend(float t, float* out, float& height) {
                                    sample_fraction_.data());
 }
 
+void Character::bound_offset_steps(float dt) {
+  // A frame's shown turn is at most the blend's turn plus the offset's
+  // change: where that could pass the members' fastest turn, the offset
+  // moves only as far as the blend leaves room for (its velocity stays, so
+  // what is held back decays in the following frames).
+  const float cap = asset_->rotation_step_max() * dt * static_cast<float>(asset_->fps());
+  offset_step_excess(raw_.data(), raw_before_.data(), offset_.data(), offset_before_.data(), cap,
+                     step_excess_.data(), stride_);
+  for (std::size_t j = 0; j < stride_; ++j) {
+    if (step_excess_[j] <= 0.0f) continue;
+    const Quat a = soa_get(raw_, stride_, j), b = soa_get(raw_before_, stride_, j);
+    const float blend_turn = angle_between(a, b);
+    const Vec3 change = get3(offset_, stride_, j) - get3(offset_before_, stride_, j);
+    const float moved = length(change), room = std::max(0.0f, cap - blend_turn);
+    if (moved <= room) continue;
+    set3(offset_, stride_, j, get3(offset_before_, stride_, j) + change * (room / moved));
+  }
+}
+
 float Character::level_damping(int level) const {
   return 2.0f * 0.69314718f /
          (options_.inertialization_halflife * std::exp2(0.5f * static_cast<float>(level)));
@@ -981,6 +1021,7 @@ void Character::follow_control(float dt) {
 }
 
 void Character::transition() {
+  crossed_hub_ = true;
   const int next = next_edge();
   raise(EventType::kHubReached, edge_, asset_->fat_edges()[static_cast<std::size_t>(edge_)].to_hub);
   if (next == queued_) {
@@ -1161,6 +1202,12 @@ void Character::update(float dt) {
   // has a constant rate on each piece [r, r + 1]: integrate it exactly,
   // piece by piece (a lone member then plays exactly at its own rate).
   if (dt > 0.0f) follow_control(dt);
+  const bool had_offsets = offset_time_left_ > 0.0f && options_.offset_steps_within_members;
+  if (had_offsets) {
+    std::copy(raw_.begin(), raw_.end(), raw_before_.begin());
+    std::copy(offset_.begin(), offset_.end(), offset_before_.begin());
+  }
+  crossed_hub_ = false;
   for (int pieces = 0; frames_left > 0.0f && pieces < kMaxPiecesPerUpdate;) {
     float used = 0.0f;
     while (frames_left > 0.0f && time_ < static_cast<float>(ref_last_) &&
@@ -1195,6 +1242,7 @@ void Character::update(float dt) {
   first_frame_ = false;
   blend_pose(time_, raw_.data(), raw_.data(), height_, iterations);
   const bool offsets = offset_time_left_ > 0.0f;
+  if (offsets && had_offsets && !crossed_hub_ && dt > 0.0f) bound_offset_steps(dt);
   const std::vector<float>& shown = offsets ? shown_ : raw_;
   if (offsets) apply_offsets(raw_.data(), offset_.data(), shown_.data(), stride_);
   for (std::size_t j = 0; j < rotations_.size(); ++j) {

@@ -222,6 +222,8 @@ TEST(AssetFile, CompiledSyntheticWalkRoundTrips) {
   // Derived on loading, not stored: the same as the compiled asset's.
   EXPECT_GT(c.asset.angular_acceleration_p99(), 0.0f);
   EXPECT_EQ(back->angular_acceleration_p99(), c.asset.angular_acceleration_p99());
+  EXPECT_GT(c.asset.rotation_step_max(), 0.0f);
+  EXPECT_EQ(back->rotation_step_max(), c.asset.rotation_step_max());
 }
 
 }  // namespace

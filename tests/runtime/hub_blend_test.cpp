@@ -148,8 +148,8 @@ HubFigures hub_figures(const Asset& a, const CharacterOptions& character) {
     std::vector<int> hubs;
     for (std::size_t i = 1; i < s->edges.size(); ++i)
       hubs.push_back(static_cast<int>(std::lround(s->edges[i].start * s->motion.fps())));
-    h.acceleration = std::max(
-        h.acceleration, largest_near(angular_profile(s->motion), hubs, 2).max_acceleration);
+    h.acceleration = std::max(h.acceleration,
+                              largest_near(angular_profile(s->motion), hubs, 2).max_acceleration);
     h.skating = std::max(h.skating, measure_quality(s->motion).foot_skating);
   }
   return h;
@@ -178,7 +178,9 @@ TEST(HubBlend, LargeOffsetsEaseOutWithinTheTakesAcceleration) {
   std::sort(accelerations.begin(), accelerations.end());
   const double takes_p99 = accelerations[std::size_t(0.99 * double(accelerations.size() - 1))];
   const HubFigures fitted = hub_figures(a, {});
-  const HubFigures one = hub_figures(a, {.inertialization_acceleration = 0.0f});
+  // As before: one half-life, offsets free to add to any turn.
+  const HubFigures one =
+      hub_figures(a, {.inertialization_acceleration = 0.0f, .offset_steps_within_members = false});
   std::printf(
       "sneaking: hub acceleration %.0f rad/s² with fitted half-lives, %.0f with one (takes' p99 "
       "%.0f, the asset's %.0f); largest skating %.4f and %.4f (takes' largest %.4f)\n",
@@ -188,6 +190,53 @@ TEST(HubBlend, LargeOffsetsEaseOutWithinTheTakesAcceleration) {
   EXPECT_LE(fitted.acceleration, takes_p99);
   EXPECT_GE(one.acceleration, 1.5 * takes_p99);
   EXPECT_LE(fitted.skating, take_skating);
+}
+
+// The largest turn of any joint in a frame over three 60 s runs of random
+// weights (bench quality's rotation step).
+double largest_turn(const Asset& a, const CharacterOptions& character) {
+  double most = 0.0;
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    SynthesisOptions o;
+    o.seconds = 60.0;
+    o.seed = seed;
+    o.character = character;
+    auto s = synthesize(a, {}, o);
+    EXPECT_TRUE(s) << s.error().to_string();
+    if (!s) return most;
+    const AngularProfile p = angular_profile(s->motion);
+    for (std::size_t f = 0; f + 1 < p.speed.size(); ++f)
+      most = std::max(most, p.speed[f] / s->motion.fps());
+  }
+  return most;
+}
+
+// On the HDM05 kicks a hub's offset (a 0.69 rad mismatch of the left
+// wrist) decayed the way the member turned, four frames into a one-member
+// edge: 0.97 rad in a frame where the member turns 0.91 and the takes at
+// most 0.96. Held within the members' fastest turn, the offset waits.
+TEST(HubBlend, OffsetsNeverTurnAJointFasterThanTheMembersFastest) {
+  FG_REQUIRE_MOCAP();
+  BuildRequest request;
+  request.profile = BuildProfile::kKicks;
+  auto c = test::build_folder("kicks/hdm05", request);
+  ASSERT_TRUE(c) << c.error().to_string();
+  const Asset& a = c->asset;
+  double takes_most = 0.0;
+  for (const Motion& m : c->built.clips) {
+    const AngularProfile p = angular_profile(m);
+    for (std::size_t f = 0; f + 1 < p.speed.size(); ++f)
+      takes_most = std::max(takes_most, p.speed[f] / m.fps());
+  }
+  const double bounded = largest_turn(a, {});
+  const double free = largest_turn(a, {.offset_steps_within_members = false});
+  std::printf(
+      "HDM05 kicks: largest turn in a frame %.4f rad with offsets held within the members' "
+      "fastest (%.4f), %.4f without; takes' largest %.4f\n",
+      bounded, double(a.rotation_step_max()), free, takes_most);
+  EXPECT_NEAR(a.rotation_step_max(), takes_most, 1e-3);
+  EXPECT_LE(bounded, double(a.rotation_step_max()) + 1e-4);  // the BVH's printed digits
+  EXPECT_GT(free, takes_most + 0.01);
 }
 
 }  // namespace

@@ -213,6 +213,11 @@ class Asset {
   // scale CharacterOptions::inertialization_acceleration is counted in.
   // [Units] rad/s².
   float angular_acceleration_p99() const { return angular_acceleration_p99_; }
+  // The largest turn of any joint between two frames of a segment (the
+  // root's in the heading frame). Derived by build(): what
+  // CharacterOptions::offset_steps_within_members keeps hub offsets within.
+  // [Units] radians per frame at fps().
+  float rotation_step_max() const { return rotation_step_max_; }
 
   int joint_count() const { return data_.joint_count(); }
   int frame_count() const { return data_.frame_count(); }
@@ -230,6 +235,7 @@ class Asset {
   AssetData data_;
   bool checked_ = false;
   float angular_acceleration_p99_ = 0.0f;
+  float rotation_step_max_ = 0.0f;
 };
 
 // Every invariant above: sizes agree, counts within the limits, indices in

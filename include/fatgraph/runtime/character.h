@@ -66,6 +66,13 @@ struct CharacterOptions {
   // the offset"). 0 = every joint on inertialization_halflife.
   // [Limit] >= 0, finite.
   float inertialization_acceleration = 1.5f;
+  // Whether a hub's decaying offsets may add to a joint's turn in a frame
+  // only so much that it stays within the fastest the members ever turn
+  // (Asset::rotation_step_max()); what is held back decays later. The
+  // HDM05 kicks' wrist, 4 frames after a hub, turned 0.97 rad in a frame
+  // where its member turns 0.91 and the takes at most 0.96
+  // (docs/quality.md, "Offsets within the members' fastest turn").
+  bool offset_steps_within_members = true;
   // Power-iteration steps per joint and frame (see blend.h); the first frame
   // of a character takes 4 whatever this says. [Limit] 1..kMaxBlendIterations.
   int blend_iterations = 1;
@@ -469,6 +476,11 @@ class Character {
   std::vector<std::uint8_t> offset_level_, leg_joint_;
   int leg_level_ = 0, slowest_level_ = 0;
   std::vector<float> level_y_, level_e_;
+  // The blend and the offsets as the update found them, and whether it
+  // crossed a hub: what bound_offset_steps() measures a frame's turn by.
+  std::vector<float> raw_before_, offset_before_, step_excess_;
+  bool crossed_hub_ = false;
+  void bound_offset_steps(float dt);
   float level_damping(int level) const;
   void choose_offset_levels();
   std::vector<Quat> rotations_;  // output (root = world)
