@@ -28,4 +28,12 @@ inline Result<CompiledFolder> build_folder(const std::string& folder, BuildReque
   return CompiledFolder{std::move(*built), std::move(*asset)};
 }
 
+// The HDM05 sneaking as bench/quality_corpora.txt builds it (pose
+// threshold 0.11, so that every take is in its loop).
+inline Result<CompiledFolder> build_sneaking() {
+  BuildRequest request;
+  request.pose_threshold = 0.11;
+  return build_folder("sneak/hdm05", request);
+}
+
 }  // namespace fg::test

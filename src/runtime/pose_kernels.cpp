@@ -48,10 +48,11 @@ FG_SIMD_CLONES void normalize_all(const float* __restrict acc, float* __restrict
   }
 }
 
-float blend_members(const Asset& asset, const std::int32_t* members, const float* weights,
-                    std::size_t count, float t, int ref_last, const float* start, float* out,
-                    float* accumulator, std::int32_t* frames, float* fractions, int iterations) {
-  const auto stride = static_cast<std::size_t>(asset.joint_stride());
+// Where each member is sampled at reference frame t (frames, fractions),
+// and the blended root height there.
+float locate_members(const Asset& asset, const std::int32_t* members, const float* weights,
+                     std::size_t count, float t, int ref_last, std::int32_t* frames,
+                     float* fractions) {
   float h = 0.0f;
   for (std::size_t k = 0; k < count; ++k) {
     locate(asset, members[k], t, ref_last, frames[k], fractions[k]);
@@ -59,6 +60,14 @@ float blend_members(const Asset& asset, const std::int32_t* members, const float
     const RootSample& q = asset.roots()[static_cast<std::size_t>(frames[k]) + 1];
     h += weights[k] * (p.height + fractions[k] * (q.height - p.height));
   }
+  return h;
+}
+
+float blend_members(const Asset& asset, const std::int32_t* members, const float* weights,
+                    std::size_t count, float t, int ref_last, const float* start, float* out,
+                    float* accumulator, std::int32_t* frames, float* fractions, int iterations) {
+  const auto stride = static_cast<std::size_t>(asset.joint_stride());
+  const float h = locate_members(asset, members, weights, count, t, ref_last, frames, fractions);
   // Consecutive frames of a segment share a hemisphere (the compiler makes
   // it so), so the lerp between them needs no sign test; the power step is
   // indifferent to the sign across members.
@@ -154,12 +163,8 @@ float average_members(const Asset& asset, const std::int32_t* members, const flo
   const auto stride = static_cast<std::size_t>(asset.joint_stride());
   const std::size_t frame_floats = 4 * stride;
   std::fill(moments, moments + 10 * stride, 0.0f);
-  float h = 0.0f;
+  const float h = locate_members(asset, members, weights, count, t, ref_last, frames, fractions);
   for (std::size_t k = 0; k < count; ++k) {
-    locate(asset, members[k], t, ref_last, frames[k], fractions[k]);
-    const RootSample& p = asset.roots()[static_cast<std::size_t>(frames[k])];
-    const RootSample& q = asset.roots()[static_cast<std::size_t>(frames[k]) + 1];
-    h += weights[k] * (p.height + fractions[k] * (q.height - p.height));
     const float* a = asset.rotations().data() + static_cast<std::size_t>(frames[k]) * frame_floats;
     accumulate_moments(a, a + frame_floats, fractions[k], weights[k], moments, stride);
   }

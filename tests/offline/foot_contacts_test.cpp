@@ -218,9 +218,7 @@ TEST(FootContacts, AnchoredHubsKeepPlantedFeetStillWithoutLocking) {
 // touch-down glide can absorb is now not held (Character::lock_feet).
 TEST(FootContacts, FeetCarriedAcrossAHubAreNotHeldAgainstTheBlend) {
   FG_REQUIRE_MOCAP();
-  BuildRequest request;
-  request.pose_threshold = 0.11;
-  auto c = build_folder("sneak/hdm05", request);
+  auto c = test::build_sneaking();
   ASSERT_TRUE(c) << c.error().to_string();
   ASSERT_GE(c->built.clips.size(), 10u);
   ASSERT_EQ(c->asset.legs().size(), 2u);
@@ -314,9 +312,7 @@ TEST(FootContacts, ALetGoFootDoesNotAddItsSpringToTheKnee) {
 // frame where the blend's stepped 0.168 (the takes' largest: 0.180).
 TEST(FootContacts, TheIkNeverTurnsAKneeFasterThanItsBlend) {
   FG_REQUIRE_MOCAP();
-  BuildRequest request;
-  request.pose_threshold = 0.11;
-  auto c = build_folder("sneak/hdm05", request);
+  auto c = test::build_sneaking();
   ASSERT_TRUE(c) << c.error().to_string();
   const double rate = rt::CharacterOptions{}.foot_knee_rate / c->asset.fps();
   double worst_excess = -1.0, largest_on = 0.0, largest_off = 0.0;

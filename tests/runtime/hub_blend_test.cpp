@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 #include "compiled_folder.h"
@@ -129,14 +130,9 @@ TEST(HubBlend, ANewEdgeStartsFromItsMembersAverageWhereTheyDifferWidely) {
   EXPECT_LT(worst, 1e-3);
 }
 
-// The largest angular acceleration within two frames of a hub over three
-// 60 s runs of random weights (bench quality's measure), and the largest
-// foot skating.
-struct HubFigures {
-  double acceleration = 0.0, skating = 0.0;
-};
-HubFigures hub_figures(const Asset& a, const CharacterOptions& character) {
-  HubFigures h;
+// Three 60 s runs of random weights (seeds 1-3, as bench quality plays).
+std::vector<Synthesis> three_runs(const Asset& a, const CharacterOptions& character) {
+  std::vector<Synthesis> runs;
   for (const std::uint64_t seed : {1u, 2u, 3u}) {
     SynthesisOptions o;
     o.seconds = 60.0;
@@ -144,13 +140,25 @@ HubFigures hub_figures(const Asset& a, const CharacterOptions& character) {
     o.character = character;
     auto s = synthesize(a, {}, o);
     EXPECT_TRUE(s) << s.error().to_string();
-    if (!s) return h;
+    if (s) runs.push_back(std::move(*s));
+  }
+  return runs;
+}
+
+// The largest angular acceleration within two frames of a hub over the
+// three runs (bench quality's measure), and the largest foot skating.
+struct HubFigures {
+  double acceleration = 0.0, skating = 0.0;
+};
+HubFigures hub_figures(const Asset& a, const CharacterOptions& character) {
+  HubFigures h;
+  for (const Synthesis& s : three_runs(a, character)) {
     std::vector<int> hubs;
-    for (std::size_t i = 1; i < s->edges.size(); ++i)
-      hubs.push_back(static_cast<int>(std::lround(s->edges[i].start * s->motion.fps())));
-    h.acceleration = std::max(h.acceleration,
-                              largest_near(angular_profile(s->motion), hubs, 2).max_acceleration);
-    h.skating = std::max(h.skating, measure_quality(s->motion).foot_skating);
+    for (std::size_t i = 1; i < s.edges.size(); ++i)
+      hubs.push_back(static_cast<int>(std::lround(s.edges[i].start * s.motion.fps())));
+    h.acceleration =
+        std::max(h.acceleration, largest_near(angular_profile(s.motion), hubs, 2).max_acceleration);
+    h.skating = std::max(h.skating, measure_quality(s.motion).foot_skating);
   }
   return h;
 }
@@ -163,9 +171,7 @@ HubFigures hub_figures(const Asset& a, const CharacterOptions& character) {
 // the same spring) leave the planted feet as still.
 TEST(HubBlend, LargeOffsetsEaseOutWithinTheTakesAcceleration) {
   FG_REQUIRE_MOCAP();
-  BuildRequest request;
-  request.pose_threshold = 0.11;
-  auto c = test::build_folder("sneak/hdm05", request);
+  auto c = test::build_sneaking();
   ASSERT_TRUE(c) << c.error().to_string();
   const Asset& a = c->asset;
   std::vector<double> accelerations;
@@ -192,22 +198,16 @@ TEST(HubBlend, LargeOffsetsEaseOutWithinTheTakesAcceleration) {
   EXPECT_LE(fitted.skating, take_skating);
 }
 
-// The largest turn of any joint in a frame over three 60 s runs of random
-// weights (bench quality's rotation step).
+// The largest turn of any joint in a frame (bench quality's rotation step).
+double largest_turn(const Motion& m) {
+  double most = 0.0;
+  const AngularProfile p = angular_profile(m);
+  for (std::size_t f = 0; f + 1 < p.speed.size(); ++f) most = std::max(most, p.speed[f] / m.fps());
+  return most;
+}
 double largest_turn(const Asset& a, const CharacterOptions& character) {
   double most = 0.0;
-  for (const std::uint64_t seed : {1u, 2u, 3u}) {
-    SynthesisOptions o;
-    o.seconds = 60.0;
-    o.seed = seed;
-    o.character = character;
-    auto s = synthesize(a, {}, o);
-    EXPECT_TRUE(s) << s.error().to_string();
-    if (!s) return most;
-    const AngularProfile p = angular_profile(s->motion);
-    for (std::size_t f = 0; f + 1 < p.speed.size(); ++f)
-      most = std::max(most, p.speed[f] / s->motion.fps());
-  }
+  for (const Synthesis& s : three_runs(a, character)) most = std::max(most, largest_turn(s.motion));
   return most;
 }
 
@@ -223,11 +223,7 @@ TEST(HubBlend, OffsetsNeverTurnAJointFasterThanTheMembersFastest) {
   ASSERT_TRUE(c) << c.error().to_string();
   const Asset& a = c->asset;
   double takes_most = 0.0;
-  for (const Motion& m : c->built.clips) {
-    const AngularProfile p = angular_profile(m);
-    for (std::size_t f = 0; f + 1 < p.speed.size(); ++f)
-      takes_most = std::max(takes_most, p.speed[f] / m.fps());
-  }
+  for (const Motion& m : c->built.clips) takes_most = std::max(takes_most, largest_turn(m));
   const double bounded = largest_turn(a, {});
   const double free = largest_turn(a, {.offset_steps_within_members = false});
   std::printf(
