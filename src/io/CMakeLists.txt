@@ -60,4 +60,10 @@ else()
   target_sources(fatgraph_io PRIVATE gltf_writer_absent.cpp)
   set(FATGRAPH_IO_TINYGLTF OFF PARENT_SCOPE)
 endif()
+# The scene files' container checks read glTF's JSON with nlohmann_json
+# where it is found (header-only); without it they check its nesting alone.
+if(nlohmann_json_FOUND)
+  target_link_libraries(fatgraph_io PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+  set_source_files_properties(scene_container.cpp PROPERTIES COMPILE_DEFINITIONS FATGRAPH_IO_JSON=1)
+endif()
 set_target_properties(fatgraph_io PROPERTIES OUTPUT_NAME fatgraph_io)

@@ -3,6 +3,10 @@
 #include <cstdint>
 #include <vector>
 
+#if FATGRAPH_IO_JSON
+#include <nlohmann/json.hpp>
+#endif
+
 namespace fg {
 
 namespace {
@@ -41,6 +45,96 @@ std::string json_nesting_fault(std::string_view text, std::size_t offset) {
   return {};
 }
 
+// The properties glTF 2.0 requires of what fatgraph reads (§5.1 accessor:
+// componentType, count, type; §5.2 animation: channels, samplers; §5.4
+// channel: sampler, target; §5.5 target: path; §5.6 sampler: input,
+// output), and their indices in range. Assimp dereferences them unchecked:
+// a channel without a target in a scene without nodes crashed it (found by
+// fuzz_scene). JSON that does not parse is left to Assimp, which says where.
+std::string gltf_required_fault(std::string_view text) {
+#if FATGRAPH_IO_JSON
+  const nlohmann::json doc = nlohmann::json::parse(text.begin(), text.end(), nullptr, false);
+  if (doc.is_discarded() || !doc.is_object()) return {};
+  auto count = [&](const char* key) -> std::size_t {
+    const auto it = doc.find(key);
+    return it != doc.end() && it->is_array() ? it->size() : 0;
+  };
+  // "" when o[key] is an index below `size` (absent counts when optional).
+  auto index_fault = [](const nlohmann::json& o, const char* key, std::size_t size, bool required,
+                        const std::string& what) -> std::string {
+    const auto it = o.find(key);
+    if (it == o.end())
+      return required ? what + " has no \"" + key + "\" (glTF 2.0 requires one)" : "";
+    if (!it->is_number_unsigned() || it->get<std::uint64_t>() >= size)
+      return what + "'s \"" + key + "\" is not an index below " + std::to_string(size);
+    return {};
+  };
+  const std::size_t accessors = count("accessors"), nodes = count("nodes"),
+                    views = count("bufferViews"), buffers = count("buffers");
+  if (const auto it = doc.find("accessors"); it != doc.end() && it->is_array())
+    for (std::size_t a = 0; a < it->size(); ++a) {
+      const nlohmann::json& x = (*it)[a];
+      const std::string what = "accessor " + std::to_string(a);
+      if (!x.is_object()) return what + " is not an object";
+      for (const char* key : {"componentType", "count"})
+        if (!x.contains(key) || !x[key].is_number_unsigned())
+          return what + " has no whole \"" + std::string(key) + "\" (glTF 2.0 requires one)";
+      if (!x.contains("type") || !x["type"].is_string())
+        return what + " has no \"type\" (glTF 2.0 requires one)";
+      if (std::string f = index_fault(x, "bufferView", views, false, what); !f.empty()) return f;
+    }
+  if (const auto it = doc.find("bufferViews"); it != doc.end() && it->is_array())
+    for (std::size_t v = 0; v < it->size(); ++v) {
+      const std::string what = "buffer view " + std::to_string(v);
+      if (!(*it)[v].is_object()) return what + " is not an object";
+      if (std::string f = index_fault((*it)[v], "buffer", buffers, true, what); !f.empty())
+        return f;
+    }
+  if (const auto it = doc.find("animations"); it != doc.end() && it->is_array())
+    for (std::size_t a = 0; a < it->size(); ++a) {
+      const nlohmann::json& anim = (*it)[a];
+      const std::string what = "animation " + std::to_string(a);
+      if (!anim.is_object()) return what + " is not an object";
+      const auto samplers = anim.find("samplers"), channels = anim.find("channels");
+      if (samplers == anim.end() || !samplers->is_array() || channels == anim.end() ||
+          !channels->is_array())
+        return what + " lacks its \"samplers\" or \"channels\" (glTF 2.0 requires both)";
+      for (std::size_t k = 0; k < samplers->size(); ++k) {
+        const std::string sw = what + "'s sampler " + std::to_string(k);
+        if (!(*samplers)[k].is_object()) return sw + " is not an object";
+        for (const char* key : {"input", "output"})
+          if (std::string f = index_fault((*samplers)[k], key, accessors, true, sw); !f.empty())
+            return f;
+      }
+      for (std::size_t k = 0; k < channels->size(); ++k) {
+        const nlohmann::json& c = (*channels)[k];
+        const std::string cw = what + "'s channel " + std::to_string(k);
+        if (!c.is_object()) return cw + " is not an object";
+        if (std::string f = index_fault(c, "sampler", samplers->size(), true, cw); !f.empty())
+          return f;
+        const auto target = c.find("target");
+        if (target == c.end() || !target->is_object())
+          return cw + " has no \"target\" (glTF 2.0 requires one)";
+        if (!target->contains("path") || !(*target)["path"].is_string())
+          return cw + "'s target has no \"path\" (glTF 2.0 requires one)";
+        if (std::string f = index_fault(*target, "node", nodes, false, cw + "'s target");
+            !f.empty())
+          return f;
+      }
+    }
+#else
+  (void)text;  // built without nlohmann_json: the nesting check alone
+#endif
+  return {};
+}
+
+// A glTF's JSON: its nesting first (the parsers recurse), then what glTF
+// requires.
+std::string gltf_json_fault(std::string_view text, std::size_t offset) {
+  if (std::string fault = json_nesting_fault(text, offset); !fault.empty()) return fault;
+  return gltf_required_fault(text);
+}
+
 // A binary glTF's container (glTF 2.0 §4.4): a 12-byte header whose length
 // is the file's, then chunks (length, type, data) that fit in it; the
 // first, JSON, nests as glTF's JSON may.
@@ -57,7 +151,7 @@ std::string glb_fault(std::string_view bytes) {
       return "a chunk" + at_byte(at) + " says " + std::to_string(length) +
              " bytes, more than the file holds after it";
     if (at == 12)
-      if (std::string fault = json_nesting_fault(bytes.substr(20, length), 20); !fault.empty())
+      if (std::string fault = gltf_json_fault(bytes.substr(20, length), 20); !fault.empty())
         return fault;
     at += 8 + static_cast<std::size_t>(length);
   }
@@ -243,7 +337,7 @@ std::string fbx_ascii_fault(std::string_view text) {
 
 std::string scene_container_fault(const std::string& ext, std::string_view bytes) {
   if (ext == ".glb") return glb_fault(bytes);
-  if (ext == ".gltf") return json_nesting_fault(bytes, 0);
+  if (ext == ".gltf") return gltf_json_fault(bytes, 0);
   if (ext == ".fbx")
     return bytes.starts_with("Kaydara FBX Binary") ? fbx_binary_fault(bytes)
                                                    : fbx_ascii_fault(bytes);

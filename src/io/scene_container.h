@@ -5,7 +5,9 @@
 // ASCII parsers recurse once per level of nesting, so a file of a few
 // hundred thousand brackets overflows the stack. Real files nest a few
 // levels deep and say true lengths; these checks refuse the others with a
-// reason, and never read past `bytes`.
+// reason, and never read past `bytes`. A glTF's JSON must also hold the
+// properties glTF 2.0 requires of accessors, buffer views and animations,
+// with indices in range: Assimp dereferences them unchecked.
 #pragma once
 
 #include <cstddef>

@@ -154,5 +154,48 @@ TEST(SceneContainer, GltfJsonNestingIsCheckedInTextAndInTheGlbChunk) {
   EXPECT_NE(fault.find("more than the file holds after it"), std::string::npos) << fault;
 }
 
+// A channel without its target in a scene without nodes crashed Assimp's
+// glTF importer (fuzz_scene found it). What glTF 2.0 requires of the
+// accessors and animations fatgraph reads is checked first.
+TEST(SceneContainer, GltfAnimationsAndAccessorsNeedWhatTheSpecificationRequires) {
+  const std::string head =
+      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],)"
+      R"("nodes":[{"name":"Lonely"}],"buffers":[{"byteLength":80}],)"
+      R"("bufferViews":[{"buffer":0,"byteLength":16},{"buffer":0,"byteLength":64}],)"
+      R"("accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"SCALAR"},)"
+      R"({"bufferView":1,"componentType":5126,"count":4,"type":"VEC4"}],)";
+  auto animation = [&](const std::string& channel, const std::string& sampler) {
+    return head + R"("animations":[{"samplers":[)" + sampler + R"(],"channels":[)" + channel +
+           "]}]}";
+  };
+  const std::string sampler = R"({"input":0,"output":1})";
+  const std::string channel = R"({"sampler":0,"target":{"node":0,"path":"rotation"}})";
+  EXPECT_EQ(scene_container_fault(".gltf", animation(channel, sampler)), "");
+  auto refused = [&](const std::string& gltf, const std::string& says) {
+    const std::string fault = scene_container_fault(".gltf", gltf);
+    EXPECT_NE(fault.find(says), std::string::npos) << fault;
+  };
+  refused(animation(R"({"sampler":0,"tarfet":{"node":0,"path":"rotation"}})", sampler),
+          "animation 0's channel 0 has no \"target\"");
+  refused(animation(R"({"sampler":0,"target":{"node":0}})", sampler),
+          "channel 0's target has no \"path\"");
+  refused(animation(R"({"sampler":0,"target":{"node":7,"path":"rotation"}})", sampler),
+          "target's \"node\" is not an index below 1");
+  refused(animation(R"({"sampler":3,"target":{"node":0,"path":"rotation"}})", sampler),
+          "channel 0's \"sampler\" is not an index below 1");
+  refused(animation(channel, R"({"input":0})"), "sampler 0 has no \"output\"");
+  refused(animation(channel, R"({"input":0,"output":2})"), "is not an index below 2");
+  std::string no_type = animation(channel, sampler);
+  no_type.replace(no_type.find(R"("type":"VEC4")"), 13, R"("tipe":"VEC4")");
+  refused(no_type, "accessor 1 has no \"type\"");
+  // The same in a glb's JSON chunk.
+  std::string json = animation(R"({"sampler":0})", sampler);
+  while (json.size() % 4) json += ' ';
+  const std::string chunk = field(json.size(), 4) + "JSON" + json;
+  const std::string glb = "glTF" + field(2, 4) + field(12 + chunk.size(), 4) + chunk;
+  const std::string fault = scene_container_fault(".glb", glb);
+  EXPECT_NE(fault.find("has no \"target\""), std::string::npos) << fault;
+}
+
 }  // namespace
 }  // namespace fg
